@@ -1,0 +1,240 @@
+"""Wing mesh generation: skin triangles and stiffener beams sharing nodes.
+
+Algorithm (all in the wing reference frame, z_W = 0, flat wing):
+
+1. Spanwise *stations* y_i: the planform ends, every stiffener vertex, every crossing of two
+   stiffeners, y = 0 of a symmetric planform, and uniform fill-in stations of spacing <= h.
+2. Each station is a chordwise *row* of nodes from the leading edge (index 0) to the trailing
+   edge (last). The row contains, as forced nodes, the points where stiffeners cross the station;
+   the gaps between forced nodes are filled with nodes of spacing <= h. A row whose chord is
+   zero (elliptic or triangular tip) collapses to one node.
+3. The band between two rows is split at the stiffener edges that cross it (so every stiffener
+   segment is a mesh edge) and each sub-band is triangulated by marching along both rows,
+   always closing the shorter diagonal.
+4. Stiffeners become chains of 2-node beams along those edges; they share the skin nodes.
+
+Node sets: the interface sets of the design, ``leading_edge`` / ``trailing_edge`` (one node per
+station, root to tip), ``elastic_axis`` (nodes of the stiffeners named in ``aero.elastic_axis``,
+sorted by y) and one set per stiffener (``stiffener:NAME``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import DesignError
+from .planform import Planform
+
+_EPS = 1e-9
+
+
+@dataclass
+class Mesh:
+    nodes: np.ndarray                    # (N, 3) wing-reference coordinates, m
+    triangles: np.ndarray                # (T, 3) node indices, counter-clockwise about +z_W
+    beams: np.ndarray                    # (B, 2) node indices
+    beam_stiffener: np.ndarray           # (B,) index into design.stiffeners
+    node_sets: dict[str, np.ndarray]     # name -> node indices
+    stations: np.ndarray                 # (S,) spanwise station y
+    rows: list[np.ndarray] = field(default_factory=list)  # per station: node indices LE->TE
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def n_elements(self) -> int:
+        return len(self.triangles) + len(self.beams)
+
+
+def _segments(stiffeners):
+    segs = []  # (stiffener index, p0, p1)
+    for si, s in enumerate(stiffeners):
+        pts = np.asarray(s["points"], float)
+        for a, b in zip(pts[:-1], pts[1:]):
+            if np.hypot(*(b - a)) > _EPS:
+                segs.append((si, a, b))
+    return segs
+
+
+def _seg_intersection(a0, a1, b0, b1):
+    d1, d2 = a1 - a0, b1 - b0
+    den = d1[0] * d2[1] - d1[1] * d2[0]
+    if abs(den) < 1e-14:
+        return None
+    r = b0 - a0
+    t = (r[0] * d2[1] - r[1] * d2[0]) / den
+    u = (r[0] * d1[1] - r[1] * d1[0]) / den
+    if -1e-9 <= t <= 1 + 1e-9 and -1e-9 <= u <= 1 + 1e-9:
+        return a0 + t * d1
+    return None
+
+
+def _fill(a: float, b: float, h: float) -> np.ndarray:
+    """Points strictly between a and b with spacing <= h."""
+    n = max(int(np.ceil((b - a) / h - 1e-9)), 1)
+    return np.linspace(a, b, n + 1)[1:-1]
+
+
+def generate_mesh(design) -> Mesh:
+    pf = Planform.from_design(design)
+    h = design.mesh["size"]
+    if h > 0.5 * (pf.y_max - pf.y_min) or h > pf.root_chord:
+        raise DesignError(f"mesh size {h:g} m is larger than the wing itself", "mesh.size",
+                          design.source)
+    segs = _segments(design.stiffeners)
+
+    # 1. stations
+    forced = [pf.y_min, pf.y_max]
+    if pf.symmetric:
+        forced.append(0.0)
+    for _, a, b in segs:
+        forced += [a[1], b[1]]
+    for i in range(len(segs)):
+        for j in range(i + 1, len(segs)):
+            p = _seg_intersection(segs[i][1], segs[i][2], segs[j][1], segs[j][2])
+            if p is not None:
+                forced.append(p[1])
+    forced = np.unique(np.round(np.clip(forced, pf.y_min, pf.y_max), 12))
+    st = [forced[0]]
+    for a, b in zip(forced[:-1], forced[1:]):
+        st += list(_fill(a, b, h)) + [b]
+    stations = np.asarray(st)
+
+    # 2. rows
+    nodes: list[tuple[float, float]] = []
+    rows: list[np.ndarray] = []
+    crossing: dict[tuple[int, int], int] = {}  # (segment index, station index) -> node
+    for k, y in enumerate(stations):
+        xl, xt = float(pf.x_le(y)), float(pf.x_te(y))
+        xs_forced = []
+        owners = []
+        for g, (_, a, b) in enumerate(segs):
+            ylo, yhi = min(a[1], b[1]), max(a[1], b[1])
+            if y < ylo - _EPS or y > yhi + _EPS:
+                continue
+            if abs(b[1] - a[1]) < _EPS:  # segment along this row
+                xs_forced += [a[0], b[0]]
+                owners += [(g, "row")] * 2
+            else:
+                t = (y - a[1]) / (b[1] - a[1])
+                xs_forced.append(a[0] + t * (b[0] - a[0]))
+                owners.append((g, "x"))
+        if xl - xt < 1e-7:  # collapsed tip
+            idx = len(nodes)
+            nodes.append((xl, y))
+            rows.append(np.array([idx]))
+            for g, kind in owners:
+                if kind == "x":
+                    crossing[(g, k)] = idx
+            continue
+        xf = np.clip(np.asarray(xs_forced + [xl, xt]), xt, xl)
+        xf = np.unique(np.round(xf, 12))[::-1]  # LE (largest x) first
+        # drop forced points closer than 1e-6 m to another (merge)
+        keep = [xf[0]]
+        for x in xf[1:]:
+            if keep[-1] - x > 1e-6:
+                keep.append(x)
+        xf = np.asarray(keep)
+        xs = [xf[0]]
+        for a, b in zip(xf[:-1], xf[1:]):
+            xs += list(_fill(b, a, h)[::-1]) + [b]
+        base = len(nodes)
+        nodes += [(x, y) for x in xs]
+        row = np.arange(base, base + len(xs))
+        rows.append(row)
+        xs_arr = np.asarray(xs)
+        for (g, kind), x in zip(owners, xs_forced):
+            if kind == "x":
+                crossing[(g, k)] = int(row[np.argmin(np.abs(xs_arr - x))])
+
+    xy = np.asarray(nodes)
+
+    # 3. bands
+    tris = []
+    for k in range(len(stations) - 1):
+        A, B = rows[k], rows[k + 1]
+        cons = {(0, 0), (len(A) - 1, len(B) - 1)}
+        for g in range(len(segs)):
+            if (g, k) in crossing and (g, k + 1) in crossing:
+                ia = int(np.where(A == crossing[(g, k)])[0][0])
+                ib = int(np.where(B == crossing[(g, k + 1)])[0][0])
+                cons.add((ia, ib))
+        cons = sorted(cons)
+        for (ia0, ib0), (ia1, ib1) in zip(cons[:-1], cons[1:]):
+            if ib1 < ib0:
+                raise DesignError(
+                    f"stiffeners cross between stations y = {stations[k]:.4g} and "
+                    f"{stations[k + 1]:.4g} m in a way the mesher cannot follow", "stiffeners",
+                    design.source)
+            i, j = ia0, ib0
+            while i < ia1 or j < ib1:
+                if i == ia1:
+                    t = (A[i], B[j + 1], B[j]); j += 1
+                elif j == ib1:
+                    t = (A[i], A[i + 1], B[j]); i += 1
+                else:
+                    dA = np.hypot(*(xy[A[i + 1]] - xy[B[j]]))
+                    dB = np.hypot(*(xy[A[i]] - xy[B[j + 1]]))
+                    if dA <= dB:
+                        t = (A[i], A[i + 1], B[j]); i += 1
+                    else:
+                        t = (A[i], B[j + 1], B[j]); j += 1
+                tris.append(t)
+    tris = np.asarray(tris, dtype=np.int64)
+    p0, p1, p2 = xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]]
+    area2 = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
+    tris = tris[np.abs(area2) > 1e-14]
+    area2 = area2[np.abs(area2) > 1e-14]
+    flip = area2 < 0
+    tris[flip] = tris[flip][:, [0, 2, 1]]
+
+    # 4. stiffener beams
+    beams, owner = [], []
+    stiff_nodes: dict[int, list[int]] = {}
+    for g, (si, a, b) in enumerate(segs):
+        if abs(b[1] - a[1]) < _EPS:
+            k = int(np.argmin(np.abs(stations - a[1])))
+            row = rows[k]
+            xr = xy[row, 0]
+            lo, hi = sorted((a[0], b[0]))
+            chain = list(row[(xr >= lo - 1e-6) & (xr <= hi + 1e-6)])
+        else:
+            ks = [k for k in range(len(stations)) if (g, k) in crossing]
+            chain = [crossing[(g, k)] for k in ks]
+        for n0, n1 in zip(chain[:-1], chain[1:]):
+            if n0 != n1:
+                beams.append((n0, n1)); owner.append(si)
+        stiff_nodes.setdefault(si, []).extend(chain)
+    beams_arr = np.asarray(beams, dtype=np.int64).reshape(-1, 2)
+    owner_arr = np.asarray(owner, dtype=np.int64)
+
+    nodes3 = np.column_stack([xy, np.zeros(len(xy))])
+    sets: dict[str, np.ndarray] = {}
+    for it in design.interfaces:
+        if it["point"] is not None:
+            d = np.hypot(*(xy - np.asarray(it["point"])).T)
+            sel = np.where(d <= it["radius"] + 1e-12)[0]
+        else:
+            a, b = (np.asarray(q) for q in it["segment"])
+            ab = b - a
+            t = np.clip(((xy - a) @ ab) / max(ab @ ab, 1e-30), 0, 1)
+            d = np.hypot(*(a + t[:, None] * ab - xy).T)
+            sel = np.where(d <= it["tolerance"] + 1e-12)[0]
+        if len(sel) == 0:
+            raise DesignError("selects no mesh node (enlarge radius/tolerance or refine mesh)",
+                              f"interfaces.{it['name']}", design.source)
+        sets[it["name"]] = sel
+    sets["leading_edge"] = np.array([r[0] for r in rows])
+    sets["trailing_edge"] = np.array([r[-1] for r in rows])
+    names = [s["name"] for s in design.stiffeners]
+    for si, ns in stiff_nodes.items():
+        ns = np.unique(ns)
+        sets[f"stiffener:{names[si]}"] = ns[np.argsort(xy[ns, 1], kind="stable")]
+    ea = [n for s in design.aero["elastic_axis"] for n in sets.get(f"stiffener:{s}", [])]
+    if ea:
+        ea = np.unique(ea)
+        sets["elastic_axis"] = ea[np.argsort(xy[ea, 1], kind="stable")]
+    return Mesh(nodes=nodes3, triangles=tris, beams=beams_arr, beam_stiffener=owner_arr,
+                node_sets=sets, stations=stations, rows=rows)
