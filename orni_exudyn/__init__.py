@@ -1,0 +1,30 @@
+"""orni-exudyn: flight simulation of flapping-wing ornithopters with flexible wings on Exudyn.
+
+Public API (flat):
+
+- :func:`load_design` — read and validate a wing design (built-in name or TOML path)
+- :func:`build_fe_model` — full 6-DOF beam + shell finite-element model of a design
+- :func:`reduce_wing` — Craig-Bampton reduced wing (cached), ready for Exudyn
+- :func:`craig_bampton` — the reduction kernel on any (K, M)
+- :func:`ffrf_interface`, :func:`clamped_exudyn_frequencies` — bridge to Exudyn FFRF bodies
+"""
+__version__ = "0.1.0"
+
+from .design import Design, builtin_designs, load_design  # noqa: E402
+from .errors import DesignError, InputError, OrniError  # noqa: E402
+from .fem.model import build_fe_model, mass_properties  # noqa: E402
+from .reduction import craig_bampton  # noqa: E402
+from .wingmodel import ReducedWing, reduce_wing  # noqa: E402
+
+
+def __getattr__(name):  # lazy: importing exudyn only when the bridge is used
+    if name in ("ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"):
+        from . import bridge
+
+        return getattr(bridge, name)
+    raise AttributeError(name)
+
+
+__all__ = ["Design", "DesignError", "InputError", "OrniError", "ReducedWing", "build_fe_model",
+           "builtin_designs", "craig_bampton", "load_design", "mass_properties", "reduce_wing",
+           "ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"]

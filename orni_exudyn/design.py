@@ -332,8 +332,16 @@ def design_dir() -> Path:
     """Folder of the shipped designs (the repository's fem_models/, installed as package data)."""
     here = Path(__file__).resolve().parent
     for cand in (here / "fem_models", here.parent / "fem_models"):
+        if cand.is_dir() and any(cand.glob("*.toml")):
+            return cand
+    try:  # installed wheel: package data orni_exudyn.fem_models
+        import importlib.resources as ir
+
+        cand = Path(str(ir.files("orni_exudyn.fem_models")))
         if cand.is_dir():
             return cand
+    except (ModuleNotFoundError, TypeError):
+        pass
     raise DesignError("the shipped design folder fem_models/ was not found", "design")
 
 

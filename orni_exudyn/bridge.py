@@ -1,0 +1,128 @@
+r"""Bridge from a 6-DOF Craig-Bampton wing to an Exudyn ``ObjectFFRFreducedOrder`` body.
+
+Exudyn's FFRF reduced-order path takes 3 translational DOFs per node only
+(../shared/notes/exudyn-facts.md §2). We therefore give ``FEMinterface``:
+
+- ``nodes['Position']``: the FE nodes (all are skin nodes; the stiffeners share them);
+- ``modeBasis``: the translational rows of the 6-DOF normal modes, ``Psi_t`` (3N x m);
+- ``massMatrix``: the translational block ``M_tt`` of the 6-DOF mass matrix (used by Exudyn
+  only for the second-order inertia terms);
+
+and then overwrite, on the ``ObjectFFRFreducedOrderInterface``, every term for which the
+translational points are not exact with the exact 6-DOF value:
+
+- ``massMatrixReduced = Phi^T M Phi = I`` and ``stiffnessMatrixReduced = diag(omega^2)``;
+- ``totalMass``, ``Mtt``, ``chiU`` (centre of mass), ``inertiaLocal`` (about the frame origin,
+  including the rotary inertia of the stiffener sections);
+- the first-order couplings ``mPhitTPsi = T_t^T M Phi`` and
+  ``mXRefTildePsi = -(T_r^T M Phi)`` (Exudyn's sign: ``xRefTilde^T M Psi``).
+
+The second-order terms (``mPsiTildePsi``, ``mPsiTildePsiTilde``, ``mPhitTPsiTilde``,
+``mXRefTildePsiTilde``) stay as Exudyn computes them from ``M_tt``: they omit the small rotary
+inertia of the beam sections and the shell's rotational DOFs.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
+
+
+def _skew(v):
+    x, y, z = v
+    return np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+
+
+def ffrf_interface_data(rw) -> dict:
+    """Build the ObjectFFRFreducedOrderInterface of a ReducedWing and return its dictionary
+    (``GetDictionary()``, plain numpy arrays; cached with the reduced wing)."""
+    fem = FEMinterface()
+    X = np.asarray(rw.mesh.nodes, float)
+    fem.nodes = {"Position": X}
+    n3 = 3 * len(X)
+    fem.massMatrix = sp.csr_matrix(rw.M_tt)
+    fem.stiffnessMatrix = sp.csr_matrix((n3, n3))
+    psi_t = rw.translational_modes()
+    fem.modeBasis = {"matrix": psi_t, "type": "HCBmodes"}
+    fem.eigenValues = np.asarray(rw.omega2, float)
+    fem.surface = [{"Name": "skin", "Trigs": np.asarray(rw.mesh.triangles, dtype=int)}]
+    fem.nodeSets = []
+    for name in rw.design.reduction["interfaces"]:
+        ns = np.asarray(rw.mesh.node_sets[name], dtype=int)
+        fem.nodeSets.append({"Name": name, "NodeNumbers": ns,
+                             "NodeWeights": np.ones(len(ns)) / len(ns), "type": "boundary"})
+    cms = ObjectFFRFreducedOrderInterface(fem)
+    m = rw.n_modes
+    cms.massMatrixReduced = np.eye(m)
+    cms.stiffnessMatrixReduced = np.diag(np.asarray(rw.omega2, float))
+    cms.totalMass = float(rw.mass)
+    cms.Mtt = rw.mass * np.eye(3)
+    cms.chiU = np.asarray(rw.com, float).copy()
+    cms.chiUtilde = _skew(cms.chiU)
+    cms.inertiaLocal = np.asarray(rw.inertia_origin, float).copy()
+    cms.mPhitTPsi = np.asarray(rw.m_trans_flex, float).copy()
+    cms.mXRefTildePsi = -np.asarray(rw.m_rot_flex, float).copy()
+    nr = cms.nODE2rigid
+    cms.massMatrixFFRFreduced[0:3, 0:3] = cms.Mtt
+    cms.massMatrixFFRFreduced[nr:, nr:] = cms.massMatrixReduced
+    return cms.GetDictionary()
+
+
+def ffrf_interface(rw) -> ObjectFFRFreducedOrderInterface:
+    """An ObjectFFRFreducedOrderInterface of the reduced wing (from its cached data)."""
+    cms = ObjectFFRFreducedOrderInterface()
+    data = rw.cms_data or ffrf_interface_data(rw)
+    cms.SetWithDictionary(dict(data))
+    return cms
+
+
+def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 0, 0),
+                  angular_velocity=(0, 0, 0), gravity=(0, 0, 0),
+                  stiffness_damping: float = 1e-4, name: str = ""):
+    """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
+    ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``)."""
+    cms = ffrf_interface(rw)
+    return cms.AddObjectFFRFreducedOrder(
+        mbs, positionRef=list(position), initialVelocity=list(velocity),
+        rotationMatrixRef=np.asarray(rotation, float), initialAngularVelocity=list(angular_velocity),
+        gravity=list(gravity), stiffnessProportionalDamping=stiffness_damping, name=name)
+
+
+def clamped_exudyn_model(rw):
+    """An Exudyn system with the wing clamped to ground at its interface (the reference node,
+    which for one rigid interface is the interface motion). Returns (SC, mbs, body dict)."""
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    oGround = mbs.AddObject(eii.ObjectGround())
+    mGround = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround, localPosition=[0, 0, 0]))
+    body = add_wing_body(mbs, rw, stiffness_damping=0.0)
+    mWing = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
+    mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mGround, mWing],
+                                         constrainedAxes=[1] * 6))
+    mbs.Assemble()
+    return SC, mbs, body
+
+
+def clamped_exudyn_frequencies(rw, n: int | None = None) -> np.ndarray:
+    """Eigenfrequencies (Hz) of the Exudyn FFRF body clamped at its interface, from
+    ``mbs.ComputeODE2Eigenvalues`` (constraints eliminated by Exudyn)."""
+    SC, mbs, _ = clamped_exudyn_model(rw)
+    n = rw.n_modes if n is None else n
+    ss = exu.SimulationSettings()
+    vals, _ = mbs.ComputeODE2Eigenvalues(ss, useSparseSolver=False,
+                                         numberOfEigenvalues=0, convert2Frequencies=True)
+    vals = np.sort(np.asarray(vals, float))
+    vals = vals[vals > 1e-3 * max(vals.max(), 1.0) * 1e-6]  # drop constrained (zero) values
+    return vals[:n]
+
+
+def exudyn_body_mass_properties(rw) -> dict:
+    """Mass, COM and inertia as stored in the Exudyn object (what the simulation uses)."""
+    SC, mbs, body = clamped_exudyn_model(rw)
+    o = mbs.GetObject(body["oFFRFreducedOrder"])
+    return {"mass": float(o["physicsMass"]), "com": np.asarray(o["physicsCenterOfMass"]),
+            "inertia_origin": np.asarray(o["physicsInertia"]),
+            "mPhitTPsi": np.asarray(o["mPhitTPsi"]), "mXRefTildePsi": np.asarray(o["mXRefTildePsi"])}

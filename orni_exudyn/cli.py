@@ -1,0 +1,117 @@
+"""Command line: a thin layer over the Python API.
+
+    orni-exudyn modes DESIGN [--modes N] [--json] [--plot DIR] [--no-cache]
+    orni-exudyn run [--out DIR]          main job (for now: modal analysis of both default wings)
+    orni-exudyn designs                  list the built-in designs
+
+Every user error prints one line ``orni-exudyn: error: ...`` and exits with status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import InputError, OrniError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse default prints usage too)
+        raise InputError(message)
+
+
+def _positive_int(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {v}")
+    return v
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn")
+    p.add_argument("--version", action="version", version=f"orni-exudyn {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    m = sub.add_parser("modes", help="FE model + Craig-Bampton modes of a wing design")
+    m.add_argument("design", help="built-in design name (main_wing, tail_wing) or a .toml path")
+    m.add_argument("--modes", type=_positive_int, default=None,
+                   help="number of fixed-interface normal modes (default: the design's)")
+    m.add_argument("--json", action="store_true", help="print one JSON object")
+    m.add_argument("--plot", metavar="DIR", help="write mesh and mode-shape PNGs to DIR")
+    m.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    r = sub.add_parser("run", help="main job on the default designs")
+    r.add_argument("--out", default="results", metavar="DIR", help="output folder")
+    sub.add_parser("designs", help="list the built-in designs")
+    return p
+
+
+def _modes(design, n_modes, plot_dir, use_cache):
+    from .wingmodel import reduce_wing
+
+    rw = reduce_wing(design, n_modes=n_modes, use_cache=use_cache)
+    out = rw.summary()
+    if plot_dir:
+        from .fem.model import FEModel  # noqa: F401  (mesh plot needs only mesh + design)
+        from .plots import plot_mesh, plot_modes
+
+        d = Path(plot_dir)
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise InputError(f"cannot create {d}: {e}", "--plot") from None
+        out["figures"] = [str(plot_mesh(rw, d / f"{rw.design.name}_mesh.png")),
+                          str(plot_modes(rw, d / f"{rw.design.name}_modes.png"))]
+    return out
+
+
+def _print_modes_text(s: dict) -> None:
+    print(f"design {s['design']} ({s['source']})")
+    print(f"  mass {s['mass_kg'] * 1e3:.4f} g, centre of mass "
+          f"({', '.join(f'{c:.5f}' for c in s['center_of_mass_m'])}) m")
+    print(f"  {s['n_nodes']} nodes, {s['n_shell_elements']} shells + {s['n_beam_elements']} beams"
+          f" = {s['n_elements']} elements, {s['n_dof']} DOF")
+    print(f"  {s['n_modes']} fixed-interface normal modes (first bending: mode "
+          f"{s['first_bending_mode']}):")
+    for i, (f, k) in enumerate(zip(s["frequencies_hz"], s["mode_kinds"]), 1):
+        print(f"    {i:3d} {f:10.3f} Hz  {k}")
+    for f in s.get("figures", []):
+        print(f"  wrote {f}")
+
+
+def main(argv=None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "designs":
+            from .design import builtin_designs
+
+            print("\n".join(builtin_designs()))
+        elif args.command == "modes":
+            s = _modes(args.design, args.modes, args.plot, not args.no_cache)
+            if args.json:
+                print(json.dumps(s, indent=1))
+            else:
+                _print_modes_text(s)
+        elif args.command == "run":
+            res = {}
+            for name in ("main_wing", "tail_wing"):
+                s = _modes(name, None, args.out, True)
+                _print_modes_text(s)
+                res[name] = s
+            out = Path(args.out) / "modes_summary.json"
+            out.write_text(json.dumps(res, indent=1))
+            print(f"wrote {out}")
+        return 0
+    except OrniError as e:
+        print(f"orni-exudyn: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("orni-exudyn: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

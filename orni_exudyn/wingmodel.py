@@ -1,0 +1,282 @@
+"""Reduced flexible wing: FE model -> Craig-Bampton -> exact FFRF invariants, with a cache.
+
+``reduce_wing(design)`` returns a :class:`ReducedWing`; it is cached on disk under a hash of
+the validated design content, the number of modes, the source code of every module that
+produces it, and the numpy/scipy/exudyn versions, so a stale cache can never be used.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import __version__
+from .design import Design, load_design
+from .errors import InputError
+from .fem.mesh import Mesh
+from .fem.model import build_fe_model, mass_properties, rigid_body_modes
+from .reduction import craig_bampton
+
+CACHE_FORMAT = 1
+_CODE_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
+               "fem/planform.py", "fem/model.py", "reduction.py", "wingmodel.py", "bridge.py",
+               "design.py")
+
+
+@dataclass
+class ReducedWing:
+    design: Design
+    mesh: Mesh
+    omega2: np.ndarray          # (m,)
+    phi: np.ndarray             # (6N, m) fixed-interface normal modes (M-orthonormal)
+    psi_c: np.ndarray           # (6N, 6) constraint modes (rigid-body motion for one interface)
+    mass: float                 # kg
+    com: np.ndarray             # (3,) in the wing frame, m
+    inertia_origin: np.ndarray  # (3,3) about the wing-frame origin, kg m^2
+    inertia_com: np.ndarray     # (3,3) about the COM
+    m_trans_flex: np.ndarray    # (3, m)  T_t^T M Phi  (exact, 6-DOF)
+    m_rot_flex: np.ndarray      # (3, m)  T_r^T M Phi  (exact, 6-DOF; about the origin)
+    M_tt: sp.csr_matrix         # (3N, 3N) translational block of M (Exudyn mesh-point mass)
+    element_mass: dict
+    cms_data: dict = field(default_factory=dict)   # Exudyn ObjectFFRFreducedOrderInterface
+    info: dict = field(default_factory=dict)       # timings, cache key
+
+    @property
+    def n_modes(self) -> int:
+        return self.phi.shape[1]
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return np.sqrt(np.maximum(self.omega2, 0.0)) / (2 * np.pi)
+
+    @property
+    def n_nodes(self) -> int:
+        return self.mesh.n_nodes
+
+    def translational_modes(self) -> np.ndarray:
+        """(3N, m) translational rows of the modes, node-major xyz (Exudyn layout)."""
+        N = self.n_nodes
+        return self.phi.reshape(N, 6, -1)[:, :3, :].reshape(3 * N, -1)
+
+    def classify_modes(self) -> list[dict]:
+        """Per mode: out-of-plane share of the translational norm, mirror symmetry about y=0
+        (symmetric planforms) and a bending/twist/in-plane label."""
+        X = self.mesh.nodes
+        out = []
+        sym = self.design.planform["symmetric"]
+        if sym:
+            # mirror partner of each node (nearest node to (x, -y))
+            from scipy.spatial import cKDTree
+
+            tree = cKDTree(X[:, :2])
+            _, partner = tree.query(np.column_stack([X[:, 0], -X[:, 1]]))
+        le = self.mesh.node_sets["leading_edge"]
+        te = self.mesh.node_sets["trailing_edge"]
+        for j in range(self.n_modes):
+            u = self.phi[:, j].reshape(-1, 6)[:, :3]
+            oop = float((u[:, 2] ** 2).sum() / max((u ** 2).sum(), 1e-300))
+            d = {"mode": j + 1, "frequency_hz": float(self.frequencies_hz[j]),
+                 "out_of_plane_share": oop}
+            if oop < 0.5:
+                d["kind"] = "in-plane"
+            elif sym:
+                uz = u[:, 2]
+                s = float(uz @ uz[partner] / max(uz @ uz, 1e-300))
+                d["mirror_symmetry"] = s
+                d["kind"] = "bending" if s > 0.5 else "antisymmetric"
+            else:
+                # twist: leading and trailing edge move in opposite directions near the tip
+                w_le, w_te = u[le, 2], u[te, 2]
+                corr = float(w_le @ w_te / max(np.linalg.norm(w_le) * np.linalg.norm(w_te),
+                                                1e-300))
+                d["le_te_correlation"] = corr
+                d["kind"] = "bending" if corr > 0.5 else "twist"
+            out.append(d)
+        return out
+
+    def first_bending_mode(self) -> int | None:
+        """1-based index of the lowest mode classified as (symmetric) bending."""
+        for d in self.classify_modes():
+            if d["kind"] == "bending":
+                return d["mode"]
+        return None
+
+    def summary(self) -> dict:
+        c = self.classify_modes()
+        return {
+            "design": self.design.name,
+            "source": self.design.source,
+            "mass_kg": self.mass,
+            "center_of_mass_m": [float(v) for v in self.com],
+            "inertia_about_com_kg_m2": self.inertia_com.tolist(),
+            "n_nodes": int(self.mesh.n_nodes),
+            "n_elements": int(self.mesh.n_elements),
+            "n_shell_elements": int(len(self.mesh.triangles)),
+            "n_beam_elements": int(len(self.mesh.beams)),
+            "n_dof": int(6 * self.mesh.n_nodes),
+            "n_modes": int(self.n_modes),
+            "frequencies_hz": [float(f) for f in self.frequencies_hz],
+            "first_bending_mode": self.first_bending_mode(),
+            "mode_kinds": [d["kind"] for d in c],
+            "part_mass_kg": {k: float(v) for k, v in self.element_mass.items()},
+            "interfaces": {n: [int(i) for i in self.mesh.node_sets[n]]
+                           for n in self.design.reduction["interfaces"]},
+            "calibrations": self.design.calibrations,
+            "cache": self.info.get("cache"),
+        }
+
+
+def code_version_hash() -> str:
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256(f"{__version__}|{CACHE_FORMAT}".encode())
+    for f in _CODE_FILES:
+        h.update(f.encode())
+        h.update((here / f).read_bytes())
+    import scipy
+
+    h.update(f"numpy={np.__version__}|scipy={scipy.__version__}|exudyn={_exudyn_version()}"
+             .encode())
+    return h.hexdigest()
+
+
+def _exudyn_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("exudyn")
+    except Exception:  # noqa: BLE001 - exudyn not installed: reduction still works
+        return "none"
+
+
+def cache_dir() -> Path:
+    d = os.environ.get("ORNI_EXUDYN_CACHE_DIR")
+    return Path(d) if d else Path.home() / ".cache" / "orni-exudyn"
+
+
+def cache_key(design: Design, n_modes: int) -> str:
+    blob = json.dumps({"design": design.content_hash(), "n_modes": int(n_modes),
+                       "code": code_version_hash()}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedWing:
+    n_modes = design.reduction["n_modes"] if n_modes is None else n_modes
+    t0 = time.perf_counter()
+    fe = build_fe_model(design)
+    t1 = time.perf_counter()
+    boundary = np.unique(np.concatenate(
+        [fe.mesh.node_sets[n] for n in design.reduction["interfaces"]]))
+    cb = craig_bampton(fe.K, fe.M, fe.nodes, boundary, n_modes)
+    t2 = time.perf_counter()
+    mp = mass_properties(fe.M, fe.nodes)
+    R = rigid_body_modes(fe.nodes)
+    MPhi = fe.M @ cb.phi
+    N = fe.mesh.n_nodes
+    tr = np.zeros(6 * N, bool)
+    for k in range(3):
+        tr[k::6] = True
+    M_tt = fe.M[tr][:, tr].tocsr()
+    rw = ReducedWing(
+        design=design, mesh=fe.mesh, omega2=cb.omega2, phi=cb.phi, psi_c=cb.psi_c,
+        mass=mp["mass"], com=mp["com"], inertia_origin=mp["inertia_origin"],
+        inertia_com=mp["inertia_com"], m_trans_flex=R[:, :3].T @ MPhi,
+        m_rot_flex=R[:, 3:].T @ MPhi, M_tt=M_tt, element_mass=fe.element_mass,
+        info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1})
+    try:
+        from .bridge import ffrf_interface_data
+
+        rw.cms_data = ffrf_interface_data(rw)
+    except ImportError:  # exudyn missing: FE/CB still usable
+        rw.cms_data = {}
+    rw.info["t_total_s"] = time.perf_counter() - t0
+    return rw
+
+
+# ---------------------------------------------------------------- cache (npz, no pickle)
+def _save(rw: ReducedWing, path: Path, key: str) -> None:
+    m = rw.mesh
+    arrs = {
+        "key": np.array(key), "nodes": m.nodes, "triangles": m.triangles, "beams": m.beams,
+        "beam_stiffener": m.beam_stiffener, "stations": m.stations,
+        "rows_flat": np.concatenate(m.rows), "rows_len": np.array([len(r) for r in m.rows]),
+        "set_names": np.array(list(m.node_sets)),
+        "sets_flat": np.concatenate([m.node_sets[k] for k in m.node_sets]),
+        "sets_len": np.array([len(m.node_sets[k]) for k in m.node_sets]),
+        "omega2": rw.omega2, "phi": rw.phi, "psi_c": rw.psi_c, "mass": np.array(rw.mass),
+        "com": rw.com, "inertia_origin": rw.inertia_origin, "inertia_com": rw.inertia_com,
+        "m_trans_flex": rw.m_trans_flex, "m_rot_flex": rw.m_rot_flex,
+        "Mtt_data": rw.M_tt.data, "Mtt_indices": rw.M_tt.indices, "Mtt_indptr": rw.M_tt.indptr,
+        "element_mass": np.array(json.dumps(rw.element_mass)),
+    }
+    for k, v in rw.cms_data.items():
+        arrs["cms__" + k] = np.asarray(v)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, **arrs)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _load(design: Design, path: Path, key: str) -> ReducedWing | None:
+    try:
+        z = np.load(path, allow_pickle=False)
+        if str(z["key"]) != key:
+            return None
+        split = lambda flat, ln: np.split(flat, np.cumsum(ln)[:-1])  # noqa: E731
+        rows = split(z["rows_flat"], z["rows_len"])
+        sets = dict(zip([str(s) for s in z["set_names"]], split(z["sets_flat"], z["sets_len"])))
+        mesh = Mesh(nodes=z["nodes"], triangles=z["triangles"], beams=z["beams"],
+                    beam_stiffener=z["beam_stiffener"], node_sets=sets, stations=z["stations"],
+                    rows=rows)
+        n3 = 3 * len(z["nodes"])
+        M_tt = sp.csr_matrix((z["Mtt_data"], z["Mtt_indices"], z["Mtt_indptr"]), shape=(n3, n3))
+        cms = {k[5:]: z[k] for k in z.files if k.startswith("cms__")}
+        return ReducedWing(
+            design=design, mesh=mesh, omega2=z["omega2"], phi=z["phi"], psi_c=z["psi_c"],
+            mass=float(z["mass"]), com=z["com"], inertia_origin=z["inertia_origin"],
+            inertia_com=z["inertia_com"], m_trans_flex=z["m_trans_flex"],
+            m_rot_flex=z["m_rot_flex"], M_tt=M_tt,
+            element_mass=json.loads(str(z["element_mass"])), cms_data=cms)
+    except (OSError, KeyError, ValueError):  # unreadable/corrupt: rebuild
+        return None
+
+
+def reduce_wing(design: Design | str | Path, n_modes: int | None = None,
+                use_cache: bool = True) -> ReducedWing:
+    """FE model + Craig-Bampton reduction of a design (name, path or Design), cached."""
+    if not isinstance(design, Design):
+        design = load_design(design)
+    if n_modes is not None and (not isinstance(n_modes, (int, np.integer)) or n_modes <= 0):
+        raise InputError(f"must be a positive integer, got {n_modes!r}", "modes")
+    n = design.reduction["n_modes"] if n_modes is None else int(n_modes)
+    t0 = time.perf_counter()
+    if use_cache:
+        key = cache_key(design, n)
+        path = cache_dir() / f"{design.name}-{key[:20]}.npz"
+        if path.exists():
+            rw = _load(design, path, key)
+            if rw is not None:
+                rw.info = {"cache": "hit", "cache_file": str(path), "cache_key": key,
+                           "t_total_s": time.perf_counter() - t0}
+                return rw
+        rw = compute_reduced_wing(design, n)
+        try:
+            _save(rw, path, key)
+            rw.info.update({"cache": "stored", "cache_file": str(path), "cache_key": key})
+        except OSError as e:  # read-only home etc.: work without cache
+            rw.info.update({"cache": f"not stored ({e})"})
+        return rw
+    rw = compute_reduced_wing(design, n)
+    rw.info["cache"] = "off"
+    return rw
