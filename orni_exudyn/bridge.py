@@ -74,8 +74,9 @@ def ffrf_interface_data(rw) -> dict:
 def ffrf_interface(rw) -> ObjectFFRFreducedOrderInterface:
     """An ObjectFFRFreducedOrderInterface of the reduced wing (from its cached data)."""
     cms = ObjectFFRFreducedOrderInterface()
-    data = rw.cms_data or ffrf_interface_data(rw)
-    cms.SetWithDictionary(dict(data))
+    data = dict(rw.cms_data or ffrf_interface_data(rw))
+    data.setdefault("postProcessingModes", {})
+    cms.SetWithDictionary(data)
     return cms
 
 
@@ -123,6 +124,6 @@ def exudyn_body_mass_properties(rw) -> dict:
     """Mass, COM and inertia as stored in the Exudyn object (what the simulation uses)."""
     SC, mbs, body = clamped_exudyn_model(rw)
     o = mbs.GetObject(body["oFFRFreducedOrder"])
-    return {"mass": float(o["physicsMass"]), "com": np.asarray(o["physicsCenterOfMass"]),
-            "inertia_origin": np.asarray(o["physicsInertia"]),
+    return {"mass": float(o["mass"]), "com": np.asarray(o["centerOfMass"]),
+            "inertia_origin": np.asarray(o["inertia"]),
             "mPhitTPsi": np.asarray(o["mPhitTPsi"]), "mXRefTildePsi": np.asarray(o["mXRefTildePsi"])}

@@ -216,6 +216,8 @@ def _save(rw: ReducedWing, path: Path, key: str) -> None:
         "element_mass": np.array(json.dumps(rw.element_mass)),
     }
     for k, v in rw.cms_data.items():
+        if k == "postProcessingModes":  # a dict (empty for us); restored by the bridge
+            continue
         arrs["cms__" + k] = np.asarray(v)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")

@@ -265,6 +265,17 @@ def _patch_in_3d(nodes):
     return nodes @ Q_GENERAL.T + np.array([0.3, 0.1, -0.2])
 
 
+def _assert_patch_solution(u, exact):
+    """Interior solution equals the exact field.  The coupled membrane/bending/drilling
+    system is ill-conditioned (drilling ~1e-3 E t A, bending ~E t^3 vs membrane E t:
+    cond ~ 1e8), so round-off is ~1e-16 * cond: translations are checked to 1e-9 and
+    rotations to 1e-7 of their own magnitude."""
+    trn = np.arange(u.size) % 6 < 3
+    for sel, tol in ((trn, 1e-9), (~trn, 1e-7)):
+        np.testing.assert_allclose(u[sel], exact[sel], rtol=0,
+                                   atol=tol * np.abs(exact[sel]).max())
+
+
 def test_membrane_patch_test_3d():
     """Linear in-plane displacement field on a distorted patch in a general
     orientation: the interior solution is exact and interior forces balance
@@ -286,7 +297,7 @@ def test_membrane_patch_test_3d():
     inner_dofs = dofs_of(inner, range(6))
     assert np.abs(f[inner_dofs]).max() < 1e-9 * np.abs(f).max()
     u = solve_prescribed(K, exact, dofs_of(bnd, range(6)))
-    np.testing.assert_allclose(u, exact, rtol=0, atol=1e-9 * np.abs(exact).max())
+    _assert_patch_solution(u, exact)
     # strain energy = A eps^T D_m eps exactly
     eps = np.array([G[0, 0], G[1, 1], G[0, 1] + G[1, 0]])
     Dm = E_AL * t / (1 - NU_AL ** 2) * np.array(
@@ -348,7 +359,7 @@ def test_bending_patch_test_3d():
     f = K @ exact
     assert np.abs(f[dofs_of(inner, range(6))]).max() < 1e-9 * np.abs(f).max()
     u = solve_prescribed(K, exact, dofs_of(bnd, range(6)))
-    np.testing.assert_allclose(u, exact, rtol=0, atol=1e-9 * np.abs(exact).max())
+    _assert_patch_solution(u, exact)
     kappa = np.array([2 * a, 2 * c, 2 * b])             # |w,xx, w,yy, 2 w,xy| (sign irrelevant)
     Db = E_AL * t ** 3 / (12 * (1 - NU_AL ** 2)) * np.array(
         [[1, NU_AL, 0], [NU_AL, 1, 0], [0, 0, (1 - NU_AL) / 2]])
@@ -404,7 +415,12 @@ LEISSA_CFFF = np.array([3.492, 8.525, 21.43, 27.33, 31.11])
 def test_leissa_cantilever_plate():
     """C-F-F-F square plate (a = 0.1 m, h = 0.5 mm, aluminium, nu = 0.3), 16x16
     divisions, consistent mass: first five frequency parameters within 3 % of Leissa.
-    (The tiny lumped rotary inertia ~ h^2/a^2 = 2.5e-5 is negligible.)"""
+    (The tiny lumped rotary inertia ~ h^2/a^2 = 2.5e-5 is negligible.)
+
+    Measured at 16x16: -0.61, -0.14, -0.39, -0.04, -0.02 %.  Under refinement the
+    element converges to 3.4711, 8.508, 21.30, 27.23, 30.99 (32x32), i.e. about
+    0.6 % below Leissa's 36-term Ritz values, which are upper bounds; the
+    3 % band covers the element's discretisation error plus that reference spread."""
     lam = _leissa_cantilever(16)
     err = lam / LEISSA_CFFF - 1.0
     print("\nLeissa CFFF lambda:", np.round(lam, 4), "rel err:", np.array2string(err, precision=4))

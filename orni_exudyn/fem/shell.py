@@ -54,7 +54,7 @@ discrete Kirchhoff constraints:
 * at the mid-side ``k`` of side ``i -> j`` (length ``l``, unit tangent ``s``,
   unit normal ``n``): the tangential component equals ``-dw/ds`` of the cubic
   Hermite interpolation of ``w`` along the side,
-  ``beta_s,k = 3/(2l) (w_i - w_j) + (beta_s,i + beta_s,j)/4``,
+  ``beta_s,k = 3/(2l) (w_i - w_j) - (beta_s,i + beta_s,j)/4``,
   and the normal component varies linearly,
   ``beta_n,k = (beta_n,i + beta_n,j)/2``.
 
@@ -86,8 +86,12 @@ stiffness ``k_drill = drill_factor * E * t * A`` (units N m / rad) is added.
   per free element (in-plane rotation decoupled from ``rz``), and a uniform-
   ``rz`` mode for a free flat assembly.
 
-With the default ``drill_factor = 1e-3`` the drilling term changes physical
-in-plane/bending responses by well under 0.1 %.
+The coupled form is the default because the relative form leaves the extra
+zero mode described above (a free element would have 7 zero eigenvalues).
+With the default ``drill_factor = 1e-3`` the coupled term stiffens in-plane
+bending of a 40x4 strip by about 0.05 % (the effect scales linearly with
+``drill_factor`` and with the strain gradient per element); it has no effect
+on out-of-plane bending of a flat plate, and none on constant-strain states.
 
 Mass
 ----
@@ -169,6 +173,12 @@ _P = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 _T_CORNER = np.zeros((6, 9))
 for _i in range(3):
     _T_CORNER[2 * _i:2 * _i + 2, 3 * _i:3 * _i + 3] = _P
+
+# plane-stress constitutive pattern: D/(E t) = (_D_ONE + nu _D_NU) / (1 - nu^2)
+_D_ONE = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.5]])
+_D_NU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -0.5]])
+_SIGN_W = np.array([-1.0, 1.0, 1.0])
+_EYE3 = np.eye(3)
 
 # drilling residual rows acting on the local rz DOFs
 _B_DRILL_COUPLED = np.zeros((3, 18))          # rz_i (- omega added per element)
@@ -371,16 +381,10 @@ def _kernel(xyz, E, nu, t, rho, kdf, nsm, coupled, offset=0):
     Gxy = -0.75 * sn * cs
     # mid-side beta_k = 1.5/l s (w_i - w_j) + G (beta_i + beta_j), beta = (ry, -rx):
     # per side m, coefficient rows (bx, by) x dofs (w, rx, ry): C+ for node i, C- for node j
-    Cs = np.zeros((3, ne, 2, 3))
-    Cs[:, :, 0, 1] = -Gxy.T
-    Cs[:, :, 0, 2] = Gxx.T
-    Cs[:, :, 1, 1] = -Gyy.T
-    Cs[:, :, 1, 2] = Gxy.T
-    Cw = 1.5 * inv_l.T
-    Cp = Cs.copy()
-    Cp[:, :, 0, 0] = Cw * cs.T
-    Cp[:, :, 1, 0] = Cw * sn.T
-    Cs[:, :, :, 0] = -Cp[:, :, :, 0]
+    Cw = 1.5 * inv_l
+    Cp = (np.stack((Cw * cs, -Gxy, Gxx, Cw * sn, -Gyy, Gxy))  # (comp*dof, ne, side)
+          .reshape(2, 3, ne, 3).transpose(3, 2, 0, 1))      # (side, ne, comp, dof)
+    Cs = Cp * _SIGN_W                                       # node j: w-term negated
     # T12: beta (6 quadratic nodes x (bx, by)) from the 9 DKT DOFs [w, rx, ry] x 3 corners
     T12 = np.zeros((ne, 12, 9))
     T12[:, :6] = _T_CORNER
@@ -403,17 +407,13 @@ def _kernel(xyz, E, nu, t, rho, kdf, nsm, coupled, offset=0):
     Bg = np.matmul(B.reshape(ne, 90, 3), R).reshape(ne, 15, 18)
 
     # ---- generalised D (ne,5,3,3)
-    fac = 1.0 / (1.0 - nu * nu)
-    D0 = np.zeros((ne, 3, 3))
-    D0[:, 0, 0] = fac
-    D0[:, 1, 1] = fac
-    D0[:, 0, 1] = nu * fac
-    D0[:, 1, 0] = nu * fac
-    D0[:, 2, 2] = 0.5 * (1.0 - nu) * fac
+    if isinstance(nu, np.ndarray):
+        nu = nu[:, None, None]
+    D0 = (_D_ONE + nu * _D_NU) * (1.0 / (1.0 - nu * nu))  # plane-stress D / (E t)
     Dg = np.empty((ne, 5, 3, 3))
     Dg[:, 0] = D0 * (E * t * A)[:, None, None]
-    Dg[:, 1] = (kdf * E * t * A)[:, None, None] * np.eye(3)
-    Dg[:, 2:5] = (D0 * (E * t ** 3 / 12.0 * A / _NG)[:, None, None])[:, None]
+    Dg[:, 1] = (kdf * E * t * A)[:, None, None] * _EYE3
+    Dg[:, 2:5] = (D0 * (E * t ** 3 / 12.0 * A)[:, None, None])[:, None] * _GW[None, :, None, None]
     DB = (Dg @ Bg.reshape(ne, 5, 3, 18)).reshape(ne, 15, 18)
     K = np.swapaxes(Bg, 1, 2) @ DB
     K = 0.5 * (K + np.swapaxes(K, 1, 2))                 # exact symmetry

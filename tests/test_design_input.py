@@ -1,0 +1,154 @@
+"""Bad input: one clear error naming the cause and the field (API and CLI, exit status 2)."""
+import subprocess
+import sys
+
+import pytest
+
+from orni_exudyn import DesignError, InputError, load_design, reduce_wing
+from orni_exudyn.cli import main
+from orni_exudyn.design import validate
+
+
+def _err(raw, match):
+    with pytest.raises(DesignError, match=match):
+        validate(raw)
+
+
+def test_defaults_load():
+    for name in ("main_wing", "tail_wing"):
+        d = load_design(name)
+        assert d.name == name
+        assert d.calibrations, "every calibration of a shipped design is declared"
+
+
+def test_unknown_design_name():
+    with pytest.raises(DesignError, match="unknown design 'no_such_wing'"):
+        load_design("no_such_wing")
+
+
+def test_missing_and_unreadable_file(tmp_path):
+    with pytest.raises(DesignError, match="file not found"):
+        load_design(tmp_path / "missing.toml")
+    bad = tmp_path / "binary.toml"
+    bad.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(DesignError, match="cannot read|malformed"):
+        load_design(bad)
+
+
+def test_malformed_toml(tmp_path):
+    p = tmp_path / "broken.toml"
+    p.write_text("[design\nname = 'x'\n")
+    with pytest.raises(DesignError, match="malformed TOML"):
+        load_design(p)
+
+
+def test_unknown_key(raw_design):
+    raw = raw_design("tail_wing")
+    raw["skin"]["thicknes"] = 1e-4
+    _err(raw, r"field 'skin\.thicknes': unknown key")
+
+
+def test_unknown_section(raw_design):
+    raw = raw_design("tail_wing")
+    raw["skins"] = {}
+    _err(raw, "field 'skins': unknown section")
+
+
+def test_unknown_material(raw_design):
+    raw = raw_design("tail_wing")
+    raw["stiffeners"][0]["material"] = "unobtainium"
+    _err(raw, r"stiffeners\.STIF1\.material.*unknown material 'unobtainium'")
+
+
+@pytest.mark.parametrize("path,value,field", [
+    (("skin", "thickness"), 0.0, r"skin\.thickness"),
+    (("skin", "thickness"), -1e-5, r"skin\.thickness"),
+    (("materials", "carbon_STIF", "E"), -3e11, r"materials\.carbon_STIF\.E"),
+    (("materials", "nylon_tail", "rho"), 0.0, r"materials\.nylon_tail\.rho"),
+    (("materials", "nylon_tail", "nu"), 0.7, r"materials\.nylon_tail\.nu"),
+    (("mesh", "size"), 0.0, r"mesh\.size"),
+    (("planform", "span"), -0.1, r"planform\.span"),
+])
+def test_non_physical_values(raw_design, path, value, field):
+    raw = raw_design("tail_wing")
+    t = raw
+    for k in path[:-1]:
+        t = t[k]
+    t[path[-1]] = value
+    _err(raw, field + ".*non-physical")
+
+
+def test_wrong_type(raw_design):
+    raw = raw_design("tail_wing")
+    raw["skin"]["thickness"] = "thin"
+    _err(raw, r"skin\.thickness.*expected float")
+
+
+def test_stiffener_thickness_non_positive(raw_design):
+    raw = raw_design("main_wing")
+    raw["stiffeners"][0]["thickness"] = 0.0
+    _err(raw, r"stiffeners\[0\]\.thickness")
+
+
+def test_stiffener_outside_planform(raw_design):
+    raw = raw_design("main_wing")
+    raw["stiffeners"][2]["points"][1] = [-0.2, 0.14]  # behind the trailing edge
+    _err(raw, r"stiffeners\.EA1\.points\[1\].*outside the planform")
+
+
+def test_empty_interface_set(raw_design):
+    raw = raw_design("main_wing")
+    raw["interfaces"][1]["point"] = [-0.06, 0.05]
+    raw["interfaces"][1]["radius"] = 1e-5  # inside the wing but between nodes
+    d = validate(raw)
+    with pytest.raises(DesignError, match=r"interfaces\.J2.*selects no mesh node"):
+        reduce_wing(d, use_cache=False)
+
+
+def test_no_interfaces(raw_design):
+    raw = raw_design("tail_wing")
+    raw["interfaces"] = []
+    _err(raw, "interfaces")
+
+
+def test_mesh_too_coarse_for_modes(raw_design):
+    raw = raw_design("tail_wing")
+    raw["mesh"]["size"] = 0.05
+    d = validate(raw)
+    with pytest.raises(DesignError, match=r"mesh\.size.*too coarse"):
+        reduce_wing(d, n_modes=30, use_cache=False)
+
+
+def test_modes_non_positive_or_beyond_model():
+    with pytest.raises(InputError, match="modes"):
+        reduce_wing("tail_wing", n_modes=0)
+    with pytest.raises(InputError, match="modes"):
+        reduce_wing("tail_wing", n_modes=-3)
+    with pytest.raises((InputError, DesignError), match="modes|too coarse"):
+        reduce_wing("tail_wing", n_modes=100000)
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["modes", "no_such_wing"], "unknown design"),
+    (["modes", "tail_wing", "--modes", "0"], "positive integer"),
+    (["modes", "tail_wing", "--modes", "abc"], "positive integer"),
+    (["modes", "tail_wing", "--modes", "100000"], "modes|too coarse"),
+    (["modes", "/nonexistent/wing.toml"], "file not found"),
+    (["fly-to-the-moon"], "invalid choice"),
+])
+def test_cli_bad_input_exit_2_one_line(capsys, argv, match):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("orni-exudyn: error:")
+    assert len(err.splitlines()) == 1
+    assert __import__("re").search(match, err)
+
+
+def test_cli_no_traceback_subprocess(tmp_path):
+    p = tmp_path / "w.toml"
+    p.write_text("[design]\nname = 'w'\n")
+    r = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "modes", str(p)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert "missing required section" in r.stderr

@@ -1,0 +1,68 @@
+"""The Exudyn FFRF body built from the 6-DOF CB model: clamped eigenfrequencies, mass,
+centre of mass and inertia, and its weight carried at the clamp like an equivalent rigid body."""
+import numpy as np
+import pytest
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import exudyn.utilities as exuu
+
+from orni_exudyn.bridge import add_wing_body, clamped_exudyn_frequencies, exudyn_body_mass_properties
+
+
+@pytest.mark.parametrize("wing", ["main_wing", "tail_wing"])
+def test_clamped_eigenfrequencies_equal_cb(wing, request):
+    rw = request.getfixturevalue(wing)
+    f = clamped_exudyn_frequencies(rw)
+    assert len(f) == rw.n_modes
+    assert np.allclose(f, rw.frequencies_hz, rtol=1e-8)
+
+
+@pytest.mark.parametrize("wing", ["main_wing", "tail_wing"])
+def test_exudyn_object_has_fe_mass_properties(wing, request):
+    rw = request.getfixturevalue(wing)
+    mp = exudyn_body_mass_properties(rw)
+    assert mp["mass"] == pytest.approx(rw.mass, rel=1e-12)
+    assert np.allclose(mp["com"], rw.com, atol=1e-14)
+    assert np.allclose(mp["inertia_origin"], rw.inertia_origin, rtol=1e-12, atol=1e-18)
+    assert np.allclose(mp["mPhitTPsi"], rw.m_trans_flex, atol=1e-14)
+    assert np.allclose(mp["mXRefTildePsi"], -rw.m_rot_flex, atol=1e-14)
+
+
+def _static_clamp_reaction(add_body):
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    oG = mbs.AddObject(eii.ObjectGround())
+    mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oG))
+    node = add_body(mbs)
+    mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=node))
+    j = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mG, mW], constrainedAxes=[1] * 6))
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    mbs.SolveStatic(ss)
+    F = mbs.GetObjectOutput(j, exu.OutputVariableType.ForceLocal)
+    T = mbs.GetObjectOutput(j, exu.OutputVariableType.TorqueLocal)
+    return np.asarray(F), np.asarray(T)
+
+
+@pytest.mark.parametrize("wing", ["main_wing", "tail_wing"])
+def test_weight_at_clamp_equals_rigid_body_with_fe_mass_and_com(wing, request):
+    """Under gravity the clamp carries the weight m g and the moment of the weight about the
+    interface, exactly as a rigid body of the FE mass at the FE centre of mass (the elastic sag
+    changes the COM only along the gravity direction, which gives no moment)."""
+    rw = request.getfixturevalue(wing)
+    g = [0.0, 0.0, -9.81]
+    F1, T1 = _static_clamp_reaction(lambda mbs: add_wing_body(mbs, rw, gravity=g)["nRigidBody"])
+
+    def rigid(mbs):
+        inertia = exuu.RigidBodyInertia(mass=rw.mass, inertiaTensor=np.eye(3) * 1e-9, inertiaTensorAtCOM=True,
+                                                 com=rw.com)
+        b = mbs.CreateRigidBody(inertia=inertia, referencePosition=[0, 0, 0], gravity=g)
+        return mbs.GetObject(b)["nodeNumber"]
+
+    F2, T2 = _static_clamp_reaction(rigid)
+    W = rw.mass * 9.81
+    assert abs(F1[2]) == pytest.approx(W, rel=1e-9)
+    assert np.allclose(F1, F2, atol=1e-9 * W)
+    assert np.allclose(T1, T2, atol=1e-6 * W * 0.3)
