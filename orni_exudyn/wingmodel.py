@@ -130,7 +130,20 @@ class ReducedWing:
                            for n in self.design.reduction["interfaces"]},
             "calibrations": self.design.calibrations,
             "cache": self.info.get("cache"),
+            "design_hash": self.design.content_hash(),
+            "versions": versions(),
         }
+
+
+def versions() -> dict:
+    """Versions of everything that made a result (written with every output)."""
+    import platform
+
+    import scipy
+
+    return {"orni_exudyn": __version__, "exudyn": _exudyn_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "python": platform.python_version(),
+            "code_hash": code_version_hash()[:16]}
 
 
 def code_version_hash() -> str:

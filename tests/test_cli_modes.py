@@ -1,0 +1,45 @@
+"""`orni-exudyn modes` and `orni-exudyn run` on the shipped designs."""
+import json
+
+import pytest
+
+from orni_exudyn.cli import main
+
+KEYS = {"design", "mass_kg", "center_of_mass_m", "n_nodes", "n_elements", "n_modes",
+        "frequencies_hz", "first_bending_mode", "versions"}
+
+
+@pytest.mark.parametrize("name,n", [("tail_wing", 3), ("main_wing", 25)])
+def test_modes_json(capsys, name, n):
+    assert main(["modes", name, "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert KEYS <= set(s)
+    assert s["design"] == name and s["n_modes"] == n == len(s["frequencies_hz"])
+    assert len(s["center_of_mass_m"]) == 3
+    assert s["frequencies_hz"] == sorted(s["frequencies_hz"])
+
+
+def test_modes_option_and_plots(capsys, tmp_path):
+    assert main(["modes", "tail_wing", "--modes", "6", "--json", "--plot", str(tmp_path)]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["n_modes"] == 6
+    for f in ("tail_wing_mesh.png", "tail_wing_modes.png"):
+        p = tmp_path / f
+        assert p.stat().st_size > 10_000 and p.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_modes_design_path(capsys, tmp_path):
+    from orni_exudyn.design import design_dir
+
+    p = tmp_path / "my_tail.toml"
+    p.write_text((design_dir() / "tail_wing.toml").read_text()
+                 .replace('name = "tail_wing"', 'name = "my_tail"'))
+    assert main(["modes", str(p), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["design"] == "my_tail"
+
+
+def test_run_main_job(capsys, tmp_path):
+    assert main(["run", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "modes_summary.json").read_text())
+    assert set(s) == {"main_wing", "tail_wing"}
+    assert (tmp_path / "main_wing_modes.png").exists()
