@@ -66,8 +66,12 @@ class ReducedWing:
         return self.phi.reshape(N, 6, -1)[:, :3, :].reshape(3 * N, -1)
 
     def classify_modes(self) -> list[dict]:
-        """Per mode: out-of-plane share of the translational norm, mirror symmetry about y=0
-        (symmetric planforms) and a bending/twist/in-plane label."""
+        """Per mode: out-of-plane share of the translational norm and a label.
+
+        Symmetric planforms: 'bending' (mirror-symmetric u_z) or 'antisymmetric'. Half wings:
+        'skin' when the leading edge moves < 20 % of the largest u_z (trailing-edge/panel
+        mode), else 'bending' when leading and trailing edge move together, 'twist' when
+        against each other. 'in-plane' when u_z carries < 50 % of the motion."""
         X = self.mesh.nodes
         out = []
         sym = self.design.planform["symmetric"]
@@ -97,7 +101,12 @@ class ReducedWing:
                 corr = float(w_le @ w_te / max(np.linalg.norm(w_le) * np.linalg.norm(w_te),
                                                 1e-300))
                 d["le_te_correlation"] = corr
-                d["kind"] = "bending" if corr > 0.5 else "twist"
+                le_share = float(np.abs(w_le).max() / max(np.abs(u[:, 2]).max(), 1e-300))
+                d["leading_edge_share"] = le_share
+                if le_share < 0.2:  # the spar hardly moves: a skin / trailing-edge mode
+                    d["kind"] = "skin"
+                else:
+                    d["kind"] = "bending" if corr > 0.5 else "twist"
             out.append(d)
         return out
 

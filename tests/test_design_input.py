@@ -98,8 +98,10 @@ def test_stiffener_outside_planform(raw_design):
 
 def test_empty_interface_set(raw_design):
     raw = raw_design("main_wing")
-    raw["interfaces"][1]["point"] = [-0.06, 0.05]
-    raw["interfaces"][1]["radius"] = 1e-5  # inside the wing but between nodes
+    # an oblique segment (not along a station, so no node is forced onto it), thinner than
+    # the mesh: inside the wing but between nodes
+    raw["interfaces"][1] = {"name": "J2", "segment": [[-0.0601, 0.0503], [-0.0611, 0.0517]],
+                            "tolerance": 1e-6}
     d = validate(raw)
     with pytest.raises(DesignError, match=r"interfaces\.J2.*selects no mesh node"):
         reduce_wing(d, use_cache=False)

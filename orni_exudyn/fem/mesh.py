@@ -3,7 +3,8 @@
 Algorithm (all in the wing reference frame, z_W = 0, flat wing):
 
 1. Spanwise *stations* y_i: the planform ends, every stiffener vertex, every crossing of two
-   stiffeners, y = 0 of a symmetric planform, and uniform fill-in stations of spacing <= h.
+   stiffeners, every interface point (and the ends of interface segments along a station),
+   y = 0 of a symmetric planform, and uniform fill-in stations of spacing <= h.
 2. Each station is a chordwise *row* of nodes from the leading edge (index 0) to the trailing
    edge (last). The row contains, as forced nodes, the points where stiffeners cross the station;
    the gaps between forced nodes are filled with nodes of spacing <= h. A row whose chord is
@@ -84,6 +85,16 @@ def generate_mesh(design) -> Mesh:
         raise DesignError(f"mesh size {h:g} m is larger than the wing itself", "mesh.size",
                           design.source)
     segs = _segments(design.stiffeners)
+    # interface geometry that must coincide with nodes: points, and the ends of segments
+    # that lie along a station (so a clamp length does not depend on the mesh size)
+    if_pts = []
+    for it in design.interfaces:
+        if it["point"] is not None:
+            if_pts.append(tuple(it["point"]))
+        else:
+            a, b = it["segment"]
+            if abs(a[1] - b[1]) < _EPS:
+                if_pts += [tuple(a), tuple(b)]
 
     # 1. stations
     forced = [pf.y_min, pf.y_max]
@@ -91,6 +102,7 @@ def generate_mesh(design) -> Mesh:
         forced.append(0.0)
     for _, a, b in segs:
         forced += [a[1], b[1]]
+    forced += [p[1] for p in if_pts]
     for i in range(len(segs)):
         for j in range(i + 1, len(segs)):
             p = _seg_intersection(segs[i][1], segs[i][2], segs[j][1], segs[j][2])
@@ -121,6 +133,10 @@ def generate_mesh(design) -> Mesh:
                 t = (y - a[1]) / (b[1] - a[1])
                 xs_forced.append(a[0] + t * (b[0] - a[0]))
                 owners.append((g, "x"))
+        for px, py in if_pts:
+            if abs(py - y) < _EPS and xt - _EPS <= px <= xl + _EPS:
+                xs_forced.append(px)
+                owners.append((-1, "interface"))
         if xl - xt < 1e-7:  # collapsed tip
             idx = len(nodes)
             nodes.append((xl, y))
