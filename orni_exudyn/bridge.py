@@ -17,9 +17,11 @@ translational points are not exact with the exact 6-DOF value:
 - the first-order couplings ``mPhitTPsi = T_t^T M Phi`` and
   ``mXRefTildePsi = -(T_r^T M Phi)`` (Exudyn's sign: ``xRefTilde^T M Psi``).
 
-The second-order terms (``mPsiTildePsi``, ``mPsiTildePsiTilde``, ``mPhitTPsiTilde``,
-``mXRefTildePsiTilde``) stay as Exudyn computes them from ``M_tt``: they omit the small rotary
-inertia of the beam sections and the shell's rotational DOFs.
+``mPhitTPsiTilde`` is set to ``[skew(S_1) ... skew(S_m)]`` with the exact first moments
+``S_j`` (consistent with ``mPhitTPsi``; otherwise the centre of mass of the discrete model drifts
+from free fall by 5e-4 of the elastic first moment). The other second-order terms
+(``mPsiTildePsi``, ``mPsiTildePsiTilde``, ``mXRefTildePsiTilde``) stay as Exudyn computes them
+from ``M_tt``: they omit the small rotary inertia of the beam sections and shells.
 """
 from __future__ import annotations
 
@@ -65,6 +67,10 @@ def ffrf_interface_data(rw) -> dict:
     cms.inertiaLocal = np.asarray(rw.inertia_origin, float).copy()
     cms.mPhitTPsi = np.asarray(rw.m_trans_flex, float).copy()
     cms.mXRefTildePsi = -np.asarray(rw.m_rot_flex, float).copy()
+    # keep the second-order translational term consistent with the exact first moment:
+    # Phit^T M PsiTilde = [skew(S_1), ..., skew(S_m)] for a direction-isotropic mass; using the
+    # exact S here makes the discrete model's centre of mass obey m a_com = sum F exactly.
+    cms.mPhitTPsiTilde = np.hstack([_skew(cms.mPhitTPsi[:, j]) for j in range(m)])
     nr = cms.nODE2rigid
     cms.massMatrixFFRFreduced[0:3, 0:3] = cms.Mtt
     cms.massMatrixFFRFreduced[nr:, nr:] = cms.massMatrixReduced

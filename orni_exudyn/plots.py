@@ -84,3 +84,27 @@ def plot_modes(reduced, path: Path, n: int = 6) -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_flight(result, path: Path) -> Path:
+    """Fig. 7-style time histories: imposed wing motion, tail-tip response, pitch, forward
+    speed, vertical speed, altitude."""
+    plt = _plt()
+    t = result.t
+    panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("tail_tip_dz_m", "tail-tip elastic dz [m]"),
+              ("pitch_deg", "pitch θ [deg]"), ("vx_mps", "forward speed [m/s]"),
+              ("vz_mps", "vertical speed [m/s]"), ("z_m", "altitude [m]")]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 11), sharex=True)
+    for ax, (k, lab) in zip(axes, panels):
+        ax.plot(t, result[k], lw=0.8)
+        ax.set_ylabel(lab, fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    st = result.status
+    fig.suptitle(f"f = {result.frequency_hz:g} Hz, dof = {result.config['dof']}"
+                 + ("" if st["ok"] else f"  (stopped: {st['reason']})"), fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -304,3 +304,35 @@ def reduce_wing(design: Design | str | Path, n_modes: int | None = None,
     rw = compute_reduced_wing(design, n)
     rw.info["cache"] = "off"
     return rw
+
+
+def mirror_wing(rw: ReducedWing) -> ReducedWing:
+    """The wing mirrored about its x-z plane (y -> -y): the right main wing from the left.
+
+    Positions and translations are vectors (y component flips), nodal rotations are pseudo-
+    vectors (x and z components flip); triangles are re-ordered so that their normal stays +z.
+    Every mass property transforms exactly, so nothing is recomputed from the FE model."""
+    import copy
+
+    S3 = np.diag([1.0, -1.0, 1.0])   # proper vectors
+    P3 = np.diag([-1.0, 1.0, -1.0])  # pseudo-vectors (rotations)
+    N = rw.n_nodes
+    s6 = np.tile(np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0]), N)
+    m = rw.mesh
+    mesh = Mesh(nodes=m.nodes @ S3, triangles=m.triangles[:, [0, 2, 1]].copy(), beams=m.beams,
+                beam_stiffener=m.beam_stiffener, node_sets=m.node_sets, stations=-m.stations,
+                rows=m.rows)
+    s3 = np.tile(np.array([1.0, -1.0, 1.0]), N)
+    M_tt = sp.diags(s3) @ rw.M_tt @ sp.diags(s3)
+    out = ReducedWing(
+        design=rw.design, mesh=mesh, omega2=rw.omega2, phi=rw.phi * s6[:, None],
+        psi_c=(s6[:, None] * rw.psi_c) @ np.diag([1, -1, 1, -1, 1, -1.0]), mass=rw.mass,
+        com=S3 @ rw.com, inertia_origin=S3 @ rw.inertia_origin @ S3,
+        inertia_com=S3 @ rw.inertia_com @ S3, m_trans_flex=S3 @ rw.m_trans_flex,
+        m_rot_flex=P3 @ rw.m_rot_flex, M_tt=M_tt.tocsr(), element_mass=rw.element_mass,
+        info=dict(rw.info, mirrored=True))
+    out.info = copy.deepcopy(out.info)
+    from .bridge import ffrf_interface_data
+
+    out.cms_data = ffrf_interface_data(out)
+    return out

@@ -1,0 +1,337 @@
+"""Exudyn flight model: rigid fuselage, two flapping CB-FFRF main wings, a CB-FFRF tail.
+
+Bodies and joints (paper Sec. II.B, Fig. 3; frames in AXES.md):
+
+- fuselage: rigid body whose node is the vehicle CG (origin of B), gravity on;
+- left / right main wing: ``ObjectFFRFreducedOrder`` bodies from the main-wing design (the
+  right one mirrored), reference frames at J1 / J1 mirrored, joined to the fuselage by an
+  ``ObjectJointGeneric`` with all 6 axes locked and the rotation offset ``±kappa(t)`` about
+  x_B: the flapping angle is imposed exactly at position level (exudyn-facts §4);
+- tail: ``ObjectFFRFreducedOrder`` from the tail design at J3, locked joint with the offset
+  ``delta_e(t)`` about y_B (trailing edge up positive), changeable during a run with a C2 ramp;
+- degrees of freedom: ``longitudinal`` (a generic joint to ground locks y, roll and yaw),
+  ``6dof`` (free), ``tethered`` (CG held at a fixed pitch, optionally moving at constant speed
+  along x_G, like a wind-tunnel mount);
+- hand launch: a force at the CG during ``launch_time``; every body starts with the launch
+  speed along x_G.
+
+Per-step loads: ``FlightModel.load_hooks`` is a list of callables ``hook(model, t)`` run in the
+preStep user function (state of the start of the step, loads applied during the step); the
+aerodynamics plug in there. Divergence (NaN, Newton failure, |pitch| > 90 deg, altitude below
+the floor) stops the run with one message and keeps what was computed.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import exudyn.utilities as exuu
+
+from .bridge import add_wing_body
+from .errors import InputError
+from .kinematics import Flapping, smoothstep5
+from .vehicle import (LAUNCH_SETTINGS, VEHICLE_SETTINGS, box_inertia, check_settings,
+                      pitch_from_rotation, rot_x, rot_y)
+from .wingmodel import ReducedWing, mirror_wing, reduce_wing
+
+DOF_MODES = ("longitudinal", "6dof", "tethered")
+OVT = exu.OutputVariableType
+
+#: default time step (s): see README "Time step" (studies/timestep_convergence.py)
+DEFAULT_DT = 1e-3
+
+
+@dataclass
+class FlightConfig:
+    frequency_hz: float = 12.0
+    duration: float = 2.0
+    dt: float = DEFAULT_DT
+    dof: str = "longitudinal"
+    vehicle: dict = field(default_factory=dict)
+    launch: dict = field(default_factory=dict)
+    aero: bool = True
+    tether_pitch_deg: float = 0.0
+    tether_speed: float = 0.0
+    floor_altitude: float = 0.0
+    progress: bool = False
+    main_design: str = "main_wing"
+    tail_design: str = "tail_wing"
+    spectral_radius: float = 0.8
+
+    def validated(self) -> "FlightConfig":
+        def num(name, lo, hi, lo_open=False):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(f"expected a finite number, got {v!r}", name)
+            if v < lo or v > hi or (lo_open and v == lo):
+                raise InputError(f"{v!r} is out of range ({lo} {'<' if lo_open else '<='} value"
+                                 f" <= {hi})", name)
+        num("frequency_hz", 0.0, 40.0)
+        num("duration", 0.0, 3600.0, lo_open=True)
+        num("dt", 0.0, 0.05, lo_open=True)
+        if self.dt > self.duration:
+            raise InputError("the time step is longer than the duration", "dt")
+        if self.dof not in DOF_MODES:
+            raise InputError(f"unknown dof {self.dof!r} (choose {', '.join(DOF_MODES)})", "dof")
+        num("tether_pitch_deg", -60.0, 60.0)
+        num("tether_speed", 0.0, 30.0)
+        num("floor_altitude", -1e4, 1e4)
+        num("spectral_radius", 0.0, 1.0)
+        self.vehicle = check_settings(self.vehicle, VEHICLE_SETTINGS)
+        self.launch = check_settings(self.launch, LAUNCH_SETTINGS)
+        return self
+
+
+@dataclass
+class WingBody:
+    name: str
+    rw: ReducedWing
+    side: float                 # +1 left / tail, -1 right
+    body: dict                  # Exudyn dict (nRigidBody, nGenericODE2, oFFRFreducedOrder)
+    joint: int = -1
+    position0: np.ndarray = None
+    sensors: dict = field(default_factory=dict)
+
+
+class FlightModel:
+    """Build with a FlightConfig; ``run()`` integrates and returns a FlightResult."""
+
+    def __init__(self, config: FlightConfig, main: ReducedWing | None = None,
+                 tail: ReducedWing | None = None):
+        self.cfg = config.validated()
+        v, L = self.cfg.vehicle, self.cfg.launch
+        self.main = main if main is not None else reduce_wing(self.cfg.main_design)
+        self.tail = tail if tail is not None else reduce_wing(self.cfg.tail_design)
+        self.main_right = mirror_wing(self.main)
+        self.flap = Flapping(self.cfg.frequency_hz, math.radians(v["kappa_mean_deg"]),
+                             math.radians(v["kappa_amplitude_deg"]), v["ramp_time"])
+        self._tail_from = math.radians(v["tail_angle_deg"])
+        self._tail_to = self._tail_from
+        self._tail_t0 = 0.0
+        self.load_hooks: list = []
+        self.stop_reason: str | None = None
+        self.stop_time: float | None = None
+        self._build()
+
+    # ------------------------------------------------------------------ tail deflection
+    def tail_angle(self, t: float) -> float:
+        """Commanded delta_e (rad) at time t (C2 ramp between set values)."""
+        T = self.cfg.vehicle["tail_ramp_time"]
+        if T <= 0 or t >= self._tail_t0 + T:
+            return self._tail_to
+        r = smoothstep5((t - self._tail_t0) / T)[0]
+        return self._tail_from + r * (self._tail_to - self._tail_from)
+
+    def set_tail_angle(self, deg: float, t_now: float) -> None:
+        """Change the tail mean deflection during a run (smooth C2 ramp from now on)."""
+        if not (math.isfinite(deg) and -45 <= deg <= 45):
+            raise InputError(f"tail angle {deg!r} deg out of range [-45, 45]", "tail_angle_deg")
+        self._tail_from = self.tail_angle(t_now)
+        self._tail_to = math.radians(deg)
+        self._tail_t0 = t_now
+
+    # ------------------------------------------------------------------ build
+    def _build(self) -> None:
+        cfg, v, L = self.cfg, self.cfg.vehicle, self.cfg.launch
+        self.SC = exu.SystemContainer()
+        mbs = self.mbs = self.SC.AddSystem()
+        g = [0.0, 0.0, -v["gravity"]]
+        if cfg.dof == "tethered":
+            theta0, U0 = math.radians(cfg.tether_pitch_deg), cfg.tether_speed
+        else:
+            theta0, U0 = math.radians(L["initial_pitch_deg"]), L["launch_speed"]
+        A0 = rot_y(-theta0)  # nose up = negative rotation about y_B (AXES.md)
+        p0 = np.array([0.0, 0.0, L["initial_altitude"]])
+        vel0 = [U0, 0.0, 0.0]
+        self.A_fus0, self.p0 = A0, p0
+
+        J1 = np.array(v["J1"])
+        J1r = J1 * [1, -1, 1]
+        J3 = np.array(v["J3"])
+        km = math.radians(v["kappa_mean_deg"])
+        de0 = math.radians(v["tail_angle_deg"])
+        # wing reference placements in B (undeformed, at t = 0)
+        A_BW = {"left": rot_x(km), "right": rot_x(-km), "tail": rot_y(de0)}
+        r_BW = {"left": J1, "right": J1r, "tail": J3}
+        rws = {"left": self.main, "right": self.main_right, "tail": self.tail}
+        # fuselage centre of mass such that the vehicle CG is the origin of B
+        mf = v["fuselage_mass"]
+        first = sum(rw.mass * (r_BW[k] + A_BW[k] @ rw.com) for k, rw in rws.items())
+        self.r_fus_com__B = -first / mf
+        self.total_mass = mf + sum(rw.mass for rw in rws.values())
+        I_fus = box_inertia(mf, v["fuselage_length"], v["fuselage_width"], v["fuselage_height"])
+        inertia = exuu.RigidBodyInertia(mass=mf, inertiaTensor=I_fus, com=self.r_fus_com__B,
+                                        inertiaTensorAtCOM=True)
+        self.oFus = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(p0),
+                                        referenceRotationMatrix=A0, initialVelocity=vel0,
+                                        gravity=g)
+        self.nFus = mbs.GetObject(self.oFus)["nodeNumber"]
+        mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
+        oGround = mbs.AddObject(eii.ObjectGround())
+
+        beta = v["structural_damping"]
+        self.wings: dict[str, WingBody] = {}
+        for key in ("left", "right", "tail"):
+            rw = rws[key]
+            pos = p0 + A0 @ r_BW[key]
+            body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
+                                 gravity=g, stiffness_damping=beta, name=key)
+            wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
+            mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.oFus,
+                                                   localPosition=list(r_BW[key])))
+            mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
+            if key == "tail":
+                uf = lambda mbs_, t, i, p: [0, 0, 0, 0, self.tail_angle(t), 0]  # noqa: E731
+                uf_t = lambda mbs_, t, i, p: [0, 0, 0, 0, 0, 0]  # noqa: E731
+            else:
+                s = wb.side
+                uf = (lambda s: lambda mbs_, t, i, p: [0, 0, 0, s * self.flap.kappa(t), 0, 0])(s)
+                uf_t = (lambda s: lambda mbs_, t, i, p:
+                        [0, 0, 0, s * self.flap.kappa_dot(t), 0, 0])(s)
+            wb.joint = mbs.AddObject(eii.ObjectJointGeneric(
+                markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf,
+                offsetUserFunction_t=uf_t))
+            self.wings[key] = wb
+
+        # degrees of freedom of the fuselage
+        mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround, localPosition=list(p0)))
+        self.jFus = None
+        if cfg.dof == "longitudinal":
+            self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
+                markerNumbers=[mG, mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1],
+                rotationMarker0=A0))
+        elif cfg.dof == "tethered":
+            U = cfg.tether_speed
+            d_J0 = A0.T  # offset is expressed in the joint frame (= attitude A0)
+
+            def off(mbs_, t, i, p, U=U, R=d_J0):
+                d = R @ np.array([U * t, 0.0, 0.0])
+                return [d[0], d[1], d[2], 0, 0, 0]
+
+            def off_t(mbs_, t, i, p, U=U, R=d_J0):
+                d = R @ np.array([U, 0.0, 0.0])
+                return [d[0], d[1], d[2], 0, 0, 0]
+
+            self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
+                markerNumbers=[mG, mFusNode], constrainedAxes=[1] * 6, rotationMarker0=A0,
+                offsetUserFunction=off, offsetUserFunction_t=off_t))
+
+        # hand launch force at the CG (set each step in preStep)
+        self.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=mFusNode,
+                                                       loadVector=[0, 0, 0]))
+        a = math.radians(L["launch_angle_deg"])
+        self.F_launch = L["launch_force"] * np.array([math.cos(a), 0.0, math.sin(a)])
+        if cfg.dof == "tethered":
+            self.F_launch = np.zeros(3)
+
+        self._add_sensors()
+        mbs.SetPreStepUserFunction(self._pre_step)
+        mbs.Assemble()
+
+    def _add_sensors(self) -> None:
+        mbs = self.mbs
+        S = lambda **kw: mbs.AddSensor(eii.SensorNode(storeInternal=True, **kw))  # noqa: E731
+        self.sFus = {k: S(nodeNumber=self.nFus, outputVariableType=o) for k, o in (
+            ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
+            ("omega", OVT.AngularVelocity))}
+        for key, wb in self.wings.items():
+            n = wb.body["nRigidBody"]
+            wb.sensors = {k: S(nodeNumber=n, outputVariableType=o) for k, o in (
+                ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
+                ("omega", OVT.AngularVelocity))}
+            ng = wb.body["nGenericODE2"]
+            wb.sensors["q"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates)
+            wb.sensors["q_t"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates_t)
+            for k, o in (("torque", OVT.TorqueLocal), ("force", OVT.ForceLocal)):
+                wb.sensors[k] = mbs.AddSensor(eii.SensorObject(
+                    objectNumber=wb.joint, outputVariableType=o, storeInternal=True))
+            wb.tip_node = self._tip_node(wb.rw, key)
+            wb.sensors["tip"] = mbs.AddSensor(eii.SensorSuperElement(
+                bodyNumber=wb.body["oFFRFreducedOrder"], meshNodeNumber=int(wb.tip_node),
+                outputVariableType=OVT.DisplacementLocal, storeInternal=True))
+
+    @staticmethod
+    def _tip_node(rw: ReducedWing, key: str) -> int:
+        X = rw.mesh.nodes
+        if key == "tail":  # farthest from the joint J3: trailing edge on the centreline
+            return int(np.argmin(np.hypot(X[:, 0] - X[:, 0].min(), X[:, 1])))
+        le = rw.mesh.node_sets["leading_edge"]  # wingtip point P1: leading-edge tip
+        return int(le[np.argmax(np.abs(X[le, 1]))])
+
+    # ------------------------------------------------------------------ run
+    def _pre_step(self, mbs, t: float) -> bool:
+        try:
+            pos = mbs.GetNodeOutput(self.nFus, OVT.Position)
+            A = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
+            t_state = t - self.cfg.dt
+            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(A))):
+                return self._stop(f"NaN in the fuselage state at t = {t_state:.4f} s", t_state)
+            pitch = math.degrees(pitch_from_rotation(A))
+            if abs(pitch) > 90.0:
+                return self._stop(f"pitch {pitch:.1f} deg beyond +-90 deg at t = {t_state:.4f} s",
+                                  t_state)
+            if self.cfg.dof != "tethered" and pos[2] < self.cfg.floor_altitude:
+                return self._stop(f"altitude {pos[2]:.3f} m below the floor "
+                                  f"{self.cfg.floor_altitude:g} m at t = {t_state:.4f} s", t_state)
+            F = self.F_launch if t <= self.cfg.launch["launch_time"] + 1e-12 else np.zeros(3)
+            mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F))
+            for hook in self.load_hooks:
+                hook(self, t)
+            if self.cfg.progress and t >= self._next_progress:
+                el = time.perf_counter() - self._t_wall0
+                print(f"  t = {t:7.3f} / {self.cfg.duration:g} s ({100 * t / self.cfg.duration:5.1f} %),"
+                      f" wall {el:6.1f} s", file=sys.stderr, flush=True)
+                self._next_progress += max(self.cfg.duration / 10, 0.5)
+            return True
+        except Exception as e:  # noqa: BLE001 - a user-function error must stop the run cleanly
+            return self._stop(f"error in the per-step update at t = {t:.4f} s: {e}", t)
+
+    def _stop(self, reason: str, t: float) -> bool:
+        self.stop_reason = reason
+        self.stop_time = t
+        return False
+
+    def simulation_settings(self) -> exu.SimulationSettings:
+        cfg = self.cfg
+        ss = exu.SimulationSettings()
+        n = max(int(round(cfg.duration / cfg.dt)), 1)
+        ti = ss.timeIntegration
+        ti.numberOfSteps = n
+        ti.endTime = n * cfg.dt
+        ti.verboseMode = 0
+        ti.adaptiveStep = False
+        ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
+        ti.generalizedAlpha.computeInitialAccelerations = True
+        ti.newton.useModifiedNewton = True
+        ti.newton.relativeTolerance = 1e-8
+        ti.newton.absoluteTolerance = 1e-10
+        ss.solution.file.write = False
+        ss.solution.sensors.writePeriod = cfg.dt
+        ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
+        ss.displayComputationTime = False
+        ss.displayStatistics = False
+        return ss
+
+    def run(self) -> "FlightResult":
+        from .results import FlightResult
+
+        ss = self.simulation_settings()
+        self._t_wall0 = time.perf_counter()
+        self._next_progress = 0.0
+        ok = True
+        try:
+            ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except (RuntimeError, ValueError) as e:
+            ok = False
+            if self.stop_reason is None:
+                self.stop_reason = f"solver failure (Newton did not converge): {str(e).strip()}"
+        wall = time.perf_counter() - self._t_wall0
+        if not ok and self.stop_reason is None:
+            self.stop_reason = "solver failure (Newton did not converge)"
+        return FlightResult.from_model(self, wall)

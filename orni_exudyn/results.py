@@ -1,0 +1,207 @@
+"""Flight results: time series from the Exudyn sensors, derived states, cycle statistics,
+system centre of mass and momentum, and the files written by ``--out``."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .vehicle import pitch_from_rotation
+from .wingmodel import versions
+
+
+def _data(mbs, s):
+    d = np.asarray(mbs.GetSensorStoredData(s))
+    return d if d.ndim == 2 else d.reshape(1, -1)
+
+
+@dataclass
+class FlightResult:
+    t: np.ndarray
+    series: dict                 # name -> (values array, unit)
+    config: dict
+    status: dict
+    wall_time_s: float
+    frequency_hz: float
+    cycle_starts: list = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def from_model(cls, m, wall: float) -> "FlightResult":
+        mbs = m.mbs
+        pos = _data(mbs, m.sFus["pos"])
+        n = len(pos)
+        t = pos[:, 0]
+        vel = _data(mbs, m.sFus["vel"])[:n, 1:]
+        A = _data(mbs, m.sFus["A"])[:n, 1:].reshape(-1, 3, 3)
+        om = _data(mbs, m.sFus["omega"])[:n, 1:]
+        pos = pos[:, 1:]
+        pitch = np.array([pitch_from_rotation(a) for a in A])
+        roll = np.arctan2(A[:, 2, 1], A[:, 2, 2])
+        yaw = np.arctan2(A[:, 1, 0], A[:, 0, 0])
+        S = {}
+        S["kappa_cmd_deg"] = (np.degrees([m.flap.kappa(x) for x in t]), "deg")
+        S["tail_angle_cmd_deg"] = (np.degrees([m.tail_angle(x) for x in t]), "deg")
+        for k, u in (("x_m", 0), ("y_m", 1), ("z_m", 2)):
+            S[k] = (pos[:, u], "m")
+        for k, u in (("vx_mps", 0), ("vy_mps", 1), ("vz_mps", 2)):
+            S[k] = (vel[:, u], "m/s")
+        S["pitch_deg"] = (np.degrees(pitch), "deg")
+        S["roll_deg"] = (np.degrees(roll), "deg")
+        S["yaw_deg"] = (np.degrees(yaw), "deg")
+        om_B = np.einsum("nji,nj->ni", A, om)
+        S["pitch_rate_deg_s"] = (-np.degrees(om_B[:, 1]), "deg/s")
+        wings = {}
+        for key, wb in m.wings.items():
+            d = {k: _data(mbs, s)[:n, 1:] for k, s in wb.sensors.items()}
+            d["A"] = d["A"].reshape(-1, 3, 3)
+            wings[key] = d
+            A_rel = np.einsum("nji,njk->nik", A, d["A"])  # A_B_W
+            if key == "tail":
+                S["tail_angle_deg"] = (np.degrees(np.arctan2(A_rel[:, 0, 2], A_rel[:, 0, 0])),
+                                       "deg")
+                S["tail_tip_dz_m"] = (d["tip"][:, 2], "m")
+                S["tail_hinge_torque_Nm"] = (d["torque"][:, 1], "N m")
+            else:
+                kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * wb.side
+                S[f"kappa_{key}_deg"] = (np.degrees(kap), "deg")
+                S[f"tip_P1_{key}_dz_m"] = (d["tip"][:, 2], "m")
+                S[f"hinge_torque_{key}_Nm"] = (d["torque"][:, 0], "N m")
+        # flapping power: drive torque about x_B times the imposed rate, both wings.
+        # Exudyn's TorqueLocal of the joint is the torque on marker 0 (the fuselage), so the
+        # torque the drive applies to the wing is its negative.
+        kd = np.array([m.flap.kappa_dot(x) for x in t])
+        P = sum(-wings[k]["torque"][:, 0] * m.wings[k].side * kd for k in ("left", "right"))
+        S["flapping_power_W"] = (P, "W")
+        for key in ("left", "right", "tail"):
+            q = wings[key]["q"]
+            for j in range(q.shape[1]):
+                S[f"q_{key}_{j + 1}"] = (q[:, j], "1")
+        status = {"ok": m.stop_reason is None, "reason": m.stop_reason,
+                  "stop_time_s": m.stop_time,
+                  "t_end_s": float(t[-1]) if n else 0.0}
+        cfgd = asdict(m.cfg)
+        r = cls(t=t, series=S, config=cfgd, status=status, wall_time_s=wall,
+                frequency_hz=m.cfg.frequency_hz,
+                cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
+        r.extra = {"total_mass_kg": m.total_mass}
+        r._com, r._mom = _system_com_momentum(m, pos, vel, A, om, wings)
+        return r
+
+    # ---------------------------------------------------------------- analysis
+    def __getitem__(self, name):
+        return self.series[name][0]
+
+    @property
+    def system_com(self) -> np.ndarray:
+        return self._com
+
+    @property
+    def linear_momentum(self) -> np.ndarray:
+        return self._mom
+
+    def window_last_cycles(self, n_cycles: int = 10) -> np.ndarray:
+        """Boolean mask of the samples in the last n complete flapping cycles (the whole run
+        if it has fewer cycles, or if the frequency is 0)."""
+        cs = [c for c in self.cycle_starts if c <= self.t[-1] + 1e-12]
+        if self.frequency_hz <= 0 or len(cs) < 2:
+            return np.ones_like(self.t, bool)
+        k = min(n_cycles, len(cs) - 1)
+        return (self.t >= cs[-1 - k] - 1e-12) & (self.t <= cs[-1] + 1e-12)
+
+    def stats(self, name: str, n_cycles: int = 10) -> dict:
+        w = self.window_last_cycles(n_cycles)
+        x = self[name][w]
+        return {"mean": float(np.mean(x)), "rms": float(np.sqrt(np.mean(x * x))),
+                "p2p": float(np.ptp(x))}
+
+    def summary(self) -> dict:
+        def v3(a):
+            return [float(c) for c in a]
+
+        out = {
+            "frequency_hz": self.frequency_hz,
+            "duration_s": float(self.t[-1]) if len(self.t) else 0.0,
+            "requested_duration_s": self.config["duration"],
+            "dt_s": self.config["dt"],
+            "steps": int(len(self.t) - 1),
+            "wall_time_s": self.wall_time_s,
+            "status": self.status,
+            "dof": self.config["dof"],
+            "initial_position_m": v3([self["x_m"][0], self["y_m"][0], self["z_m"][0]]),
+            "final_position_m": v3([self["x_m"][-1], self["y_m"][-1], self["z_m"][-1]]),
+            "initial_velocity_mps": v3([self["vx_mps"][0], self["vy_mps"][0], self["vz_mps"][0]]),
+            "final_velocity_mps": v3([self["vx_mps"][-1], self["vy_mps"][-1], self["vz_mps"][-1]]),
+            "final_pitch_deg": float(self["pitch_deg"][-1]),
+            "total_mass_kg": self.extra.get("total_mass_kg"),
+            "system_com_initial_m": v3(self.system_com[0]),
+            "system_com_final_m": v3(self.system_com[-1]),
+        }
+        for name, key in (("pitch_deg", "pitch_deg"), ("vx_mps", "speed_mps"),
+                          ("vz_mps", "climb_rate_mps")):
+            s = self.stats(name)
+            out[f"mean_{key}"] = s["mean"]
+            out[f"rms_{key}"] = s["rms"]
+            out[f"p2p_{key}"] = s["p2p"]
+        s = self.stats("tip_P1_left_dz_m")
+        out["p2p_tip_P1_m"] = s["p2p"]
+        out["p2p_tail_tip_m"] = self.stats("tail_tip_dz_m")["p2p"]
+        out["mean_flapping_power_W"] = self.stats("flapping_power_W")["mean"]
+        out["stats_window_cycles"] = 10
+        out["versions"] = versions()
+        return out
+
+    # ---------------------------------------------------------------- files
+    def write(self, out_dir, figure: bool = True) -> list[str]:
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        names = list(self.series)
+        p_csv = d / "timeseries.csv"
+        with open(p_csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["time [s]"] + [f"{k} [{self.series[k][1]}]" for k in names])
+            cols = np.column_stack([self.t] + [self.series[k][0] for k in names])
+            for row in cols:
+                w.writerow([f"{x:.9g}" for x in row])
+        p_json = d / "run.json"
+        p_json.write_text(json.dumps({"parameters": self.config, "summary": self.summary()},
+                                     indent=1, default=_jsonable))
+        files = [str(p_csv), str(p_json)]
+        if figure and len(self.t) > 1:
+            from .plots import plot_flight
+
+            files.append(str(plot_flight(self, d / "flight.png")))
+        return files
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, tuple):
+        return list(o)
+    return str(o)
+
+
+def _system_com_momentum(m, pos, vel, A, om, wings):
+    """Centre of mass and linear momentum of the whole vehicle (fuselage + 3 flexible bodies)
+    from the stored states: a flexible body's COM is p + A (chi + S q / m) with the exact
+    6-DOF first moment S = T_t^T M Phi (wing frame)."""
+    mf = m.cfg.vehicle["fuselage_mass"]
+    r = m.r_fus_com__B
+    com = mf * (pos + np.einsum("nij,j->ni", A, r))
+    mom = mf * (vel + np.cross(om, np.einsum("nij,j->ni", A, r)))
+    for key, wb in m.wings.items():
+        rw, d = wb.rw, wings[key]
+        c_W = rw.com[None, :] * rw.mass + d["q"] @ rw.m_trans_flex.T      # (n, 3) mass-weighted
+        cd_W = d["q_t"] @ rw.m_trans_flex.T
+        c_G = np.einsum("nij,nj->ni", d["A"], c_W)
+        com += rw.mass * d["pos"] + c_G
+        mom += rw.mass * d["vel"] + np.cross(d["omega"], c_G) + np.einsum("nij,nj->ni", d["A"], cd_W)
+    return com / m.total_mass, mom
