@@ -32,6 +32,59 @@ def _positive_int(s: str) -> int:
     return v
 
 
+def _num(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
+    if v != v or v in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {s!r}")
+    return v
+
+
+def _fly(args) -> int:
+    from .flight import DEFAULT_DT, FlightConfig, FlightModel
+
+    if args.dof not in ("longitudinal", "6dof"):
+        raise InputError(f"unknown dof {args.dof!r} (choose longitudinal or 6dof)", "--dof")
+    launch = {k: v for k, v in (("launch_force", args.launch_force),
+                                ("launch_angle_deg", args.launch_angle),
+                                ("launch_time", args.launch_time),
+                                ("launch_speed", args.launch_speed)) if v is not None}
+    vehicle = {"tail_angle_deg": args.tail_angle}
+    if args.no_gravity:
+        vehicle["gravity"] = 0.0
+    if args.frequency <= 0:
+        raise InputError(f"must be > 0 Hz for free flight, got {args.frequency:g}",
+                         "--frequency")
+    cfg = FlightConfig(frequency_hz=args.frequency, duration=args.duration,
+                       dt=DEFAULT_DT if args.dt is None else args.dt, dof=args.dof,
+                       vehicle=vehicle, launch=launch, aero=not args.no_aero,
+                       progress=args.duration >= 1.0,
+                       floor_altitude=-1e3 if args.no_gravity else 0.0)
+    cfg.validated()
+    if cfg.aero:
+        raise InputError("aerodynamics are not available yet in this version (issue #4); "
+                         "use --no-aero", "--no-aero")
+    model = FlightModel(cfg)
+    res = model.run()
+    files = res.write(args.out) if args.out else []
+    s = res.summary()
+    if files:
+        s["files"] = files
+    if args.json:
+        print(json.dumps(s, indent=1))
+    else:
+        print(f"flew {s['duration_s']:.3f} s at {s['frequency_hz']:g} Hz in {s['wall_time_s']:.1f} s"
+              f" wall: final position {s['final_position_m']}, pitch {s['final_pitch_deg']:.2f} deg")
+        for f_ in files:
+            print(f"  wrote {f_}")
+    if not res.status["ok"]:
+        print(f"orni-exudyn: flight stopped: {res.status['reason']}", file=sys.stderr)
+        return 3
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn")
     p.add_argument("--version", action="version", version=f"orni-exudyn {__version__}")
@@ -43,6 +96,20 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", metavar="DIR", help="write mesh and mode-shape PNGs to DIR")
     m.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    f = sub.add_parser("fly", help="free flight of the default vehicle")
+    f.add_argument("--frequency", type=_num, required=True, help="flapping frequency f (Hz)")
+    f.add_argument("--tail-angle", type=_num, default=0.0, help="tail mean deflection (deg)")
+    f.add_argument("--duration", type=_num, default=2.0, help="simulated time (s)")
+    f.add_argument("--dt", type=_num, default=None, help="time step (s)")
+    f.add_argument("--dof", default="longitudinal", help="longitudinal | 6dof")
+    f.add_argument("--launch-force", type=_num, default=None, help="hand-launch force (N)")
+    f.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
+    f.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
+    f.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
+    f.add_argument("--no-aero", action="store_true", help="no aerodynamic loads (vacuum)")
+    f.add_argument("--no-gravity", action="store_true", help="switch gravity off")
+    f.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
+    f.add_argument("--json", action="store_true", help="print one JSON summary object")
     r = sub.add_parser("run", help="main job on the default designs")
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     sub.add_parser("designs", help="list the built-in designs")
@@ -95,6 +162,8 @@ def main(argv=None) -> int:
                 print(json.dumps(s, indent=1))
             else:
                 _print_modes_text(s)
+        elif args.command == "fly":
+            return _fly(args)
         elif args.command == "run":
             res = {}
             for name in ("main_wing", "tail_wing"):

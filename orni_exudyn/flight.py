@@ -200,26 +200,25 @@ class FlightModel:
             self.wings[key] = wb
 
         # degrees of freedom of the fuselage
-        mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround, localPosition=list(p0)))
+        # ground marker at the initial CG with the initial attitude (joint frame J0)
+        mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround,
+                                               localHT=exu.HT(rotation=A0, translation=p0)))
         self.jFus = None
         if cfg.dof == "longitudinal":
             self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1],
-                rotationMarker0=A0))
+                markerNumbers=[mG, mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1]))
         elif cfg.dof == "tethered":
             U = cfg.tether_speed
-            d_J0 = A0.T  # offset is expressed in the joint frame (= attitude A0)
+            # the translation offset acts along the ground marker axes (= x_G), measured
 
-            def off(mbs_, t, i, p, U=U, R=d_J0):
-                d = R @ np.array([U * t, 0.0, 0.0])
-                return [d[0], d[1], d[2], 0, 0, 0]
+            def off(mbs_, t, i, p, U=U):
+                return [U * t, 0, 0, 0, 0, 0]
 
-            def off_t(mbs_, t, i, p, U=U, R=d_J0):
-                d = R @ np.array([U, 0.0, 0.0])
-                return [d[0], d[1], d[2], 0, 0, 0]
+            def off_t(mbs_, t, i, p, U=U):
+                return [U, 0, 0, 0, 0, 0]
 
             self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, mFusNode], constrainedAxes=[1] * 6, rotationMarker0=A0,
+                markerNumbers=[mG, mFusNode], constrainedAxes=[1] * 6,
                 offsetUserFunction=off, offsetUserFunction_t=off_t))
 
         # hand launch force at the CG (set each step in preStep)
@@ -314,8 +313,8 @@ class FlightModel:
         ss.solution.file.write = False
         ss.solution.sensors.writePeriod = cfg.dt
         ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
-        ss.displayComputationTime = False
-        ss.displayStatistics = False
+        ss.show.computationTime = False
+        ss.show.statistics = False
         return ss
 
     def run(self) -> "FlightResult":
