@@ -96,6 +96,8 @@ STIFFENER_SCHEMA = {
                   "rod: diameter; strip: dimension normal to the wing (m)"),
     "width": (float, None, _positive, "strip: in-plane width (m)"),
     "points": (list, REQUIRED, None, "polyline [[x, y], ...] in the wing reference frame (m)"),
+    "nonstructural_mass": (float, 0.0, _nonneg,
+                           "line mass without stiffness (kg/m): sleeve, glue, fittings"),
 }
 
 INTERFACE_SCHEMA = {

@@ -58,7 +58,8 @@ def _geometric_mass_properties(fe):
 
     for b, (n0, n1) in enumerate(mesh.beams):
         st = d.stiffeners[mesh.beam_stiffener[b]]
-        ml = d.materials[st["material"]]["rho"] * stiffener_section(st)["A"]
+        ml = (d.materials[st["material"]]["rho"] * stiffener_section(st)["A"]
+              + st["nonstructural_mass"])
         a, c = X[n0], X[n1]
         L = np.linalg.norm(c - a)
         m += ml * L

@@ -66,12 +66,17 @@ def build_fe_model(design) -> FEModel:
         st = design.stiffeners[mesh.beam_stiffener[b]]
         m = design.materials[st["material"]]
         sec = stiffener_section(st)
-        K, M = beam_matrices(X[n0], X[n1], WING_NORMAL, m["E"], m["nu"], m["rho"], sec["A"],
+        # a non-structural line mass mu (kg/m) is carried as a higher effective density of the
+        # section (mass and rotary inertia; the stiffness uses the real section)
+        rho_eff = m["rho"] + st["nonstructural_mass"] / sec["A"]
+        K, _ = beam_matrices(X[n0], X[n1], WING_NORMAL, m["E"], m["nu"], m["rho"], sec["A"],
+                             sec["Iy"], sec["Iz"], sec["J"], sec["Ip"])
+        _, M = beam_matrices(X[n0], X[n1], WING_NORMAL, m["E"], m["nu"], rho_eff, sec["A"],
                              sec["Iy"], sec["Iz"], sec["J"], sec["Ip"])
         asmK.add((n0, n1), K)
         asmM.add((n0, n1), M)
         L = float(np.linalg.norm(X[n1] - X[n0]))
-        element_mass[st["name"]] = element_mass.get(st["name"], 0.0) + m["rho"] * sec["A"] * L
+        element_mass[st["name"]] = element_mass.get(st["name"], 0.0) + rho_eff * sec["A"] * L
     return FEModel(design=design, mesh=mesh, K=asmK.tocsr(), M=asmM.tocsr(),
                    element_mass=element_mass)
 
