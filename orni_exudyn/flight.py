@@ -44,7 +44,7 @@ DOF_MODES = ("longitudinal", "6dof", "tethered")
 OVT = exu.OutputVariableType
 
 #: default time step (s): see README "Time step" (studies/timestep_convergence.py)
-DEFAULT_DT = 1e-3
+DEFAULT_DT = 5e-4
 
 
 @dataclass
