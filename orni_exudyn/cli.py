@@ -63,9 +63,6 @@ def _fly(args) -> int:
                        progress=args.duration >= 1.0,
                        floor_altitude=-1e3 if args.no_gravity else 0.0)
     cfg.validated()
-    if cfg.aero:
-        raise InputError("aerodynamics are not available yet in this version (issue #4); "
-                         "use --no-aero", "--no-aero")
     model = FlightModel(cfg)
     res = model.run()
     files = res.write(args.out) if args.out else []
@@ -82,6 +79,47 @@ def _fly(args) -> int:
     if not res.status["ok"]:
         print(f"orni-exudyn: flight stopped: {res.status['reason']}", file=sys.stderr)
         return 3
+    return 0
+
+
+def _tethered(args) -> int:
+    from .flight import DEFAULT_DT
+    from .tunnel import tethered, tethered_summary
+
+    m, r = tethered(args.frequency, args.speed, args.pitch, args.amplitude, rigid=args.rigid,
+                    duration=args.duration, dt=DEFAULT_DT if args.dt is None else args.dt,
+                    progress=True)
+    s = tethered_summary(m, r)
+    if args.out:
+        s["files"] = r.write(args.out)
+    if args.json:
+        print(json.dumps(s, indent=1))
+    else:
+        for k, v in s.items():
+            if k.startswith("mean_"):
+                print(f"  {k:32s} {v: .5g}")
+    if not r.status["ok"]:
+        print(f"orni-exudyn: run stopped: {r.status['reason']}", file=sys.stderr)
+        return 3
+    return 0
+
+
+def _fsi_compare(args) -> int:
+    from .tunnel import fsi_compare, write_fsi_figures
+
+    res, runs, series = fsi_compare(args.frequency, args.pitch, args.speed, progress=True)
+    if args.out:
+        res["files"] = write_fsi_figures(res, runs, series, args.out)
+        p = Path(args.out) / "fsi_compare.json"
+        p.write_text(json.dumps(res, indent=1))
+        res["files"].append(str(p))
+    if args.json:
+        print(json.dumps(res, indent=1))
+    else:
+        print(f"{'':24s} {'orni-exudyn':>12s} {'paper':>8s}")
+        for k in ("bending_phase_deg_fsi_on", "bending_phase_deg_fsi_off",
+                  "twist_phase_deg_fsi_on", "twist_phase_deg_fsi_off", "max_twist_strip"):
+            print(f"{k:26s} {res[k]:12.1f} {res['paper'][k]:8.1f}")
     return 0
 
 
@@ -110,6 +148,22 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--no-gravity", action="store_true", help="switch gravity off")
     f.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
+    te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
+    te.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz), 0 = steady")
+    te.add_argument("--speed", type=_num, required=True, help="inflow speed U (m/s)")
+    te.add_argument("--pitch", type=_num, required=True, help="body pitch (deg, nose up)")
+    te.add_argument("--amplitude", type=_num, default=35.0, help="flapping amplitude (deg)")
+    te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
+    te.add_argument("--duration", type=_num, default=None, help="simulated time (s)")
+    te.add_argument("--dt", type=_num, default=None, help="time step (s)")
+    te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
+    te.add_argument("--json", action="store_true", help="print one JSON summary object")
+    fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
+    fc.add_argument("--frequency", type=_num, default=12.0, help="flapping frequency (Hz)")
+    fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
+    fc.add_argument("--speed", type=_num, default=4.0, help="inflow speed (m/s)")
+    fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
+    fc.add_argument("--json", action="store_true", help="print one JSON object")
     r = sub.add_parser("run", help="main job on the default designs")
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     sub.add_parser("designs", help="list the built-in designs")
@@ -164,6 +218,10 @@ def main(argv=None) -> int:
                 _print_modes_text(s)
         elif args.command == "fly":
             return _fly(args)
+        elif args.command == "tethered":
+            return _tethered(args)
+        elif args.command == "fsi-compare":
+            return _fsi_compare(args)
         elif args.command == "run":
             res = {}
             for name in ("main_wing", "tail_wing"):

@@ -63,6 +63,11 @@ class FlightConfig:
     main_design: str = "main_wing"
     tail_design: str = "tail_wing"
     spectral_radius: float = 0.8
+    aero_params: dict = field(default_factory=dict)   # MSTParams overrides
+    tail_params: dict = field(default_factory=dict)   # TailParams overrides
+    load_path: str = "fast"                           # fast | nodal
+    fsi: bool = True          # apply the air loads (False: computed and recorded, not applied)
+    rigid: bool = False       # freeze the elastic modes of all wings (rigid wings)
 
     def validated(self) -> "FlightConfig":
         def num(name, lo, hi, lo_open=False):
@@ -77,6 +82,8 @@ class FlightConfig:
         num("dt", 0.0, 0.05, lo_open=True)
         if self.dt > self.duration:
             raise InputError("the time step is longer than the duration", "dt")
+        if self.load_path not in ("fast", "nodal"):
+            raise InputError(f"unknown load path {self.load_path!r}", "load_path")
         if self.dof not in DOF_MODES:
             raise InputError(f"unknown dof {self.dof!r} (choose {', '.join(DOF_MODES)})", "dof")
         num("tether_pitch_deg", -60.0, 60.0)
@@ -229,6 +236,29 @@ class FlightModel:
         if cfg.dof == "tethered":
             self.F_launch = np.zeros(3)
 
+        self.aero = None
+        if cfg.aero:
+            from .aero.mst import MSTParams
+            from .aero.tail import TailParams
+            from .coupling import AeroCoupling
+            from .fem.planform import Planform
+
+            ar = Planform.from_design(self.main.design).aspect_ratio()
+            try:
+                mst = MSTParams(**{"aspect_ratio": ar, **cfg.aero_params})
+                tail = TailParams(**cfg.tail_params)
+            except TypeError as e:
+                raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
+            self.aero = AeroCoupling(self, mst, tail, load_path=cfg.load_path,
+                                     apply_loads=cfg.fsi)
+        if cfg.rigid:  # modal coordinates held at zero by coordinate constraints
+            nG = mbs.AddNode(eii.NodePointGround())
+            mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
+            for wb in self.wings.values():
+                for j in range(wb.rw.n_modes):
+                    mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
+                        nodeNumber=wb.body["nGenericODE2"], coordinate=j))
+                    mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mGc, mq]))
         self._add_sensors()
         mbs.SetPreStepUserFunction(self._pre_step)
         mbs.Assemble()

@@ -108,3 +108,84 @@ def plot_flight(result, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_fsi_histories(res, series, path: Path) -> Path:
+    """Fig. 6: wingtip P1 bending and the twist of the most-twisting strip, FSI on vs off,
+    with the imposed flapping motion as reference."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    on, off = series["on"], series["off"]
+    t0 = on["t"][-1] - 3.0 / res["frequency_hz"]
+    for ax, key, lab in ((axes[0], "bend", "P1 bending dz [mm]"),):
+        for s, st, name in ((on, "-", "FSI on"), (off, "--", "FSI off")):
+            w = s["t"] >= t0
+            ax.plot(s["t"][w], 1e3 * s[key][w], st, label=name)
+        ax.set_ylabel(lab)
+    for s, st, name in ((on, "-", "FSI on"), (off, "--", "FSI off")):
+        w = s["t_tw"] >= t0
+        axes[1].plot(s["t_tw"][w], s["twist"][w], st, label=name)
+    axes[1].set_ylabel(f"twist of strip {res['max_twist_strip']} [deg]")
+    for ax in axes:
+        w = on["t"] >= t0
+        ax2 = ax.twinx()
+        ax2.plot(on["t"][w], on["kappa"][w], ":", color="0.5", label="imposed κ")
+        ax2.set_ylabel("κ [deg]", color="0.5")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", fontsize=8)
+    axes[1].set_xlabel("time [s]")
+    fig.suptitle(
+        f"f = {res['frequency_hz']:g} Hz, pitch {res['pitch_deg']:g} deg, U = {res['speed_mps']:g} m/s: "
+        f"bending phase on {res['bending_phase_deg_fsi_on']:.0f}°, off {res['bending_phase_deg_fsi_off']:.0f}°;"
+        f" twist phase on {res['twist_phase_deg_fsi_on']:.0f}°, off {res['twist_phase_deg_fsi_off']:.0f}°",
+        fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_fsi_deformed(res, runs, path: Path) -> Path:
+    """Fig. 5: the deformed left wing at mid-downstroke (kappa = kappa_mean, decreasing), FSI on
+    and off, with the strip force vectors of the FSI-on run (exact: wing frame = A_fus R_x(kappa))."""
+    plt = _plt()
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
+
+    from .vehicle import rot_x, rot_y
+
+    fig = plt.figure(figsize=(12, 5.5))
+    for i, key in enumerate(("on", "off")):
+        m, r = runs[key]
+        f = r.frequency_hz
+        ph = np.array([m.flap.phase(x) for x in r.t])
+        target = np.floor(ph[-1]) - 0.5        # mid-downstroke of the last complete cycle
+        j = int(np.argmin(np.abs(ph - target)))
+        rw = m.main
+        q = np.array([r[f"q_left_{k + 1}"][j] for k in range(rw.n_modes)])
+        N = rw.n_nodes
+        u = (rw.phi.reshape(N, 6, -1)[:, :3, :] @ q)
+        A = rot_y(-np.radians(r.config["tether_pitch_deg"])) @ rot_x(np.radians(r["kappa_cmd_deg"][j]))
+        X = (rw.mesh.nodes + u) @ A.T
+        X0 = rw.mesh.nodes @ A.T
+        ax = fig.add_subplot(1, 2, i + 1, projection="3d")
+        ax.plot_trisurf(X[:, 0], X[:, 1], X[:, 2], triangles=rw.mesh.triangles, color="tab:blue",
+                        alpha=0.6, linewidth=0)
+        ax.plot_trisurf(X0[:, 0], X0[:, 1], X0[:, 2], triangles=rw.mesh.triangles, color="0.8",
+                        alpha=0.25, linewidth=0)
+        if key == "on" and m.aero is not None:
+            k = min(j, len(m.aero.strip_F_left) - 1)
+            F = m.aero.strip_F_left[k]
+            nodes = m.aero.wings["left"]["loads"].nodes
+            Xn = X[nodes]
+            s = 0.05 / max(np.abs(F).max(), 1e-12)
+            ax.quiver(Xn[:, 0], Xn[:, 1], Xn[:, 2], s * F[:, 0], s * F[:, 1], s * F[:, 2],
+                      color="tab:red", linewidth=0.6)
+        ax.set_title(f"FSI {key}: t = {r.t[j]:.3f} s, κ = {r['kappa_cmd_deg'][j]:.1f}° (downstroke)",
+                     fontsize=9)
+        ax.set_xlabel("x [m]"); ax.set_ylabel("y [m]"); ax.set_zlabel("z [m]")
+        ax.set_box_aspect((0.13, 0.28, 0.2))
+    fig.suptitle("Deformed left wing (blue), undeformed at the same κ (grey), nodal air forces (red)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -82,6 +82,14 @@ class FlightResult:
             q = wings[key]["q"]
             for j in range(q.shape[1]):
                 S[f"q_{key}_{j + 1}"] = (q[:, j], "1")
+        if m.aero is not None and m.aero.records["t"]:
+            rec = m.aero.records
+            units = {"lift_N": "N", "thrust_N": "N", "moment_cg_Nm": "N m", "tail_lift_N": "N",
+                     "tail_drag_N": "N", "aero_power_W": "W", "separated_strips": "1",
+                     "twist_max_deg": "deg"}
+            tr = np.asarray(rec["t"])
+            for k, u in units.items():
+                S[f"aero_{k}"] = (np.interp(t, tr, np.asarray(rec[k], float)), u)
         status = {"ok": m.stop_reason is None, "reason": m.stop_reason,
                   "stop_time_s": m.stop_time,
                   "t_end_s": float(t[-1]) if n else 0.0}
@@ -109,7 +117,9 @@ class FlightResult:
         """Boolean mask of the samples in the last n complete flapping cycles (the whole run
         if it has fewer cycles, or if the frequency is 0)."""
         cs = [c for c in self.cycle_starts if c <= self.t[-1] + 1e-12]
-        if self.frequency_hz <= 0 or len(cs) < 2:
+        if self.frequency_hz <= 0:  # steady: the second half of the run
+            return self.t >= 0.5 * self.t[-1]
+        if len(cs) < 2:
             return np.ones_like(self.t, bool)
         k = min(n_cycles, len(cs) - 1)
         return (self.t >= cs[-1 - k] - 1e-12) & (self.t <= cs[-1] + 1e-12)

@@ -1,0 +1,1 @@
+"""Aerodynamic models: DeLaurier/Kim modified strip theory (mst), strips and the tail."""

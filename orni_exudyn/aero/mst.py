@@ -1,0 +1,388 @@
+r"""Modified strip theory (DeLaurier 1993) with the "MST improved" three-regime stall logic.
+
+Pure numpy (``scipy`` is imported lazily, only by :func:`theodorsen_exact`). One call of
+:func:`strip_loads` evaluates every strip of a wing at one instant; all arguments broadcast.
+
+Conventions (DeLaurier's, pitch axis at the LEADING EDGE)
+----------------------------------------------------------
+- ``U`` free-stream speed (> 0). ``h`` plunge of the strip normal to the flapping axis,
+  **positive downward**; ``hdot``, ``hddot`` its rate and acceleration.
+- ``theta`` chord pitch relative to ``U`` (nose up +), ``theta_bar`` its mean,
+  ``theta_a`` the flapping-axis incidence relative to ``U``; ``phi = theta - theta_a``.
+- Forces: ``N`` along the chord normal that is "up" for ``theta = 0`` (lift side);
+  ``Fx`` along the chord, positive FORWARD (towards the leading edge, thrust side).
+- Moment ``M_le`` about the leading edge, **nose-up positive**.  ``dM_a`` of DeLaurier
+  (``-[rho pi c^3 theta_dot U/16 + rho pi c^4 theta_ddot/128] dy``) is Theodorsen's
+  non-circulatory couple in the nose-up-positive convention, and the power term
+  ``-(dM_ac + dM_a) theta_dot`` is consistent with it only in that convention, so ``cmac`` is
+  nose-up positive as well (a positively cambered section has ``cmac < 0``; the codes'
+  ``+0.025`` would be a nose-up couple here).  Default ``cmac = 0`` (flat membrane).
+- ``P`` power absorbed from the wing motion by the air (positive = the actuator works).
+
+Equations (note mst-equations.md §1.1-1.7)
+------------------------------------------
+::
+
+    alpha   = [hdot cos phi + 3/4 c theta_dot + U (theta - theta_bar)] / U        (3/4 chord)
+    alpha_d = [hddot cos phi - hdot theta_dot sin phi + 3/4 c theta_ddot + U theta_dot] / U
+    k = c omega / (2U);  C1 = .5 AR/(2.32+AR), C2 = .181 + .772/AR
+    F' = 1 - C1 k^2/(k^2+C2^2),  G'/k = -C1 C2/(k^2+C2^2)          (finite at k = 0)
+    alpha'  = AR/(2+AR) [F' alpha + c/(2U) (G'/k) alpha_d] - 2 (alpha0+theta_bar)/(2+AR)
+    V_x = U cos theta - hdot sin phi,   V = sqrt(V_x^2 + [U (alpha'+theta_bar) - c theta_dot/2]^2)
+    N_c = rho U V/2 * 2 pi (alpha' + alpha0 + theta_bar) c dy                 (at c/4)
+    N_a = rho pi c^2/4 (U alpha_d - c theta_ddot/4) dy                         (at c/2)
+    T_s = eta_s 2 pi (alpha' + theta_bar - c theta_dot/(4U))^2 rho U V/2 c dy
+    D_cam = -2 pi alpha0 (alpha' + theta_bar) rho U V/2 c dy
+    D_f = Cdf rho V_x^2/2 c dy,   Cdf = 0.89/(log10 Re)^2.58,  Re = U c/nu
+    Fx = T_s - D_cam - D_f,   N = N_c + N_a
+    M_le = -N_c c/4 - N_a c/2 + M_ac + M_a,   M_ac = cmac rho U V/2 c^2 dy
+    P = Fx hdot sin phi + N (hdot cos phi + c theta_dot/4) + N_a c theta_dot/4
+        - (M_ac + M_a) theta_dot
+
+Separated (post-stall) flow, §1.6::
+
+    V_n = hdot cos phi + c theta_dot/2 + U sin theta  (mid-chord),  V_hat = sqrt(V_x^2 + V_n^2)
+    N = Cdcf rho V_hat V_n/2 c dy + N_a/2,   Fx = 0
+    M_le = -N c/2   (both parts act at MID-CHORD; M_ac and M_a are dropped, as in DeLaurier's
+                     separated power)
+    P = N (hdot cos phi + c theta_dot/2)
+
+In the separated regime the returned ``N_c`` is the cross-flow part ``Cdcf rho V_hat V_n/2 c dy``
+and ``N_a`` the kept half of the apparent-mass force, so that ``N = N_c + N_a`` in every regime.
+
+Flow regime (three codes, per strip)
+------------------------------------
+The flow angle at the leading edge ``alpha_le = alpha' + theta_bar - 3/4 c theta_dot / U``
+(§1.5) is compared SYMMETRICALLY (both half strokes) with a limit::
+
+    0 attached       |alpha_le| <= alpha_stall
+    1 dynamic stall  alpha_stall < |alpha_le| <= ds_factor alpha_stall and V_res/|hdot| < ds_ratio
+                     (attached equations kept)
+    2 post-stall     otherwise (separated equations)
+
+``V_res`` is the **inflow resultant speed at the section**, ``V_res = sqrt(V_x^2 + V_n^2)``
+(= ``V_hat`` of §1.6, the speed the post-stall model uses), and ``|hdot|`` the sectional
+flapping (plunge) speed; ``hdot = 0`` gives an infinite ratio, hence no dynamic stall.  The
+ratio test, ``ds_ratio = 2`` and ``ds_factor = 2`` are an UNVERIFIED stand-in for Kim, Lee & Han
+(AIAA J 49(4), 2011), whose exact criterion was not available (note §2). A strip below
+``alpha_stall`` is reported as 0 even when the ratio criterion holds. With
+``separation=False`` every strip is attached (code 0).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "MSTParams",
+    "theodorsen_exact",
+    "jones_coefficients",
+    "modified_theodorsen",
+    "strip_loads",
+    "ATTACHED",
+    "DYNAMIC_STALL",
+    "SEPARATED",
+]
+
+ATTACHED = 0
+DYNAMIC_STALL = 1
+SEPARATED = 2
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class MSTParams:
+    """Parameters of the strip model; every default is stated with its reason."""
+
+    rho: float = 1.225
+    """Air density, kg/m^3: ISA sea level, where the seed paper's ornithopter flies."""
+    nu: float = 1.5e-5
+    """Kinematic viscosity, m^2/s: air at about 15-20 degC (value of the IsaacLab port)."""
+    aspect_ratio: float = 5.58
+    """Full-span AR b^2/S of the wing PAIR (DeLaurier's AR): seed ornithopter, 0.54^2/0.0523."""
+    alpha0: float = 0.0
+    """Zero-lift angle of the section, rad: 0 for the flat membrane wing at rest."""
+    eta_s: float = 0.98
+    """Leading-edge suction efficiency: DeLaurier's value, used by every public code."""
+    cmac: float = 0.0
+    """Section moment coefficient about the a.c., nose-up positive: 0 for a flat plate."""
+    alpha_stall: float = math.radians(13.0)
+    """Static stall angle on the leading-edge flow angle, rad: DeLaurier's 13 deg (LPT 110A)."""
+    cd_cf: float = 1.98
+    """Post-stall cross-flow drag coefficient: Hoerner's high-AR flat plate, as DeLaurier."""
+    friction: str = "turbulent"
+    """"turbulent": Cdf = 0.89/(log10 Re)^2.58 (both sides, DeLaurier); "none": no friction."""
+    dynamic_stall: bool = True
+    """MST-improved three-regime classification on (the seed paper uses MST improved)."""
+    ds_ratio: float = 2.0
+    """Dynamic stall when V_res/|hdot| < ds_ratio: unverified stand-in of note §2."""
+    ds_factor: float = 2.0
+    """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""
+    separation: bool = True
+    """False: always attached flow (for the analytic tests and linear studies)."""
+
+    def __post_init__(self):
+        def num(name):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise ValueError(f"MSTParams.{name} must be a real number, got {v!r}")
+            return float(v)
+
+        for name in ("rho", "nu", "alpha_stall", "ds_ratio"):
+            v = num(name)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"MSTParams.{name} must be finite and > 0, got {v!r}")
+        ar = num("aspect_ratio")
+        if not (ar > 0.0) or math.isnan(ar):
+            raise ValueError(f"MSTParams.aspect_ratio must be > 0 (math.inf allowed), got {ar!r}")
+        for name in ("alpha0", "cmac"):
+            if not math.isfinite(num(name)):
+                raise ValueError(f"MSTParams.{name} must be finite, got {getattr(self, name)!r}")
+        for name in ("eta_s", "cd_cf"):
+            v = num(name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"MSTParams.{name} must be finite and >= 0, got {v!r}")
+        v = num("ds_factor")
+        if not (math.isfinite(v) and v >= 1.0):
+            raise ValueError(f"MSTParams.ds_factor must be finite and >= 1, got {v!r}")
+        if self.friction not in ("turbulent", "none"):
+            raise ValueError(f"MSTParams.friction must be 'turbulent' or 'none', got {self.friction!r}")
+        for name in ("dynamic_stall", "separation"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"MSTParams.{name} must be a bool, got {getattr(self, name)!r}")
+
+
+_DEFAULT = MSTParams()
+
+
+# --------------------------------------------------------------------------------------------
+# Theodorsen functions
+# --------------------------------------------------------------------------------------------
+def theodorsen_exact(k):
+    """Exact Theodorsen function C(k) = H1(k) / (H1(k) + i H0(k)) (Hankel functions of the 2nd kind).
+
+    ``k = omega b / U = omega c / (2U)`` > 0 (scalar or array); returns a complex array.
+    """
+    from scipy.special import hankel2
+
+    k = np.asarray(k, dtype=float)
+    if not np.all(np.isfinite(k)) or np.any(k <= 0.0):
+        raise ValueError("theodorsen_exact: argument 'k' must be finite and > 0")
+    h1 = hankel2(1, k)
+    h0 = hankel2(0, k)
+    return h1 / (h1 + 1j * h0)
+
+
+def jones_coefficients(AR):
+    """Scherer's fit (via DeLaurier) of R.T. Jones' finite-wing function: (C1, C2).
+
+    C1 = 0.5 AR/(2.32 + AR), C2 = 0.181 + 0.772/AR; AR = inf gives (0.5, 0.181).
+    """
+    AR = float(AR)
+    if math.isnan(AR) or AR <= 0.0:
+        raise ValueError(f"jones_coefficients: argument 'AR' must be > 0, got {AR!r}")
+    if math.isinf(AR):
+        return 0.5, 0.181
+    return 0.5 * AR / (2.32 + AR), 0.181 + 0.772 / AR
+
+
+def modified_theodorsen(k, AR):
+    """DeLaurier's modified Theodorsen function: (F', G', G'/k) for reduced frequency k >= 0.
+
+    F' = 1 - C1 k^2/(k^2 + C2^2), G' = -C1 C2 k/(k^2 + C2^2); G'/k = -C1 C2/(k^2 + C2^2) is
+    evaluated in this closed form, finite at k = 0 (-> -C1/C2). k = inf gives (1 - C1, 0, 0).
+    The finite-wing factor AR/(2+AR) is NOT included (C_Jones = AR/(2+AR) (F' + iG')).
+    """
+    C1, C2 = jones_coefficients(AR)
+    k = np.abs(np.asarray(k, dtype=float))
+    if np.any(np.isnan(k)):
+        raise ValueError("modified_theodorsen: argument 'k' must not be NaN")
+    with np.errstate(invalid="ignore", over="ignore"):
+        den = 1.0 / (k * k + C2 * C2)
+        inf = np.isinf(k)
+        F = np.where(inf, 1.0 - C1, 1.0 - C1 * (k * k) * den)
+        G = np.where(inf, 0.0, -C1 * C2 * k * den)
+    G_over_k = -C1 * C2 * den
+    return F, G, G_over_k
+
+
+# --------------------------------------------------------------------------------------------
+# Strip loads
+# --------------------------------------------------------------------------------------------
+_ARG_NAMES = ("c", "dy", "U", "hdot", "hddot", "theta", "theta_dot", "theta_ddot",
+              "theta_bar", "theta_a", "omega")
+
+
+def _as_float(x):
+    """Python float for scalars (fast arithmetic), float64 array otherwise."""
+    if type(x) is float:
+        return x
+    if isinstance(x, np.ndarray):
+        if x.ndim > 0:
+            return x if x.dtype == np.float64 else x.astype(float)
+        return float(x)
+    try:
+        return float(x)
+    except TypeError:
+        a = np.asarray(x, dtype=float)
+        return float(a) if a.ndim == 0 else a
+
+
+def _min(x):
+    return x if type(x) is float else float(x.min())
+
+
+def _raise_nonfinite(values):
+    """Name the first argument that holds a NaN or inf (called only when a result is not finite)."""
+    for name, v in values.items():
+        if not np.isfinite(v).all():
+            raise ValueError(f"strip_loads: argument '{name}' contains non-finite values (NaN/inf)")
+    raise ValueError("strip_loads: the inputs are finite but the loads overflowed (non-finite "
+                     "result); check the magnitudes of the arguments")
+
+
+def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
+                params: MSTParams = _DEFAULT, *, alpha0=None) -> dict:
+    """Sectional MST loads of one or many strips (vectorised, see the module docstring).
+
+    Parameters (scalars or arrays of one broadcastable shape, SI units, rad):
+        c chord (> 0), dy strip width (>= 0), U free stream (> 0), hdot/hddot plunge rate and
+        acceleration (h positive DOWN), theta/theta_dot/theta_ddot chord pitch relative to U and
+        its derivatives (nose up +), theta_bar mean chord pitch relative to U, theta_a
+        flapping-axis incidence relative to U, omega = 2 pi f (>= 0; k = c omega/(2U) per strip).
+        params: :class:`MSTParams`.
+        alpha0: optional per-strip zero-lift angle (rad) overriding ``params.alpha0``
+            (e.g. from the local camber).
+
+    Returns a dict of float arrays of the broadcast shape (``regime`` int8):
+        N, N_c, N_a (normal force, N), Fx (chordwise, + forward), M_le (about the LE, nose up +),
+        P (power absorbed, W), L, T (lift and thrust relative to U), alpha (3/4-chord angle),
+        alpha_eff (alpha'), alpha_le (LE flow angle), regime (0/1/2), k, V (1/4-chord speed),
+        V_res (inflow resultant sqrt(V_x^2 + V_n^2) used by the dynamic-stall ratio).
+
+    Raises ValueError naming the argument for U <= 0, c <= 0, dy < 0, omega < 0 or any NaN/inf
+    (non-finite values are detected from the results, which every argument reaches, and then
+    attributed to the argument; numpy floating-point warnings are silenced inside).
+    """
+    c = _as_float(c)
+    dy = _as_float(dy)
+    U = _as_float(U)
+    omega = _as_float(omega)
+    for name, v, strict, what in (("U", U, True, "free-stream speed"), ("c", c, True, "chord"),
+                                  ("dy", dy, False, "strip width"),
+                                  ("omega", omega, False, "flapping circular frequency")):
+        m = _min(v)
+        if (m <= 0.0) if strict else (m < 0.0):
+            raise ValueError(f"strip_loads: argument '{name}' ({what}) must be "
+                             f"{'> 0' if strict else '>= 0'}, got {m!r}")
+    if not isinstance(params, MSTParams):
+        raise ValueError("strip_loads: argument 'params' must be an MSTParams")
+    a0 = params.alpha0 if alpha0 is None else _as_float(alpha0)
+    args = (c, dy, U, _as_float(hdot), _as_float(hddot), _as_float(theta), _as_float(theta_dot),
+            _as_float(theta_ddot), _as_float(theta_bar), _as_float(theta_a), omega)
+    with np.errstate(all="ignore"):
+        out = _loads(*args, params, a0)
+    if not np.isfinite(out["N"] + out["alpha_eff"]).all():
+        values = dict(zip(_ARG_NAMES, args))
+        values["alpha0"] = a0
+        _raise_nonfinite(values)
+    return out
+
+
+def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, p, a0):
+    """Computation of :func:`strip_loads` on validated inputs (floats or float64 arrays)."""
+    # finite-wing constants
+    AR = float(p.aspect_ratio)
+    C1, C2 = jones_coefficients(AR)
+    if math.isinf(AR):
+        arf, w0f = 1.0, 0.0
+    else:
+        arf, w0f = AR / (2.0 + AR), 2.0 / (2.0 + AR)
+    rho = p.rho
+
+    inv_U = 1.0 / U
+    phi = theta - theta_a
+    cphi = np.cos(phi)
+    sphi = np.sin(phi)
+    hn = hdot * cphi                                     # plunge velocity normal to the chord
+    ctd = c * theta_dot
+    # 3/4-chord angle of attack and its rate (§1.1)
+    alpha = (hn + 0.75 * ctd + U * (theta - theta_bar)) * inv_U
+    alpha_dot = (hddot * cphi - hdot * theta_dot * sphi + 0.75 * c * theta_ddot
+                 + U * theta_dot) * inv_U
+    # modified Theodorsen function (§1.2), closed form G'/k
+    k = (0.5 * omega) * c * inv_U
+    den = 1.0 / (k * k + C2 * C2)
+    Fp = 1.0 - C1 * (k * k) * den
+    Gk = (-C1 * C2) * den
+    sb = a0 + theta_bar
+    # effective angle at 3/4 chord (§1.3)
+    alpha_eff = arf * (Fp * alpha + (0.5 * c * inv_U) * Gk * alpha_dot) - w0f * sb
+    a_qc = alpha_eff + theta_bar
+    # attached flow (§1.4)
+    cth = np.cos(theta)
+    sth = np.sin(theta)
+    Vx = U * cth - hdot * sphi
+    Vz = U * a_qc - 0.5 * ctd
+    V = np.sqrt(Vx * Vx + Vz * Vz)
+    qcd = (0.5 * rho) * c * dy                           # rho/2 c dy
+    qUV = qcd * U * V                                    # rho U V/2 c dy
+    Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
+    Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
+    ts_ang = a_qc - 0.25 * ctd * inv_U
+    Fx = (p.eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV   # leading-edge suction
+    if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
+        Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
+    if p.friction == "turbulent":
+        Re = np.maximum(U * c / p.nu, 10.0)              # floor keeps log10(Re) >= 1
+        Cdf = 0.89 / np.log10(Re) ** 2.58
+        Fx = Fx - Cdf * qcd * (Vx * Vx)
+    N = Nc + Na
+    Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
+    if p.cmac != 0.0:
+        Ma = Ma + p.cmac * qUV * c                       # + M_ac (free couple)
+    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
+    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
+
+    # flow regime (§1.5, §2 stand-in)
+    alpha_le = a_qc - 0.75 * ctd * inv_U
+    Vn = hn + 0.5 * ctd + U * sth                        # mid-chord normal velocity (§1.6)
+    V_res = np.sqrt(Vx * Vx + Vn * Vn)
+    if p.separation:
+        ale = np.abs(alpha_le)
+        if p.dynamic_stall:
+            dyn = V_res < p.ds_ratio * np.abs(hdot)      # V_res/|hdot| < ds_ratio, hdot=0 -> False
+            lim = np.where(dyn, p.ds_factor * p.alpha_stall, p.alpha_stall)
+            # ds_factor >= 1, so lim >= alpha_stall: 0 + 0, 1 + 0 or 1 + 1
+            regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
+        else:
+            regime = 2 * (ale > p.alpha_stall).astype(np.int8)
+        sep = regime == SEPARATED
+        if np.any(sep):
+            Nc_s = p.cd_cf * qcd * V_res * Vn
+            Na_s = 0.5 * Na
+            N_s = Nc_s + Na_s
+            Nc = np.where(sep, Nc_s, Nc)
+            Na = np.where(sep, Na_s, Na)
+            N = np.where(sep, N_s, N)
+            Fx = np.where(sep, 0.0, Fx)
+            M_le = np.where(sep, -0.5 * c * N_s, M_le)
+            P = np.where(sep, N_s * (hn + 0.5 * ctd), P)
+    else:
+        regime = np.zeros(np.shape(N), dtype=np.int8)
+
+    L = N * cth + Fx * sth
+    T = Fx * cth - N * sth
+
+    out = {"N": N, "N_c": Nc, "N_a": Na, "Fx": Fx, "M_le": M_le, "P": P, "L": L, "T": T,
+           "alpha": alpha, "alpha_eff": alpha_eff, "alpha_le": alpha_le, "regime": regime,
+           "k": k, "V": V, "V_res": V_res}
+    shape = np.shape(N)          # N depends on every argument: the broadcast shape
+    for key, v in out.items():
+        if type(v) is not np.ndarray or v.shape != shape:
+            out[key] = np.array(np.broadcast_to(v, shape), dtype=np.int8 if key == "regime"
+                                else float)
+    return out

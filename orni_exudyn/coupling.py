@@ -1,0 +1,271 @@
+r"""Loose fluid-structure coupling (paper Sec. II.D): the preStep hook.
+
+At the start of step j+1 (Exudyn's preStep; its ``t`` is already the END of the step, the state
+is that of the start) the hook
+
+1. reads each wing's floating frame (p, A, v, omega) and modal coordinates (q, q_dot) and
+   reconstructs only the strip nodes: r = p + A (x + Psi q), v = v_p + omega x A(x + Psi q)
+   + A Psi q_dot (exact, ~50 us);
+2. forms the strip kinematics (Eqs. 5-8, ``aero/strips.py``), the running mean pitch theta_bar
+   (mean over the last flapping period), accelerations by a backward difference of the rates;
+3. evaluates the MST strip loads (``aero/mst.py``) and the tail loads (``aero/tail.py``);
+4. turns every strip's normal and chordwise force into a global force at its elastic-axis node
+   (normal force along the aerodynamic-surface normal, which is the paper's split into N cos(kappa)
+   on the structural surface and N sin(kappa) along the span) and its pitching moment, moved from
+   the leading edge to the elastic axis, into a force pair on the strip's leading-edge and
+   mid-chord nodes P2, P3 (the nodes that measure its pitch);
+5. applies the nodal forces through the fast path: per body one reference-node force
+   sum f_i, one torque sum (r_i - p) x f_i, and m modal loads Q = Psi^T A^T f (exudyn-facts §4),
+   held constant during the step.
+
+So the loads of state j act during step j+1: a one-step lag (O(dt)); the study in the README
+shows the results converge as dt shrinks. ``load_path='nodal'`` applies the same nodal forces as
+one Exudyn load per node instead (slower; used by the test that the two paths agree).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+
+from .aero.mst import MSTParams, strip_loads
+from .aero.strips import build_strips, strip_kinematics
+from .aero.tail import TailParams, tail_loads
+from .errors import OrniError
+
+OVT = exu.OutputVariableType
+
+
+class AeroDivergence(OrniError):
+    pass
+
+
+class _BodyLoads:
+    """Loads of one FFRF body: fast path (reference force/torque + modal) or per node."""
+
+    def __init__(self, mbs, wb, nodes: np.ndarray, path: str):
+        self.wb, self.path, self.nodes = wb, path, np.asarray(nodes)
+        rw = wb.rw
+        N = rw.n_nodes
+        self.x = rw.mesh.nodes[self.nodes]                                   # (k, 3)
+        self.psi = rw.phi.reshape(N, 6, -1)[self.nodes, :3, :]                # (k, 3, m)
+        nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
+        self.nR, self.nG = nR, nG
+        if path == "fast":
+            mR = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nR))
+            self.lF = mbs.AddLoad(eii.LoadForceVector(markerNumber=mR, loadVector=[0, 0, 0]))
+            self.lT = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mR, loadVector=[0, 0, 0]))
+            self.lQ = [mbs.AddLoad(eii.LoadCoordinate(
+                markerNumber=mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=j)),
+                load=0.0)) for j in range(rw.n_modes)]
+        else:
+            o = wb.body["oFFRFreducedOrder"]
+            self.lN = [mbs.AddLoad(eii.LoadForceVector(
+                markerNumber=mbs.AddMarker(eii.MarkerSuperElementPosition(
+                    bodyNumber=o, meshNodeNumbers=[int(i)], weightingFactors=[1.0])),
+                loadVector=[0, 0, 0])) for i in self.nodes]
+
+    def state(self, mbs, rigid_too: bool = False):
+        p = np.asarray(mbs.GetNodeOutput(self.nR, OVT.Position))
+        A = np.asarray(mbs.GetNodeOutput(self.nR, OVT.RotationMatrix)).reshape(3, 3)
+        v = np.asarray(mbs.GetNodeOutput(self.nR, OVT.Velocity))
+        om = np.asarray(mbs.GetNodeOutput(self.nR, OVT.AngularVelocity))
+        q = np.asarray(mbs.GetNodeOutput(self.nG, OVT.Coordinates))
+        qd = np.asarray(mbs.GetNodeOutput(self.nG, OVT.Coordinates_t))
+        xa = (self.x + self.psi @ q) @ A.T
+        r = p + xa
+        vel = v + np.cross(om, xa) + (self.psi @ qd) @ A.T
+        if not rigid_too:
+            return p, A, r, vel
+        x0 = self.x @ A.T  # the undeformed wing carried by its floating frame
+        return p, A, r, vel, p + x0, v + np.cross(om, x0)
+
+    def apply(self, mbs, f: np.ndarray, p: np.ndarray, A: np.ndarray, r: np.ndarray) -> None:
+        """f: (k, 3) global nodal forces on self.nodes (at positions r)."""
+        if self.path == "fast":
+            mbs.SetLoadParameter(self.lF, "loadVector", f.sum(0).tolist())
+            mbs.SetLoadParameter(self.lT, "loadVector", np.cross(r - p, f).sum(0).tolist())
+            Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
+            for j, l in enumerate(self.lQ):
+                mbs.SetLoadParameter(l, "load", float(Q[j]))
+        else:
+            for l, fi in zip(self.lN, f):
+                mbs.SetLoadParameter(l, "loadVector", fi.tolist())
+
+
+class AeroCoupling:
+    def __init__(self, model, mst: MSTParams | None = None, tail: TailParams | None = None,
+                 load_path: str = "fast", apply_loads: bool = True):
+        self.m = model
+        self.mst = mst or MSTParams(aspect_ratio=self._aspect_ratio(model))
+        self.tail_p = tail or TailParams()
+        self.apply_loads = apply_loads
+        self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
+        self.use_camber = True
+        self.use_moment = True
+        mbs = model.mbs
+        self.wings = {}
+        for key in ("left", "right"):
+            wb = model.wings[key]
+            s = build_strips(wb.rw)
+            nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
+            idx = inv.reshape(4, -1)   # rows p2, p3, p4, ea -> positions in `nodes`
+            self.wings[key] = {"strips": s, "idx": idx, "loads": _BodyLoads(mbs, wb, nodes,
+                                                                            load_path)}
+        # tail: lift/drag distributed over the tail nodes with area weights shifted so that the
+        # resultant acts at the quarter-chord point of the mean aerodynamic chord
+        wt = model.wings["tail"]
+        Xt = wt.rw.mesh.nodes
+        w = _nodal_areas(Xt, wt.rw.mesh.triangles)
+        c0 = float(wt.rw.design.planform["root_chord"])
+        x_cp = -0.5 * c0 if wt.rw.design.planform["family"] == "triangle" else -0.25 * c0
+        xm = (w * Xt[:, 0]).sum() / w.sum()
+        vx = ((w * (Xt[:, 0] - xm) ** 2).sum()) / w.sum()
+        beta = (x_cp - xm) / vx
+        self.tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
+        self.tail_nodes = np.arange(len(Xt))
+        self.tail_loads = _BodyLoads(mbs, wt, self.tail_nodes, load_path)
+        J3 = np.asarray(model.cfg.vehicle["J3"])
+        self.tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
+                                       else 0.0))
+        n = self.wings["left"]["strips"].n
+        self._theta_hist = None
+        self._prev = None
+        self.records: dict[str, list] = {k: [] for k in (
+            "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
+            "aero_power_W", "separated_strips", "twist_max_deg")}
+        self._n = n
+        self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
+        self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
+        model.load_hooks.append(self.step)
+
+    @staticmethod
+    def _aspect_ratio(model) -> float:
+        from .fem.planform import Planform
+
+        return Planform.from_design(model.main.design).aspect_ratio()
+
+    # ------------------------------------------------------------------ the hook
+    def step(self, model, t_end: float) -> None:
+        mbs, cfg = model.mbs, model.cfg
+        dt = cfg.dt
+        t = t_end - dt
+        nF = model.nFus
+        vB = np.asarray(mbs.GetNodeOutput(nF, OVT.Velocity))
+        AB = np.asarray(mbs.GetNodeOutput(nF, OVT.RotationMatrix)).reshape(3, 3)
+        omB = np.asarray(mbs.GetNodeOutput(nF, OVT.AngularVelocity))
+        pB = np.asarray(mbs.GetNodeOutput(nF, OVT.Position))
+        theta_b = math.atan2(AB[2, 0], AB[0, 0])
+        q_rate = -(AB.T @ omB)[1]
+        U = float(vB[0])
+        if not (U > 0.05):
+            raise AeroDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
+                                 f"(U must stay > 0.05 m/s)")
+        w_B = -float(vB[2])
+        kin, kin0, states = {}, {}, {}
+        for key, W in self.wings.items():
+            p, A, r, v, r0, v0 = W["loads"].state(mbs, rigid_too=True)
+            i2, i3, i4, _ = W["idx"]
+            kin[key] = strip_kinematics(r[i2], r[i3], r[i4], v[i2], v[i3], theta_b)
+            kin0[key] = strip_kinematics(r0[i2], r0[i3], r0[i4], v0[i2], v0[i3], theta_b)
+            states[key] = (p, A, r)
+        # running mean pitch over the last flapping period, backward-difference accelerations
+        f = cfg.frequency_hz
+        n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
+        th = np.concatenate([kin["left"]["theta"], kin["right"]["theta"]])
+        # accelerations (apparent-mass terms) from the floating-frame (rigid) motion only: the
+        # apparent mass of a strip is as large as the membrane wing's own mass there, and a
+        # lagged (explicit) apparent-mass load of that size on the elastic modes is unstable
+        src = kin0 if self.acceleration_source == "rigid" else kin
+        rates = np.concatenate([np.concatenate([src[k]["hdot_star"], src[k]["theta_dot"]])
+                                for k in ("left", "right")])
+        if self._theta_hist is None or self._theta_hist.shape[0] != n_hist:
+            self._theta_hist = np.repeat(th[None, :], n_hist, axis=0)
+            self._hist_i = 0
+            self._prev = rates.copy()
+        self._theta_hist[self._hist_i % n_hist] = th
+        self._hist_i += 1
+        theta_bar = self._theta_hist.mean(0)
+        acc = (rates - self._prev) / dt
+        self._prev = rates
+        n = self._n
+        lift = thrust = power = 0.0
+        sep = 0
+        twist = 0.0
+        forces_all = {}
+        for w_i, (key, W) in enumerate(self.wings.items()):
+            s, k = W["strips"], kin[key]
+            sl = slice(w_i * n, (w_i + 1) * n)
+            a = acc[2 * n * w_i: 2 * n * (w_i + 1)]
+            out = strip_loads(s.chord, s.width, U, k["hdot_star"], a[:n], k["theta"],
+                              k["theta_dot"], a[n:], theta_bar[sl], theta_b,
+                              2 * math.pi * f, self.mst,
+                              alpha0=k["alpha0"] if self.use_camber else None)
+            if not np.all(np.isfinite(out["N"])) or not np.all(np.isfinite(out["Fx"])):
+                raise AeroDivergence(f"the strip aerodynamics of the {key} wing produced NaN")
+            p, A, r = states[key]
+            i2, _, i4, iea = W["idx"]
+            ct, st_ = np.cos(k["theta"]), np.sin(k["theta"])
+            F = np.zeros((n, 3))
+            F[:, 0] = out["Fx"] * ct - out["N"] * st_
+            F[:, 2] = out["Fx"] * st_ + out["N"] * ct
+            C = np.zeros((n, 3))
+            C[:, 1] = -out["M_le"]          # nose-up about -y_G
+            C += np.cross(r[i2] - r[iea], F)
+            if not self.use_moment:
+                C[:] = 0.0
+            # the couple acts as a force pair on P2 and P3, the nodes that measure the strip
+            # pitch (collocated: a pair on the trailing edge P4 feeds the pitch-rate terms back
+            # through the light skin and is unstable in the loose coupling)
+            i3 = W["idx"][1]
+            d = r[i2] - r[i3]
+            fp = np.cross(C, d) / (d * d).sum(1)[:, None]
+            fn = np.zeros((len(W["loads"].nodes), 3))
+            np.add.at(fn, iea, F)
+            np.add.at(fn, i2, fp)
+            np.add.at(fn, i3, -fp)
+            forces_all[key] = fn
+            lift += F[:, 2].sum()
+            thrust += F[:, 0].sum()
+            power += float(np.sum(out["P"]))
+            sep += int(np.sum(out["regime"] == 2))
+            twist = max(twist, float(np.degrees(np.abs(k["theta"] - theta_b)).max()))
+        # tail
+        de = model.tail_angle(t)
+        de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
+        tl = tail_loads(U, w_B, q_rate, theta_b, de, de_dot, self.tail_lx, self.tail_p)
+        pt, At, rt, _ = self.tail_loads.state(mbs)
+        Ft = np.zeros(3)
+        Ft[0], Ft[2] = tl["F_xz"]
+        ftn = self.tail_w[:, None] * Ft[None, :]
+        if self.apply_loads:
+            for key, W in self.wings.items():
+                p, A, r = states[key]
+                W["loads"].apply(mbs, forces_all[key], p, A, r)
+            self.tail_loads.apply(mbs, ftn, pt, At, rt)
+        # records (state time t)
+        rc = self.records
+        rc["t"].append(t)
+        rc["lift_N"].append(lift + Ft[2])
+        rc["thrust_N"].append(thrust + Ft[0])
+        mom = sum(np.cross(states[k][2] - pB, forces_all[k]).sum(0) for k in self.wings)
+        mom = mom + np.cross(rt - pB, ftn).sum(0)
+        rc["moment_cg_Nm"].append(-float(mom[1]))  # nose-up positive
+        rc["tail_lift_N"].append(tl["L"])
+        rc["tail_drag_N"].append(tl["D"])
+        rc["aero_power_W"].append(power)
+        rc["separated_strips"].append(sep)
+        rc["twist_max_deg"].append(twist)
+        self.strip_twist_left.append(kin["left"]["theta"] - theta_b)
+        self.strip_F_left.append(forces_all["left"])
+
+
+def _nodal_areas(X: np.ndarray, T: np.ndarray) -> np.ndarray:
+    a = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]), axis=1)
+    w = np.zeros(len(X))
+    for j in range(3):
+        np.add.at(w, T[:, j], a / 3.0)
+    return w

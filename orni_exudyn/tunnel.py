@@ -1,0 +1,119 @@
+"""Wind-tunnel runs (fuselage CG-constrained at a fixed attitude in a uniform inflow) and the
+FSI on/off comparison of the paper's Sec. II.D (Figs. 5-6)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import amplitude, phase_deg
+from .errors import InputError
+from .flight import DEFAULT_DT, FlightConfig, FlightModel
+
+
+def _check(name, v, lo, hi):
+    if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+        raise InputError(f"{v!r} is out of range [{lo}, {hi}]", name)
+
+
+def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: float = 35.0,
+             rigid: bool = False, duration: float | None = None, dt: float = DEFAULT_DT,
+             fsi: bool = True, aero: bool = True, progress: bool = False, **kw):
+    """A tethered run; returns (FlightModel, FlightResult)."""
+    _check("frequency", frequency, 0.0, 40.0)
+    _check("speed", speed, 0.1, 30.0)
+    _check("pitch", pitch_deg, -60.0, 60.0)
+    _check("amplitude", amplitude_deg, 0.0, 80.0)
+    if duration is None:
+        duration = 1.0 if frequency == 0 else max(0.5, 0.25 + 14.0 / frequency)
+    cfg = FlightConfig(frequency_hz=frequency, duration=duration, dt=dt, dof="tethered",
+                       tether_pitch_deg=pitch_deg, tether_speed=speed, aero=aero, fsi=fsi,
+                       rigid=rigid, progress=progress,
+                       vehicle={"kappa_amplitude_deg": amplitude_deg, "gravity": 0.0}, **kw)
+    m = FlightModel(cfg)
+    return m, m.run()
+
+
+def tethered_summary(m, r) -> dict:
+    out = {"frequency_hz": r.frequency_hz, "speed_mps": r.config["tether_speed"],
+           "pitch_deg": r.config["tether_pitch_deg"],
+           "amplitude_deg": r.config["vehicle"]["kappa_amplitude_deg"],
+           "rigid": r.config["rigid"], "duration_s": float(r.t[-1]), "dt_s": r.config["dt"],
+           "wall_time_s": r.wall_time_s, "status": r.status,
+           "window": "last 10 flapping cycles" if r.frequency_hz > 0 else "second half"}
+    for name, key in (("aero_lift_N", "lift_N"), ("aero_thrust_N", "thrust_N"),
+                      ("flapping_power_W", "flapping_power_W"),
+                      ("aero_moment_cg_Nm", "pitching_moment_cg_Nm"),
+                      ("aero_aero_power_W", "aero_power_W"), ("tip_P1_left_dz_m", "tip_P1_dz_m"),
+                      ("aero_separated_strips", "separated_strips")):
+        if name in r.series:
+            s = r.stats(name)
+            out[f"mean_{key}"] = s["mean"]
+            out[f"p2p_{key}"] = s["p2p"]
+    from .wingmodel import versions
+
+    out["versions"] = versions()
+    return out
+
+
+def _twist_series(m):
+    tw = np.degrees(np.asarray(m.aero.strip_twist_left))          # (steps, n)
+    tr = np.asarray(m.aero.records["t"])
+    return tr, tw
+
+
+def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21, speed: float = 4.0,
+                cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False):
+    """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held."""
+    if not (isinstance(frequency, (int, float)) and 0 < frequency <= 40):
+        raise InputError(f"must be in (0, 40] Hz, got {frequency!r}", "frequency")
+    duration = 0.25 + (cycles + 4) / frequency
+    runs = {}
+    for fsi in (True, False):
+        m, r = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, fsi=fsi,
+                        progress=progress)
+        if not r.status["ok"]:
+            raise InputError(f"the FSI-{'on' if fsi else 'off'} run stopped: "
+                             f"{r.status['reason']}", "fsi-compare")
+        runs["on" if fsi else "off"] = (m, r)
+    res = {"frequency_hz": frequency, "pitch_deg": pitch_deg, "speed_mps": speed}
+    m_on, r_on = runs["on"]
+    tr, tw_on = _twist_series(m_on)
+    w = r_on.window_last_cycles(cycles)
+    t_win = r_on.t[w]
+    ref = r_on["kappa_cmd_deg"][w]
+    # most-twisting strip: largest first-harmonic twist amplitude with FSI on
+    wt = (tr >= t_win[0]) & (tr <= t_win[-1])
+    amps = [amplitude(tr[wt], tw_on[wt, k], frequency) for k in range(tw_on.shape[1])]
+    kmax = int(np.argmax(amps))
+    res["max_twist_strip"] = kmax + 1
+    series = {}
+    for key, (m, r) in runs.items():
+        tr, tw = _twist_series(m)
+        ref_tr = np.interp(tr[wt], r.t, r["kappa_cmd_deg"])
+        res[f"bending_phase_deg_fsi_{key}"] = phase_deg(t_win, r["tip_P1_left_dz_m"][w], ref,
+                                                        frequency)
+        res[f"twist_phase_deg_fsi_{key}"] = phase_deg(tr[wt], tw[wt, kmax], ref_tr, frequency)
+        res[f"bending_amplitude_m_fsi_{key}"] = amplitude(t_win, r["tip_P1_left_dz_m"][w],
+                                                          frequency)
+        res[f"twist_amplitude_deg_fsi_{key}"] = amplitude(tr[wt], tw[wt, kmax], frequency)
+        series[key] = {"t": r.t, "kappa": r["kappa_cmd_deg"], "bend": r["tip_P1_left_dz_m"],
+                       "t_tw": tr, "twist": tw[:, kmax]}
+    res["paper"] = {"bending_phase_deg_fsi_on": -56.0, "bending_phase_deg_fsi_off": 4.0,
+                    "twist_phase_deg_fsi_on": 65.0, "twist_phase_deg_fsi_off": 160.0,
+                    "max_twist_strip": 19}
+    res["wall_time_s"] = sum(r.wall_time_s for _, r in runs.values())
+    from .wingmodel import versions
+
+    res["versions"] = versions()
+    return res, runs, series
+
+
+def write_fsi_figures(res, runs, series, out_dir) -> list[str]:
+    from .plots import plot_fsi_deformed, plot_fsi_histories
+
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    return [str(plot_fsi_histories(res, series, d / "fig6_fsi_time_histories.png")),
+            str(plot_fsi_deformed(res, runs, d / "fig5_fsi_deformed_wing.png"))]
