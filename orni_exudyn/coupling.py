@@ -43,6 +43,16 @@ class AeroDivergence(OrniError):
     pass
 
 
+def _cross(a, b):
+    """Row-wise cross product of (n,3) arrays (or (3,) with (n,3)); np.cross is ~10x slower
+    for these small arrays and runs every time step."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
+
+
 class _BodyLoads:
     """Loads of one FFRF body: fast path (reference force/torque + modal) or per node."""
 
@@ -77,20 +87,28 @@ class _BodyLoads:
         qd = np.asarray(mbs.GetNodeOutput(self.nG, OVT.Coordinates_t))
         xa = (self.x + self.psi @ q) @ A.T
         r = p + xa
-        vel = v + np.cross(om, xa) + (self.psi @ qd) @ A.T
+        vel = v + _cross(om, xa) + (self.psi @ qd) @ A.T
         if not rigid_too:
             return p, A, r, vel
         x0 = self.x @ A.T  # the undeformed wing carried by its floating frame
-        return p, A, r, vel, p + x0, v + np.cross(om, x0)
+        return p, A, r, vel, p + x0, v + _cross(om, x0)
 
-    def apply(self, mbs, f: np.ndarray, p: np.ndarray, A: np.ndarray, r: np.ndarray) -> None:
-        """f: (k, 3) global nodal forces on self.nodes (at positions r)."""
+    def resultant(self, f: np.ndarray, p: np.ndarray, r: np.ndarray):
+        """Sum of the nodal forces f (k,3) and their torque about the frame origin p."""
+        return f.sum(0), _cross(r - p, f).sum(0)
+
+    def apply(self, mbs, f: np.ndarray, p: np.ndarray, A: np.ndarray, r: np.ndarray,
+              Q: np.ndarray | None = None, FT=None) -> None:
+        """f: (k, 3) global nodal forces on self.nodes (at positions r). ``Q`` (modal loads)
+        and ``FT`` (force, torque about p) may be given when already known."""
         if self.path == "fast":
-            mbs.SetLoadParameter(self.lF, "loadVector", f.sum(0).tolist())
-            mbs.SetLoadParameter(self.lT, "loadVector", np.cross(r - p, f).sum(0).tolist())
-            Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
-            for j, l in enumerate(self.lQ):
-                mbs.SetLoadParameter(l, "load", float(Q[j]))
+            F, T = FT if FT is not None else self.resultant(f, p, r)
+            mbs.SetLoadParameter(self.lF, "loadVector", F.tolist())
+            mbs.SetLoadParameter(self.lT, "loadVector", T.tolist())
+            if Q is None:
+                Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
+            for l, qj in zip(self.lQ, Q.tolist()):
+                mbs.SetLoadParameter(l, "load", qj)
         else:
             for l, fi in zip(self.lN, f):
                 mbs.SetLoadParameter(l, "loadVector", fi.tolist())
@@ -128,6 +146,10 @@ class AeroCoupling:
         self.tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
         self.tail_nodes = np.arange(len(Xt))
         self.tail_loads = _BodyLoads(mbs, wt, self.tail_nodes, load_path)
+        # nodal forces w_i F: resultant point and modal participation are fixed combinations
+        self.tail_x_cp = self.tail_w @ Xt                                       # (3,)
+        self.tail_psi_cp = np.einsum("k,kim->im", self.tail_w, self.tail_loads.psi)  # (3, m)
+        self.tail_path = load_path
         J3 = np.asarray(model.cfg.vehicle["J3"])
         self.tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
                                        else 0.0))
@@ -196,16 +218,20 @@ class AeroCoupling:
         sep = 0
         twist = 0.0
         forces_all = {}
+        keys = list(self.wings)
+        cat = lambda name: np.concatenate([kin[k_][name] for k_ in keys])  # noqa: E731
+        s0 = self.wings[keys[0]]["strips"]
+        out_all = strip_loads(np.tile(s0.chord, 2), np.tile(s0.width, 2), U, cat("hdot_star"),
+                              np.concatenate([acc[0:n], acc[2 * n:3 * n]]), cat("theta"),
+                              cat("theta_dot"), np.concatenate([acc[n:2 * n], acc[3 * n:]]),
+                              theta_bar, theta_b, 2 * math.pi * f, self.mst,
+                              alpha0=cat("alpha0") if self.use_camber else None)
+        if not (np.all(np.isfinite(out_all["N"])) and np.all(np.isfinite(out_all["Fx"]))):
+            raise AeroDivergence("the strip aerodynamics produced NaN")
         for w_i, (key, W) in enumerate(self.wings.items()):
-            s, k = W["strips"], kin[key]
+            k = kin[key]
             sl = slice(w_i * n, (w_i + 1) * n)
-            a = acc[2 * n * w_i: 2 * n * (w_i + 1)]
-            out = strip_loads(s.chord, s.width, U, k["hdot_star"], a[:n], k["theta"],
-                              k["theta_dot"], a[n:], theta_bar[sl], theta_b,
-                              2 * math.pi * f, self.mst,
-                              alpha0=k["alpha0"] if self.use_camber else None)
-            if not np.all(np.isfinite(out["N"])) or not np.all(np.isfinite(out["Fx"])):
-                raise AeroDivergence(f"the strip aerodynamics of the {key} wing produced NaN")
+            out = {name: out_all[name][sl] for name in ("N", "Fx", "M_le", "P", "regime")}
             p, A, r = states[key]
             i2, _, i4, iea = W["idx"]
             ct, st_ = np.cos(k["theta"]), np.sin(k["theta"])
@@ -214,7 +240,7 @@ class AeroCoupling:
             F[:, 2] = out["Fx"] * st_ + out["N"] * ct
             C = np.zeros((n, 3))
             C[:, 1] = -out["M_le"]          # nose-up about -y_G
-            C += np.cross(r[i2] - r[iea], F)
+            C += _cross(r[i2] - r[iea], F)
             if not self.use_moment:
                 C[:] = 0.0
             # the couple acts as a force pair on P2 and P3, the nodes that measure the strip
@@ -222,7 +248,7 @@ class AeroCoupling:
             # through the light skin and is unstable in the loose coupling)
             i3 = W["idx"][1]
             d = r[i2] - r[i3]
-            fp = np.cross(C, d) / (d * d).sum(1)[:, None]
+            fp = _cross(C, d) / (d * d).sum(1)[:, None]
             fn = np.zeros((len(W["loads"].nodes), 3))
             np.add.at(fn, iea, F)
             np.add.at(fn, i2, fp)
@@ -237,22 +263,32 @@ class AeroCoupling:
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
         tl = tail_loads(U, w_B, q_rate, theta_b, de, de_dot, self.tail_lx, self.tail_p)
-        pt, At, rt, _ = self.tail_loads.state(mbs)
+        TL = self.tail_loads
+        pt = np.asarray(mbs.GetNodeOutput(TL.nR, OVT.Position))
+        At = np.asarray(mbs.GetNodeOutput(TL.nR, OVT.RotationMatrix)).reshape(3, 3)
+        qt = np.asarray(mbs.GetNodeOutput(TL.nG, OVT.Coordinates))
+        r_cp = pt + At @ (self.tail_x_cp + self.tail_psi_cp @ qt)
         Ft = np.zeros(3)
         Ft[0], Ft[2] = tl["F_xz"]
-        ftn = self.tail_w[:, None] * Ft[None, :]
+        mom = np.zeros(3)
+        for key, W in self.wings.items():
+            p, A, r = states[key]
+            FT = W["loads"].resultant(forces_all[key], p, r)
+            mom += FT[1] + _cross(p - pB, FT[0])
+            if self.apply_loads:
+                W["loads"].apply(mbs, forces_all[key], p, A, r, FT=FT)
+        mom += _cross(r_cp - pB, Ft)
         if self.apply_loads:
-            for key, W in self.wings.items():
-                p, A, r = states[key]
-                W["loads"].apply(mbs, forces_all[key], p, A, r)
-            self.tail_loads.apply(mbs, ftn, pt, At, rt)
+            if self.tail_path == "fast":
+                TL.apply(mbs, None, pt, At, None, Q=self.tail_psi_cp.T @ (At.T @ Ft),
+                         FT=(Ft, _cross(r_cp - pt, Ft)))
+            else:
+                TL.apply(mbs, self.tail_w[:, None] * Ft[None, :], pt, At, None)
         # records (state time t)
         rc = self.records
         rc["t"].append(t)
         rc["lift_N"].append(lift + Ft[2])
         rc["thrust_N"].append(thrust + Ft[0])
-        mom = sum(np.cross(states[k][2] - pB, forces_all[k]).sum(0) for k in self.wings)
-        mom = mom + np.cross(rt - pB, ftn).sum(0)
         rc["moment_cg_Nm"].append(-float(mom[1]))  # nose-up positive
         rc["tail_lift_N"].append(tl["L"])
         rc["tail_drag_N"].append(tl["D"])
@@ -264,7 +300,7 @@ class AeroCoupling:
 
 
 def _nodal_areas(X: np.ndarray, T: np.ndarray) -> np.ndarray:
-    a = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]), axis=1)
+    a = 0.5 * np.linalg.norm(_cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]), axis=1)
     w = np.zeros(len(X))
     for j in range(3):
         np.add.at(w, T[:, j], a / 3.0)

@@ -149,7 +149,8 @@ class MSTParams:
         if not (math.isfinite(v) and v >= 1.0):
             raise ValueError(f"MSTParams.ds_factor must be finite and >= 1, got {v!r}")
         if self.friction not in ("turbulent", "none"):
-            raise ValueError(f"MSTParams.friction must be 'turbulent' or 'none', got {self.friction!r}")
+            raise ValueError("MSTParams.friction must be 'turbulent' or 'none', "
+                             f"got {self.friction!r}")
         for name in ("dynamic_stall", "separation"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"MSTParams.{name} must be a bool, got {getattr(self, name)!r}")
@@ -162,7 +163,7 @@ _DEFAULT = MSTParams()
 # Theodorsen functions
 # --------------------------------------------------------------------------------------------
 def theodorsen_exact(k):
-    """Exact Theodorsen function C(k) = H1(k) / (H1(k) + i H0(k)) (Hankel functions of the 2nd kind).
+    """Exact Theodorsen function C(k) = H1(k) / (H1(k) + i H0(k)), Hankel functions of 2nd kind.
 
     ``k = omega b / U = omega c / (2U)`` > 0 (scalar or array); returns a complex array.
     """
@@ -285,7 +286,8 @@ def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, 
             _as_float(theta_ddot), _as_float(theta_bar), _as_float(theta_a), omega)
     with np.errstate(all="ignore"):
         out = _loads(*args, params, a0)
-    if not np.isfinite(out["N"] + out["alpha_eff"]).all():
+        ok = np.isfinite(out["N"] + out["alpha_eff"]).all()
+    if not ok:
         values = dict(zip(_ARG_NAMES, args))
         values["alpha0"] = a0
         _raise_nonfinite(values)

@@ -1,0 +1,108 @@
+"""Loose FSI coupling: load paths, FSI switch, rigid wings, aerodynamic divergence, CLI."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from orni_exudyn.cli import main
+from orni_exudyn.flight import FlightConfig, FlightModel
+
+
+def tethered(**kw):
+    base = dict(frequency_hz=0.0, duration=0.05, dt=5e-4, dof="tethered", tether_pitch_deg=5.0,
+                tether_speed=5.0, vehicle={"gravity": 0.0})
+    base.update(kw)
+    m = FlightModel(FlightConfig(**base))
+    return m, m.run()
+
+
+def test_fast_load_path_equals_per_node_path():
+    """Reference-node force/torque + modal loads are the exact generalized forces of the nodal
+    forces: with the wing frames at rest (steady wing, fuselage held) both paths give the same
+    motion to solver precision."""
+    _, a = tethered(load_path="fast")
+    _, b = tethered(load_path="nodal")
+    for k in ("tip_P1_left_dz_m", "q_left_1", "q_left_2", "q_right_3", "tail_tip_dz_m"):
+        scale = np.abs(a[k]).max()
+        assert scale > 0
+        assert np.abs(a[k] - b[k]).max() < 1e-6 * scale, k
+
+
+def test_fsi_off_is_vacuum_motion():
+    """FSI off: the air loads are computed (and recorded) but not applied, so the structure moves
+    exactly as without aerodynamics."""
+    kw = dict(frequency_hz=12.0, duration=0.1)
+    _, off = tethered(fsi=False, **kw)
+    _, vac = tethered(aero=False, **kw)
+    assert np.array_equal(off["tip_P1_left_dz_m"], vac["tip_P1_left_dz_m"])
+    assert "aero_lift_N" in off.series and "aero_lift_N" not in vac.series
+    assert np.abs(off["aero_lift_N"]).max() > 0.01
+
+
+def test_steady_wing_lift_is_finite_wing_theory():
+    """Steady tethered wing at 5 m/s and 5 deg: the total lift of the two main wings (rigid)
+    equals the finite-wing thin-airfoil lift 2 pi AR/(AR+2) alpha q S of the strips (+ tail)."""
+    m, r = tethered(rigid=True, duration=0.1)
+    from orni_exudyn.aero.strips import build_strips
+    from orni_exudyn.aero.tail import tail_loads
+
+    s = build_strips(m.main)
+    q = 0.5 * 1.225 * 5.0 ** 2
+    ar = m.aero.mst.aspect_ratio
+    a = math.radians(5.0)
+    # DeLaurier's steady normal force (note T2) with V = U cos(theta)... per strip, summed x2
+    N = 2 * (q * 2 * math.pi * ar / (ar + 2) * a * (s.chord * s.width)).sum()
+    tl = tail_loads(5.0, 0.0, 0.0, a, 0.0, 0.0, m.aero.tail_lx, m.aero.tail_p)
+    lift = r["aero_lift_N"][-1]
+    assert lift == pytest.approx(N * math.cos(a) + tl["F_xz"][1], rel=0.03)
+
+
+def test_rigid_wings_have_no_elastic_motion():
+    _, r = tethered(rigid=True, frequency_hz=12.0, duration=0.05)
+    assert np.abs(r["q_left_1"]).max() < 1e-10
+    assert np.abs(r["tip_P1_left_dz_m"]).max() < 1e-10
+
+
+def test_aero_nan_stops_with_cause(monkeypatch):
+    import orni_exudyn.coupling as cp
+
+    real = cp.strip_loads
+
+    def bad(*a, **k):
+        out = real(*a, **k)
+        if bad.n > 20:
+            out["N"] = out["N"] * np.nan
+        bad.n += 1
+        return out
+
+    bad.n = 0
+    monkeypatch.setattr(cp, "strip_loads", bad)
+    m, r = tethered(frequency_hz=12.0, duration=0.1)
+    assert not r.status["ok"]
+    assert "NaN" in r.status["reason"] and "t =" in r.status["reason"]
+    assert len(r.t) < 30
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["--frequency", "12", "--speed", "-5", "--pitch", "5"], "speed"),
+    (["--frequency", "12", "--speed", "5", "--pitch", "95"], "pitch"),
+    (["--frequency", "-1", "--speed", "5", "--pitch", "5"], "frequency"),
+    (["--frequency", "nan", "--speed", "5", "--pitch", "5"], "finite"),
+    (["--frequency", "12", "--speed", "5", "--pitch", "5", "--amplitude", "120"], "amplitude"),
+])
+def test_tethered_bad_input(capsys, argv, match):
+    assert main(["tethered"] + argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("orni-exudyn: error:") and len(err.splitlines()) == 1 and match in err
+
+
+def test_tethered_steady_json(capsys):
+    assert main(["tethered", "--frequency", "0", "--speed", "5", "--pitch", "5", "--duration",
+                 "0.1", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    for k in ("mean_lift_N", "mean_thrust_N", "mean_flapping_power_W",
+              "mean_pitching_moment_cg_Nm"):
+        assert k in s
+    assert 0.1 < s["mean_lift_N"] < 1.0          # ~0.3 N: a few tenths of the 0.78 N weight
+    assert s["mean_flapping_power_W"] == pytest.approx(0.0, abs=1e-9)  # no flapping
