@@ -122,6 +122,7 @@ class AeroCoupling:
         self.tail_p = tail or TailParams()
         self.apply_loads = apply_loads
         self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
+        self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
         self.use_moment = True
         mbs = model.mbs
@@ -194,6 +195,11 @@ class AeroCoupling:
             kin[key] = strip_kinematics(r[i2], r[i3], r[i4], v[i2], v[i3], theta_b)
             kin0[key] = strip_kinematics(r0[i2], r0[i3], r0[i4], v0[i2], v0[i3], theta_b)
             states[key] = (p, A, r)
+            el = float(np.abs(r - r0).max())
+            if el > self.max_elastic:
+                raise AeroDivergence(
+                    f"elastic displacement {el:.3g} m of the {key} wing exceeds half its span: "
+                    "the coupled solution diverged (time step too large for the loose coupling?)")
         # running mean pitch over the last flapping period, backward-difference accelerations
         f = cfg.frequency_hz
         n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1

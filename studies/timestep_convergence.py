@@ -20,6 +20,18 @@ from orni_exudyn.wingmodel import versions
 DTS = [5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
 
 
+def run_aero(dt, f, T):
+    """Tethered at 3.21 deg and 4 m/s with the air loads (FSI on): the one-step load lag is
+    O(dt), so these quantities show how fast the loosely coupled solution converges."""
+    r = FlightModel(FlightConfig(frequency_hz=f, duration=T, dt=dt, dof="tethered",
+                                 tether_pitch_deg=3.21, tether_speed=4.0)).run()
+    return {"dt_s": dt, "mean_lift_N": r.stats("aero_lift_N")["mean"],
+            "mean_thrust_N": r.stats("aero_thrust_N")["mean"],
+            "mean_power_W": r.stats("flapping_power_W")["mean"],
+            "tip_p2p_m": r.stats("tip_P1_left_dz_m")["p2p"],
+            "wall_s": r.wall_time_s, "ok": r.status["ok"]}
+
+
 def run(dt, f, T):
     rt = FlightModel(FlightConfig(frequency_hz=f, duration=T, dt=dt, aero=False, dof="tethered",
                                   tether_pitch_deg=3.21)).run()
@@ -43,10 +55,11 @@ def main():
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--duration", type=float, default=1.5)
     ap.add_argument("--out", default="results/studies")
+    ap.add_argument("--aero", action="store_true", help="tethered with air loads (FSI on)")
     a = ap.parse_args()
     rows = []
     for dt in DTS:
-        rows.append(run(dt, a.frequency, a.duration))
+        rows.append((run_aero if a.aero else run)(dt, a.frequency, a.duration))
         print(json.dumps(rows[-1]), flush=True)
     keys = [k for k in rows[0] if k not in ("dt_s", "wall_s", "ok")]
     print("\nrelative change when the step is halved (vs the next finer step):")
@@ -57,11 +70,12 @@ def main():
               ", ".join(f"{k} {100 * v:.2f} %" for k, v in ch.items()))
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    p = out / "timestep_convergence.csv"
+    p = out / ("timestep_convergence_aero.csv" if a.aero else "timestep_convergence.csv")
     with open(p, "w", newline="") as fh:
         fh.write(f"# orni-exudyn time-step study f = {a.frequency} Hz, duration {a.duration} s; "
                  f"versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]) + ["max_rel_change_vs_next"])
+        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(list(rows[0]) +
+                                                             ["max_rel_change_vs_next"])))
         w.writeheader()
         w.writerows(rows)
     print(f"wrote {p}")

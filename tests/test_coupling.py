@@ -106,3 +106,25 @@ def test_tethered_steady_json(capsys):
         assert k in s
     assert 0.1 < s["mean_lift_N"] < 1.0          # ~0.3 N: a few tenths of the 0.78 N weight
     assert s["mean_flapping_power_W"] == pytest.approx(0.0, abs=1e-9)  # no flapping
+
+
+def test_too_large_step_is_reported_as_divergence():
+    """The loose coupling is unstable at 2 ms for these light membrane wings (README, time
+    step): the run must stop with that cause instead of returning garbage."""
+    _, r = tethered(frequency_hz=12.0, duration=1.0, dt=2e-3, tether_speed=4.0,
+                    tether_pitch_deg=3.21)
+    assert not r.status["ok"]
+    assert "diverged" in r.status["reason"] or "NaN" in r.status["reason"]
+
+
+def test_drive_power_balances_air_power():
+    """Tethered, periodic flapping: over whole cycles the drive's mean power equals the mean
+    power absorbed by the air (MST dP) plus the small structural dissipation (beta = 1e-4 s)
+    and the O(dt) work of the one-step load lag: within 10 %."""
+    _, r = tethered(frequency_hz=12.0, duration=0.85, tether_speed=5.0)
+    w = r.window_last_cycles(6)
+    P_drive = r["flapping_power_W"][w].mean()
+    P_air = r["aero_aero_power_W"][w].mean()
+    assert P_drive > 0 and P_air > 0
+    assert P_drive == pytest.approx(P_air, rel=0.10)
+    assert P_drive >= P_air * 0.99   # dissipation makes the drive supply a little more
