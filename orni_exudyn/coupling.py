@@ -12,8 +12,8 @@ is that of the start) the hook
 4. turns every strip's normal and chordwise force into a global force at its elastic-axis node
    (normal force along the aerodynamic-surface normal, which is the paper's split into N cos(kappa)
    on the structural surface and N sin(kappa) along the span) and its pitching moment, moved from
-   the leading edge to the elastic axis, into a force pair on the strip's leading-edge and
-   mid-chord nodes P2, P3 (the nodes that measure its pitch);
+   the leading edge to the elastic axis, into a force pair on the strip's leading-edge node P2
+   and its elastic-axis node (both on stiffeners);
 5. applies the nodal forces through the fast path: per body one reference-node force
    sum f_i, one torque sum (r_i - p) x f_i, and m modal loads Q = Psi^T A^T f (exudyn-facts §4),
    held constant during the step.
@@ -125,6 +125,12 @@ class AeroCoupling:
         self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
         self.use_moment = True
+        # the pitching moment acts as a force pair on the leading-edge node P2 and the
+        # elastic-axis node EA, both on stiffeners. A pair on skin nodes (P3 or the trailing
+        # edge P4) makes the light membrane carry the aerodynamic torsional stiffness and
+        # damping explicitly; measured: it diverges within 20 ms at 12 m/s (P2/P3) or even at
+        # 5 m/s (P2/P4), while the P2/EA pair is stable to 15 m/s at the 0.5 ms step.
+        self.pair_nodes = "p2ea"
         mbs = model.mbs
         self.wings = {}
         for key in ("left", "right"):
@@ -249,10 +255,8 @@ class AeroCoupling:
             C += _cross(r[i2] - r[iea], F)
             if not self.use_moment:
                 C[:] = 0.0
-            # the couple acts as a force pair on P2 and P3, the nodes that measure the strip
-            # pitch (collocated: a pair on the trailing edge P4 feeds the pitch-rate terms back
-            # through the light skin and is unstable in the loose coupling)
-            i3 = W["idx"][1]
+            # the couple acts as a force pair on P2 and EA (see __init__, pair_nodes)
+            i3 = W["idx"][1] if self.pair_nodes == "p2p3" else iea
             d = r[i2] - r[i3]
             fp = _cross(C, d) / (d * d).sum(1)[:, None]
             fn = np.zeros((len(W["loads"].nodes), 3))

@@ -108,13 +108,13 @@ def test_tethered_steady_json(capsys):
     assert s["mean_flapping_power_W"] == pytest.approx(0.0, abs=1e-9)  # no flapping
 
 
-def test_too_large_step_is_reported_as_divergence():
-    """The loose coupling is unstable at 2 ms for these light membrane wings (README, time
-    step): the run must stop with that cause instead of returning garbage."""
-    _, r = tethered(frequency_hz=12.0, duration=1.0, dt=2e-3, tether_speed=4.0,
-                    tether_pitch_deg=3.21)
+def test_diverging_coupled_solution_is_reported():
+    """At 20 m/s the loosely coupled steady wing diverges (README, point of application): the
+    run must stop with that cause instead of returning garbage."""
+    _, r = tethered(frequency_hz=0.0, duration=0.3, tether_speed=20.0, tether_pitch_deg=3.0)
     assert not r.status["ok"]
     assert "diverged" in r.status["reason"] or "NaN" in r.status["reason"]
+    assert r.t[-1] < 0.3
 
 
 def test_drive_power_balances_air_power():
