@@ -178,6 +178,22 @@ class AeroCoupling:
         return Planform.from_design(model.main.design).aspect_ratio()
 
     # ------------------------------------------------------------------ the hook
+    def _scatter(self):
+        """Per wing: 0/1 matrices that scatter strip quantities onto the loaded nodes."""
+        if getattr(self, "_S", None) is None:
+            self._S = {}
+            for key, W in self.wings.items():
+                k = len(W["loads"].nodes)
+                i2, i3, _, iea = W["idx"]
+                ipair = i3 if self.pair_nodes == "p2p3" else iea
+                S = {}
+                for name, idx in (("p2", i2), ("pair", ipair), ("ea", iea)):
+                    M = np.zeros((k, len(idx)))
+                    M[idx, np.arange(len(idx))] = 1.0
+                    S[name] = M
+                self._S[key] = S
+        return self._S
+
     def step(self, model, t_end: float) -> None:
         mbs, cfg = model.mbs, model.cfg
         dt = cfg.dt
@@ -194,81 +210,89 @@ class AeroCoupling:
             raise AeroDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
                                  f"(U must stay > 0.05 m/s)")
         w_B = -float(vB[2])
-        kin, kin0, states = {}, {}, {}
-        for key, W in self.wings.items():
+        keys = ("left", "right")
+        n = self._n
+        S = self._scatter()
+        states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [],
+                            "q2": [], "q3": [], "w2": [], "w3": []}
+        for key in keys:
+            W = self.wings[key]
             p, A, r, v, r0, v0 = W["loads"].state(mbs, rigid_too=True)
-            i2, i3, i4, _ = W["idx"]
-            kin[key] = strip_kinematics(r[i2], r[i3], r[i4], v[i2], v[i3], theta_b)
-            kin0[key] = strip_kinematics(r0[i2], r0[i3], r0[i4], v0[i2], v0[i3], theta_b)
-            states[key] = (p, A, r)
             el = float(np.abs(r - r0).max())
             if el > self.max_elastic:
                 raise AeroDivergence(
                     f"elastic displacement {el:.3g} m of the {key} wing exceeds half its span: "
                     "the coupled solution diverged (time step too large for the loose coupling?)")
-        # running mean pitch over the last flapping period, backward-difference accelerations
-        f = cfg.frequency_hz
-        n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
-        th = np.concatenate([kin["left"]["theta"], kin["right"]["theta"]])
+            i2, i3, i4, iea = W["idx"]
+            states[key] = (p, A, r)
+            for name, arr, idx in (("r2", r, i2), ("r3", r, i3), ("r4", r, i4), ("v2", v, i2),
+                                   ("v3", v, i3), ("rea", r, iea), ("q2", r0, i2),
+                                   ("q3", r0, i3), ("w2", v0, i2), ("w3", v0, i3)):
+                rows[name].append(arr[idx])
+        R = {k_: np.concatenate(v_) for k_, v_ in rows.items()}          # (2n, 3) each
+        kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b)
+        th = kin["theta"]
         # accelerations (apparent-mass terms) from the floating-frame (rigid) motion only: the
         # apparent mass of a strip is as large as the membrane wing's own mass there, and a
         # lagged (explicit) apparent-mass load of that size on the elastic modes is unstable
-        src = kin0 if self.acceleration_source == "rigid" else kin
-        rates = np.concatenate([np.concatenate([src[k]["hdot_star"], src[k]["theta_dot"]])
-                                for k in ("left", "right")])
+        if self.acceleration_source == "rigid":
+            d0, dv0 = R["q2"] - R["q3"], R["w2"] - R["w3"]
+            th0 = np.arctan2(d0[:, 2], d0[:, 0])
+            rates = np.concatenate([-R["w2"][:, 2] * np.cos(th0 - theta_b),
+                                    (d0[:, 0] * dv0[:, 2] - d0[:, 2] * dv0[:, 0])
+                                    / (d0[:, 0] ** 2 + d0[:, 2] ** 2)])
+        else:
+            rates = np.concatenate([kin["hdot_star"], kin["theta_dot"]])
+        # running mean pitch over the last flapping period, backward-difference accelerations
+        f = cfg.frequency_hz
+        n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
         if self._theta_hist is None or self._theta_hist.shape[0] != n_hist:
             self._theta_hist = np.repeat(th[None, :], n_hist, axis=0)
+            self._hist_sum = self._theta_hist.sum(0)
             self._hist_i = 0
             self._prev = rates.copy()
-        self._theta_hist[self._hist_i % n_hist] = th
+        j = self._hist_i % n_hist
+        self._hist_sum += th - self._theta_hist[j]
+        self._theta_hist[j] = th
         self._hist_i += 1
-        theta_bar = self._theta_hist.mean(0)
+        theta_bar = self._hist_sum / n_hist
         acc = (rates - self._prev) / dt
         self._prev = rates
-        n = self._n
-        lift = thrust = power = 0.0
-        sep = 0
-        twist = 0.0
-        forces_all = {}
-        keys = list(self.wings)
-        cat = lambda name: np.concatenate([kin[k_][name] for k_ in keys])  # noqa: E731
-        s0 = self.wings[keys[0]]["strips"]
-        out_all = strip_loads(np.tile(s0.chord, 2), np.tile(s0.width, 2), U, cat("hdot_star"),
-                              np.concatenate([acc[0:n], acc[2 * n:3 * n]]), cat("theta"),
-                              cat("theta_dot"), np.concatenate([acc[n:2 * n], acc[3 * n:]]),
-                              theta_bar, theta_b, 2 * math.pi * f, self.mst,
-                              alpha0=cat("alpha0") if self.use_camber else None)
-        if not (np.all(np.isfinite(out_all["N"])) and np.all(np.isfinite(out_all["Fx"]))):
+        s0 = self.wings["left"]["strips"]
+        if not hasattr(self, "_chord2"):
+            self._chord2, self._width2 = np.tile(s0.chord, 2), np.tile(s0.width, 2)
+        out = strip_loads(self._chord2, self._width2, U, kin["hdot_star"], acc[:2 * n], th,
+                          kin["theta_dot"], acc[2 * n:], theta_bar, theta_b, 2 * math.pi * f,
+                          self.mst, alpha0=kin["alpha0"] if self.use_camber else None)
+        N, Fx = out["N"], out["Fx"]
+        if not (np.all(np.isfinite(N)) and np.all(np.isfinite(Fx))):
             raise AeroDivergence("the strip aerodynamics produced NaN")
-        for w_i, (key, W) in enumerate(self.wings.items()):
-            k = kin[key]
+        ct, st_ = np.cos(th), np.sin(th)
+        F = np.zeros((2 * n, 3))
+        F[:, 0] = Fx * ct - N * st_
+        F[:, 2] = Fx * st_ + N * ct
+        # strip couple about the elastic axis: the leading-edge moment plus the transfer of F
+        C = _cross(R["r2"] - R["rea"], F)
+        C[:, 1] -= out["M_le"]           # nose-up about -y_G
+        if not self.use_moment:
+            C[:] = 0.0
+        # ... applied as a force pair on P2 and the pair node (EA by default, see __init__)
+        rp = R["r3"] if self.pair_nodes == "p2p3" else R["rea"]
+        dpair = R["r2"] - rp
+        fp = _cross(C, dpair) / (dpair * dpair).sum(1)[:, None]
+        mom = np.zeros(3)
+        forces_all = {}
+        for w_i, key in enumerate(keys):
             sl = slice(w_i * n, (w_i + 1) * n)
-            out = {name: out_all[name][sl] for name in ("N", "Fx", "M_le", "P", "regime")}
-            p, A, r = states[key]
-            i2, _, i4, iea = W["idx"]
-            ct, st_ = np.cos(k["theta"]), np.sin(k["theta"])
-            F = np.zeros((n, 3))
-            F[:, 0] = out["Fx"] * ct - out["N"] * st_
-            F[:, 2] = out["Fx"] * st_ + out["N"] * ct
-            C = np.zeros((n, 3))
-            C[:, 1] = -out["M_le"]          # nose-up about -y_G
-            C += _cross(r[i2] - r[iea], F)
-            if not self.use_moment:
-                C[:] = 0.0
-            # the couple acts as a force pair on P2 and EA (see __init__, pair_nodes)
-            i3 = W["idx"][1] if self.pair_nodes == "p2p3" else iea
-            d = r[i2] - r[i3]
-            fp = _cross(C, d) / (d * d).sum(1)[:, None]
-            fn = np.zeros((len(W["loads"].nodes), 3))
-            np.add.at(fn, iea, F)
-            np.add.at(fn, i2, fp)
-            np.add.at(fn, i3, -fp)
+            Sw = S[key]
+            fn = Sw["ea"] @ F[sl] + Sw["p2"] @ fp[sl] - Sw["pair"] @ fp[sl]
             forces_all[key] = fn
-            lift += F[:, 2].sum()
-            thrust += F[:, 0].sum()
-            power += float(np.sum(out["P"]))
-            sep += int(np.sum(out["regime"] == 2))
-            twist = max(twist, float(np.degrees(np.abs(k["theta"] - theta_b)).max()))
+            p, A, r = states[key]
+            W = self.wings[key]
+            FT = W["loads"].resultant(fn, p, r)
+            mom += FT[1] + _cross(p - pB, FT[0])
+            if self.apply_loads:
+                W["loads"].apply(mbs, fn, p, A, r, FT=FT)
         # tail
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
@@ -280,13 +304,6 @@ class AeroCoupling:
         r_cp = pt + At @ (self.tail_x_cp + self.tail_psi_cp @ qt)
         Ft = np.zeros(3)
         Ft[0], Ft[2] = tl["F_xz"]
-        mom = np.zeros(3)
-        for key, W in self.wings.items():
-            p, A, r = states[key]
-            FT = W["loads"].resultant(forces_all[key], p, r)
-            mom += FT[1] + _cross(p - pB, FT[0])
-            if self.apply_loads:
-                W["loads"].apply(mbs, forces_all[key], p, A, r, FT=FT)
         mom += _cross(r_cp - pB, Ft)
         if self.apply_loads:
             if self.tail_path == "fast":
@@ -297,15 +314,15 @@ class AeroCoupling:
         # records (state time t)
         rc = self.records
         rc["t"].append(t)
-        rc["lift_N"].append(lift + Ft[2])
-        rc["thrust_N"].append(thrust + Ft[0])
+        rc["lift_N"].append(float(F[:, 2].sum()) + Ft[2])
+        rc["thrust_N"].append(float(F[:, 0].sum()) + Ft[0])
         rc["moment_cg_Nm"].append(-float(mom[1]))  # nose-up positive
         rc["tail_lift_N"].append(tl["L"])
         rc["tail_drag_N"].append(tl["D"])
-        rc["aero_power_W"].append(power)
-        rc["separated_strips"].append(sep)
-        rc["twist_max_deg"].append(twist)
-        self.strip_twist_left.append(kin["left"]["theta"] - theta_b)
+        rc["aero_power_W"].append(float(out["P"].sum()))
+        rc["separated_strips"].append(int(np.count_nonzero(out["regime"] == 2)))
+        rc["twist_max_deg"].append(math.degrees(float(np.abs(th - theta_b).max())))
+        self.strip_twist_left.append(th[:n] - theta_b)
         self.strip_F_left.append(forces_all["left"])
 
 
