@@ -29,7 +29,7 @@ def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: fl
         duration = 1.0 if frequency == 0 else max(0.5, 0.25 + 14.0 / frequency)
     cfg = FlightConfig(frequency_hz=frequency, duration=duration, dt=dt, dof="tethered",
                        tether_pitch_deg=pitch_deg, tether_speed=speed, aero=aero, fsi=fsi,
-                       rigid=rigid, progress=progress,
+                       rigid=rigid, progress=progress and duration >= 1.0,
                        vehicle={"kappa_amplitude_deg": amplitude_deg, "gravity": 0.0}, **kw)
     m = FlightModel(cfg)
     return m, m.run()
