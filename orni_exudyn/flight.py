@@ -318,6 +318,9 @@ class FlightModel:
                       f" wall {el:6.1f} s", file=sys.stderr, flush=True)
                 self._next_progress += max(self.cfg.duration / 10, 0.5)
             return True
+        except KeyboardInterrupt:  # Ctrl-C: stop after this step and keep what was computed
+            return self._stop(f"interrupted by the user at t = {t - self.cfg.dt:.4f} s",
+                              t - self.cfg.dt)
         except Exception as e:  # noqa: BLE001 - a user-function error must stop the run cleanly
             return self._stop(f"error in the per-step update at t = {t:.4f} s: {e}", t)
 

@@ -180,3 +180,17 @@ def test_error_in_per_step_hook_stops_cleanly():
 def test_bad_config(kw, field):
     with pytest.raises(InputError, match=field):
         FlightConfig(**kw).validated()
+
+
+def test_interruption_keeps_what_was_computed():
+    cfg = FlightConfig(frequency_hz=12.0, duration=0.2, aero=False)
+    m = FlightModel(cfg)
+
+    def ctrl_c(mdl, t):
+        if t > 0.05:
+            raise KeyboardInterrupt
+
+    m.load_hooks.append(ctrl_c)
+    r = m.run()
+    assert not r.status["ok"] and "interrupted" in r.status["reason"]
+    assert 0.04 < r.t[-1] < 0.06 and len(r["pitch_deg"]) == len(r.t)
