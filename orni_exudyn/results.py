@@ -162,6 +162,10 @@ class FlightResult:
         out["p2p_tip_P1_m"] = s["p2p"]
         out["p2p_tail_tip_m"] = self.stats("tail_tip_dz_m")["p2p"]
         out["mean_flapping_power_W"] = self.stats("flapping_power_W")["mean"]
+        for name in ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "aero_power_W",
+                     "separated_strips"):
+            if f"aero_{name}" in self.series:
+                out[f"mean_aero_{name}"] = self.stats(f"aero_{name}")["mean"]
         out["stats_window_cycles"] = 10
         out["versions"] = versions()
         return out

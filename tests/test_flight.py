@@ -194,3 +194,21 @@ def test_interruption_keeps_what_was_computed():
     r = m.run()
     assert not r.status["ok"] and "interrupted" in r.status["reason"]
     assert 0.04 < r.t[-1] < 0.06 and len(r["pitch_deg"]) == len(r.t)
+
+
+def test_rigid_wing_hinge_torque_is_inertia_times_angular_acceleration():
+    """Wings frozen (rigid), fuselage held, vacuum, no gravity: each wing rotates about the fixed
+    flapping axis x_B through J1, so the drive torque about that axis is I_xx * kappa_ddot with
+    I_xx the FE inertia about the wing-frame x axis (the bridge's exact inertia)."""
+    cfg = FlightConfig(frequency_hz=12.0, duration=0.3, aero=False, dof="tethered",
+                       tether_speed=0.0, rigid=True, vehicle={"gravity": 0.0})
+    m = FlightModel(cfg)
+    r = m.run()
+    kdd = np.array([m.flap.kappa_ddot(x) for x in r.t])
+    Ixx = m.main.inertia_origin[0, 0]
+    tau = -r["hinge_torque_left_Nm"]          # torque of the drive on the left wing (side +1)
+    ref = Ixx * kdd
+    assert np.abs(ref).max() > 0.05
+    assert np.abs(tau - ref).max() < 1e-3 * np.abs(ref).max()
+    tau_r = -r["hinge_torque_right_Nm"] * -1.0  # right wing: side -1
+    assert np.abs(tau_r - ref).max() < 1e-3 * np.abs(ref).max()
