@@ -176,7 +176,6 @@ def _modes(design, n_modes, plot_dir, use_cache):
     rw = reduce_wing(design, n_modes=n_modes, use_cache=use_cache)
     out = rw.summary()
     if plot_dir:
-        from .fem.model import FEModel  # noqa: F401  (mesh plot needs only mesh + design)
         from .plots import plot_mesh, plot_modes
 
         d = Path(plot_dir)

@@ -112,7 +112,7 @@ class FlightModel:
     def __init__(self, config: FlightConfig, main: ReducedWing | None = None,
                  tail: ReducedWing | None = None):
         self.cfg = config.validated()
-        v, L = self.cfg.vehicle, self.cfg.launch
+        v = self.cfg.vehicle
         self.main = main if main is not None else reduce_wing(self.cfg.main_design)
         self.tail = tail if tail is not None else reduce_wing(self.cfg.tail_design)
         self.main_right = mirror_wing(self.main)

@@ -156,7 +156,6 @@ def plot_fsi_deformed(res, runs, path: Path) -> Path:
     fig = plt.figure(figsize=(12, 5.5))
     for i, key in enumerate(("on", "off")):
         m, r = runs[key]
-        f = r.frequency_hz
         ph = np.array([m.flap.phase(x) for x in r.t])
         target = np.floor(ph[-1]) - 0.5        # mid-downstroke of the last complete cycle
         j = int(np.argmin(np.abs(ph - target)))

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-import exudyn as exu
 import exudyn.itemInterface as eii
 
 from orni_exudyn import InputError
