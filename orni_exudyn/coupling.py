@@ -116,11 +116,13 @@ class _BodyLoads:
 
 class AeroCoupling:
     def __init__(self, model, mst: MSTParams | None = None, tail: TailParams | None = None,
-                 load_path: str = "fast", apply_loads: bool = True):
+                 load_path: str = "fast", apply_loads: bool = True,
+                 record_nodal_forces: bool = False):
         self.m = model
         self.mst = mst or MSTParams(aspect_ratio=self._aspect_ratio(model))
         self.tail_p = tail or TailParams()
         self.apply_loads = apply_loads
+        self.record_nodal_forces = record_nodal_forces
         self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
         self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
@@ -323,7 +325,8 @@ class AeroCoupling:
         rc["separated_strips"].append(int(np.count_nonzero(out["regime"] == 2)))
         rc["twist_max_deg"].append(math.degrees(float(np.abs(th - theta_b).max())))
         self.strip_twist_left.append(th[:n] - theta_b)
-        self.strip_F_left.append(forces_all["left"])
+        if self.record_nodal_forces:  # ~2.4 kB per step: only when asked (Fig. 5)
+            self.strip_F_left.append(forces_all["left"])
 
 
 def _nodal_areas(X: np.ndarray, T: np.ndarray) -> np.ndarray:

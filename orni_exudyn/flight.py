@@ -68,6 +68,7 @@ class FlightConfig:
     load_path: str = "fast"                           # fast | nodal
     fsi: bool = True          # apply the air loads (False: computed and recorded, not applied)
     rigid: bool = False       # freeze the elastic modes of all wings (rigid wings)
+    record_nodal_forces: bool = False  # keep every step's nodal air forces (Fig. 5; memory)
 
     def validated(self) -> "FlightConfig":
         def num(name, lo, hi, lo_open=False):
@@ -250,7 +251,8 @@ class FlightModel:
             except TypeError as e:
                 raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
             self.aero = AeroCoupling(self, mst, tail, load_path=cfg.load_path,
-                                     apply_loads=cfg.fsi)
+                                     apply_loads=cfg.fsi,
+                                     record_nodal_forces=cfg.record_nodal_forces)
         if cfg.rigid:  # modal coordinates held at zero by coordinate constraints
             nG = mbs.AddNode(eii.NodePointGround())
             mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))

@@ -171,7 +171,7 @@ def plot_fsi_deformed(res, runs, path: Path) -> Path:
                         alpha=0.6, linewidth=0)
         ax.plot_trisurf(X0[:, 0], X0[:, 1], X0[:, 2], triangles=rw.mesh.triangles, color="0.8",
                         alpha=0.25, linewidth=0)
-        if key == "on" and m.aero is not None:
+        if key == "on" and m.aero is not None and m.aero.strip_F_left:
             k = min(j, len(m.aero.strip_F_left) - 1)
             F = m.aero.strip_F_left[k]
             nodes = m.aero.wings["left"]["loads"].nodes

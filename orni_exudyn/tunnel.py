@@ -72,7 +72,7 @@ def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21, speed: float =
     runs = {}
     for fsi in (True, False):
         m, r = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, fsi=fsi,
-                        progress=progress)
+                        progress=progress, record_nodal_forces=True)
         if not r.status["ok"]:
             raise InputError(f"the FSI-{'on' if fsi else 'off'} run stopped: "
                              f"{r.status['reason']}", "fsi-compare")
