@@ -32,10 +32,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
-
-def _skew(v):
-    x, y, z = v
-    return np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+from .reduction import skew
 
 
 def ffrf_interface_data(rw) -> dict:
@@ -63,14 +60,14 @@ def ffrf_interface_data(rw) -> dict:
     cms.totalMass = float(rw.mass)
     cms.Mtt = rw.mass * np.eye(3)
     cms.chiU = np.asarray(rw.com, float).copy()
-    cms.chiUtilde = _skew(cms.chiU)
+    cms.chiUtilde = skew(cms.chiU)
     cms.inertiaLocal = np.asarray(rw.inertia_origin, float).copy()
     cms.mPhitTPsi = np.asarray(rw.m_trans_flex, float).copy()
     cms.mXRefTildePsi = -np.asarray(rw.m_rot_flex, float).copy()
     # keep the second-order translational term consistent with the exact first moment:
     # Phit^T M PsiTilde = [skew(S_1), ..., skew(S_m)] for a direction-isotropic mass; using the
     # exact S here makes the discrete model's centre of mass obey m a_com = sum F exactly.
-    cms.mPhitTPsiTilde = np.hstack([_skew(cms.mPhitTPsi[:, j]) for j in range(m)])
+    cms.mPhitTPsiTilde = np.hstack([skew(cms.mPhitTPsi[:, j]) for j in range(m)])
     nr = cms.nODE2rigid
     cms.massMatrixFFRFreduced[0:3, 0:3] = cms.Mtt
     cms.massMatrixFFRFreduced[nr:, nr:] = cms.massMatrixReduced

@@ -42,6 +42,14 @@ def _num(s: str) -> float:
     return v
 
 
+def _exit_status(status: dict, what: str) -> int:
+    """0 for a completed run; otherwise one line with the cause on stderr and status 3."""
+    if status["ok"]:
+        return 0
+    print(f"orni-exudyn: {what} stopped: {status['reason']}", file=sys.stderr)
+    return 3
+
+
 def _fly(args) -> int:
     from .flight import DEFAULT_DT, FlightConfig, FlightModel
 
@@ -76,10 +84,7 @@ def _fly(args) -> int:
               f" wall: final position {s['final_position_m']}, pitch {s['final_pitch_deg']:.2f} deg")
         for f_ in files:
             print(f"  wrote {f_}")
-    if not res.status["ok"]:
-        print(f"orni-exudyn: flight stopped: {res.status['reason']}", file=sys.stderr)
-        return 3
-    return 0
+    return _exit_status(res.status, "flight")
 
 
 def _tethered(args) -> int:
@@ -98,10 +103,7 @@ def _tethered(args) -> int:
         for k, v in s.items():
             if k.startswith("mean_"):
                 print(f"  {k:32s} {v: .5g}")
-    if not r.status["ok"]:
-        print(f"orni-exudyn: run stopped: {r.status['reason']}", file=sys.stderr)
-        return 3
-    return 0
+    return _exit_status(r.status, "run")
 
 
 def _fsi_compare(args) -> int:

@@ -201,10 +201,9 @@ class AeroCoupling:
         dt = cfg.dt
         t = t_end - dt
         nF = model.nFus
+        pB, AB = model.fus_pose  # read once per step by FlightModel._pre_step
         vB = np.asarray(mbs.GetNodeOutput(nF, OVT.Velocity))
-        AB = np.asarray(mbs.GetNodeOutput(nF, OVT.RotationMatrix)).reshape(3, 3)
         omB = np.asarray(mbs.GetNodeOutput(nF, OVT.AngularVelocity))
-        pB = np.asarray(mbs.GetNodeOutput(nF, OVT.Position))
         theta_b = math.atan2(AB[2, 0], AB[0, 0])
         q_rate = -(AB.T @ omB)[1]
         U = float(vB[0])

@@ -298,8 +298,9 @@ class FlightModel:
     # ------------------------------------------------------------------ run
     def _pre_step(self, mbs, t: float) -> bool:
         try:
-            pos = mbs.GetNodeOutput(self.nFus, OVT.Position)
+            pos = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.Position))
             A = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
+            self.fus_pose = (pos, A)  # state at the start of the step, for the load hooks
             t_state = t - self.cfg.dt
             if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(A))):
                 return self._stop(f"NaN in the fuselage state at t = {t_state:.4f} s", t_state)

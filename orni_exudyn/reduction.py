@@ -53,6 +53,12 @@ class CraigBamptonResult:
         return T.T @ (K @ T), T.T @ (M @ T)
 
 
+def skew(v) -> np.ndarray:
+    """Cross-product matrix: skew(a) @ b = a x b."""
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
 def rigid_interface_map(nodes: np.ndarray, boundary_nodes, x_ref) -> np.ndarray:
     """T_b: (6 nb, 6) map from reference-point motion (t, theta) to boundary DOFs."""
     nb = len(boundary_nodes)
@@ -61,9 +67,7 @@ def rigid_interface_map(nodes: np.ndarray, boundary_nodes, x_ref) -> np.ndarray:
     for j in range(nb):
         blk = slice(6 * j, 6 * j + 6)
         T[blk][0:3, 0:3] = np.eye(3)
-        x, y, z = r[j]
-        # u = theta x r = -skew(r) theta
-        T[blk][0:3, 3:6] = -np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+        T[blk][0:3, 3:6] = -skew(r[j])  # u = theta x r = -skew(r) theta
         T[blk][3:6, 3:6] = np.eye(3)
     return T
 

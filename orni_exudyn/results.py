@@ -192,6 +192,20 @@ class FlightResult:
         return files
 
 
+def write_rows_csv(path, rows: list[dict], comment: str) -> Path:
+    """Write dict rows as CSV (union of keys, first-seen order) after a '# comment; versions'
+    line, so every study table carries the parameters and versions that made it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as fh:
+        fh.write(f"# {comment}; versions {json.dumps(versions())}\n")
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
 def _jsonable(o):
     if isinstance(o, np.ndarray):
         return o.tolist()

@@ -5,12 +5,11 @@
 Writes mesh_convergence.csv (one row per design and mesh size) and prints where.
 """
 import argparse
-import csv
 import json
 from pathlib import Path
 
 from orni_exudyn import load_design, reduce_wing
-from orni_exudyn.wingmodel import versions
+from orni_exudyn.results import write_rows_csv
 
 SIZES = {"main_wing": [0.009, 0.006, 0.004, 0.003], "tail_wing": [0.01, 0.0065, 0.004, 0.003]}
 
@@ -31,12 +30,7 @@ def main():
                          "n_elements": rw.mesh.n_elements, "mass_g": rw.mass * 1e3,
                          **{f"f{i + 1}_hz": round(float(f[i]), 3) for i in range(min(6, len(f)))}})
             print(json.dumps(rows[-1]))
-    p = out / "mesh_convergence.csv"
-    with open(p, "w", newline="") as fh:
-        fh.write(f"# orni-exudyn mesh convergence; versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]) + [k for k in rows[-1] if k not in rows[0]])
-        w.writeheader()
-        w.writerows(rows)
+    p = write_rows_csv(out / "mesh_convergence.csv", rows, "orni-exudyn mesh convergence")
     print(f"wrote {p}")
 
 

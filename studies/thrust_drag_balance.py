@@ -9,12 +9,10 @@ drag of wings and tail) and the moment about the CG. Level flight needs lift = w
 and a zero net x-force at the same speed. Writes thrust_drag_balance.csv.
 """
 import argparse
-import csv
-import json
 from pathlib import Path
 
 from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.wingmodel import versions
+from orni_exudyn.results import write_rows_csv
 
 
 def main():
@@ -42,14 +40,7 @@ def main():
             print("eta_s {eta_s:4.2f}  U {speed_mps:5.1f} m/s: lift {mean_lift_N:6.3f} N, "
                   "x-force {mean_x_force_N:6.3f} N, moment {mean_moment_cg_Nm:7.4f} N m, "
                   "power {mean_drive_power_W:5.1f} W".format(**row), flush=True)
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    p = out / "thrust_drag_balance.csv"
-    with open(p, "w", newline="") as fh:
-        fh.write(f"# f = {a.frequency} Hz, pitch {a.pitch} deg; versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    p = write_rows_csv(Path(a.out) / "thrust_drag_balance.csv", rows, f"f = {a.frequency} Hz, pitch {a.pitch} deg")
     print(f"wrote {p}")
 
 

@@ -10,12 +10,11 @@ Statistics over the last 10 flapping cycles. Writes timestep_convergence.csv and
 relative change of each quantity when the step is halved.
 """
 import argparse
-import csv
 import json
 from pathlib import Path
 
 from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.wingmodel import versions
+from orni_exudyn.results import write_rows_csv
 
 DTS = [5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
 
@@ -68,16 +67,7 @@ def main():
         rows[i]["max_rel_change_vs_next"] = max(ch.values())
         print(f"  dt {rows[i]['dt_s'] * 1e3:5.2f} ms: " +
               ", ".join(f"{k} {100 * v:.2f} %" for k, v in ch.items()))
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    p = out / ("timestep_convergence_aero.csv" if a.aero else "timestep_convergence.csv")
-    with open(p, "w", newline="") as fh:
-        fh.write(f"# orni-exudyn time-step study f = {a.frequency} Hz, duration {a.duration} s; "
-                 f"versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(list(rows[0]) +
-                                                             ["max_rel_change_vs_next"])))
-        w.writeheader()
-        w.writerows(rows)
+    p = write_rows_csv(Path(a.out) / ("timestep_convergence_aero.csv" if a.aero else "timestep_convergence.csv"), rows, f"orni-exudyn time-step study f = {a.frequency} Hz, duration {a.duration} s")
     print(f"wrote {p}")
 
 

@@ -9,14 +9,12 @@ consecutive 1-s windows, so one can see whether the phugoid-like oscillation dec
 the mean climb rate crosses zero. Each run takes about 3.5 s of wall time per simulated second.
 """
 import argparse
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
 
 from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.wingmodel import versions
+from orni_exudyn.results import write_rows_csv
 
 
 def main():
@@ -43,14 +41,7 @@ def main():
             print("  t <= {window_end_s:4.1f} s: pitch {mean_pitch_deg:6.1f} deg (p2p "
                   "{p2p_pitch_deg:5.1f}), speed {mean_speed_mps:5.2f} m/s, climb "
                   "{mean_climb_rate_mps:6.2f} m/s".format(**row))
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    p = out / "trim_exploration.csv"
-    with open(p, "w", newline="") as fh:
-        fh.write(f"# f = {a.frequency} Hz; versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    p = write_rows_csv(Path(a.out) / "trim_exploration.csv", rows, f"f = {a.frequency} Hz")
     print(f"wrote {p}")
 
 
