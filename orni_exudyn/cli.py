@@ -1,8 +1,9 @@
 """Command line: a thin layer over the Python API.
 
     orni-exudyn modes DESIGN [--modes N] [--json] [--plot DIR] [--no-cache]
-    orni-exudyn run [--out DIR]          main job (for now: modal analysis of both default wings)
+    orni-exudyn run [--out DIR]          main job: the trimmed 12 Hz flight (Fig. 7) + wing modes
     orni-exudyn designs                  list the built-in designs
+    orni-exudyn fly | tethered | fsi-compare | trim | sweep ...   see --help of each
 
 Every user error prints one line ``orni-exudyn: error: ...`` and exits with status 2.
 """
@@ -125,6 +126,92 @@ def _fsi_compare(args) -> int:
     return 0
 
 
+def _launch_args(args) -> dict:
+    return {k: v for k, v in (("launch_force", args.launch_force),
+                              ("launch_angle_deg", args.launch_angle),
+                              ("launch_time", args.launch_time),
+                              ("launch_speed", args.launch_speed),
+                              ("initial_pitch_deg", getattr(args, "initial_pitch", None)))
+            if v is not None}
+
+
+def _trim_options(args) -> dict:
+    return {"max_time_s": args.max_time} if args.max_time is not None else {}
+
+
+def _print_trim(s: dict) -> None:
+    state = "converged" if s["converged"] else f"NOT converged ({s['reason']})"
+    print(f"trim at {s['frequency_hz']:g} Hz: {state}")
+    for k in ("tail_angle_deg", "mean_speed_mps", "mean_pitch_deg", "rms_pitch_deg",
+              "p2p_pitch_deg", "mean_climb_rate_mps", "p2p_tail_tip_m", "cycles_simulated",
+              "wall_time_s"):
+        print(f"  {k:24s} {s[k]: .5g}")
+
+
+def _trim(args, frequency=None, out=None, as_json=None) -> int:
+    from .trim import trim, write_trim
+
+    f = args.frequency if frequency is None else frequency
+    out = args.out if out is None else out
+    as_json = args.json if as_json is None else as_json
+    s, res = trim(f, launch=_launch_args(args), options=_trim_options(args),
+                  initial_tail_deg=args.initial_tail, progress=not as_json)
+    if out:
+        s["files"] = write_trim(out, s, res)
+    if as_json:
+        print(json.dumps({k: v for k, v in s.items() if k not in ("options",)}, indent=1,
+                         default=str))
+    else:
+        _print_trim(s)
+        for f_ in s.get("files", []):
+            print(f"  wrote {f_}")
+    if not s["converged"]:
+        print(f"orni-exudyn: error: no trim at {f:g} Hz: {s['reason']}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _sweep(args) -> int:
+    from .sweep import parse_frequencies, sweep, write_sweep
+
+    freqs = parse_frequencies(args.frequencies)
+    out = args.out
+    pts = []
+    try:
+        pts = sweep(freqs, workers=args.workers, out_dir=out, launch=_launch_args(args),
+                    options=_trim_options(args), progress=not args.json)
+    finally:
+        if out and pts:
+            files = write_sweep(out, pts)
+            if not args.json:
+                for f_ in files:
+                    print(f"  wrote {f_}")
+    if args.json:
+        print(json.dumps([{k: v for k, v in p.items() if k not in ("options", "search")}
+                          for p in pts], indent=1, default=str))
+    else:
+        for p in pts:
+            print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}"
+                  f" delta_e {p['tail_angle_deg']:7.2f} deg  U {p['mean_speed_mps']:5.2f} m/s"
+                  f"  pitch {p['mean_pitch_deg']:6.2f} deg  p2p {p['p2p_pitch_deg']:5.2f} deg"
+                  f"  climb {p['mean_climb_rate_mps']:+.4f} m/s")
+    bad = [p for p in pts if not p["converged"]]
+    if bad:
+        names = ", ".join(f"{p['frequency_hz']:g}" for p in bad)
+        print(f"orni-exudyn: error: no trim at {names} Hz ({bad[0]['reason']})",
+              file=sys.stderr)
+        return 2
+    return 0
+
+
+def _add_launch_options(sp) -> None:
+    sp.add_argument("--launch-force", type=_num, default=None, help="hand-launch force (N)")
+    sp.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
+    sp.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
+    sp.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
+    sp.add_argument("--initial-pitch", type=_num, default=None, help="initial pitch (deg)")
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn")
     p.add_argument("--version", action="version", version=f"orni-exudyn {__version__}")
@@ -166,7 +253,23 @@ def _parser() -> argparse.ArgumentParser:
     fc.add_argument("--speed", type=_num, default=4.0, help="inflow speed (m/s)")
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
-    r = sub.add_parser("run", help="main job on the default designs")
+    tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")
+    tr.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz)")
+    _add_launch_options(tr)
+    tr.add_argument("--initial-tail", type=_num, default=None,
+                    help="first guess of the tail angle delta_e (deg)")
+    tr.add_argument("--max-time", type=_num, default=None, help="simulated-time limit (s)")
+    tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
+    tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
+    sw = sub.add_parser("sweep", help="trims over a frequency range (Figs. 9-12)")
+    sw.add_argument("--frequencies", required=True, help="start:stop:step or f1,f2,...")
+    sw.add_argument("--workers", type=_positive_int, default=2, help="parallel processes")
+    _add_launch_options(sw)
+    sw.add_argument("--max-time", type=_num, default=None, help="simulated-time limit per trim (s)")
+    sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
+                    "(a rerun resumes from the saved points)")
+    sw.add_argument("--json", action="store_true", help="print the list of trim objects")
+    r = sub.add_parser("run", help="main job: trimmed 12 Hz flight and the wing modes")
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     sub.add_parser("designs", help="list the built-in designs")
     return p
@@ -223,6 +326,10 @@ def main(argv=None) -> int:
             return _tethered(args)
         elif args.command == "fsi-compare":
             return _fsi_compare(args)
+        elif args.command == "trim":
+            return _trim(args)
+        elif args.command == "sweep":
+            return _sweep(args)
         elif args.command == "run":
             res = {}
             for name in ("main_wing", "tail_wing"):
@@ -232,6 +339,11 @@ def main(argv=None) -> int:
             out = Path(args.out) / "modes_summary.json"
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
+            for a in ("launch_force", "launch_angle", "launch_time", "launch_speed",
+                      "initial_pitch", "initial_tail", "max_time"):
+                setattr(args, a, None)
+            return _trim(args, frequency=12.0, out=str(Path(args.out) / "trim_12Hz"),
+                         as_json=False)
         return 0
     except OrniError as e:
         print(f"orni-exudyn: error: {e}", file=sys.stderr)

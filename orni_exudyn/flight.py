@@ -125,6 +125,7 @@ class FlightModel:
         self.load_hooks: list = []
         self.stop_reason: str | None = None
         self.stop_time: float | None = None
+        self.finish_reason: str | None = None   # a hook ended the run early on purpose
         self._build()
 
     # ------------------------------------------------------------------ tail deflection
@@ -232,6 +233,10 @@ class FlightModel:
         # hand launch force at the CG (set each step in preStep)
         self.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=mFusNode,
                                                        loadVector=[0, 0, 0]))
+        # external disturbance force (G) and torque (G) at the CG, zero unless a hook sets them
+        self.lDistF = mbs.AddLoad(eii.LoadForceVector(markerNumber=mFusNode, loadVector=[0, 0, 0]))
+        self.lDistM = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mFusNode,
+                                                       loadVector=[0, 0, 0]))
         a = math.radians(L["launch_angle_deg"])
         self.F_launch = L["launch_force"] * np.array([math.cos(a), 0.0, math.sin(a)])
         if cfg.dof == "tethered":
@@ -315,6 +320,8 @@ class FlightModel:
             mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F))
             for hook in self.load_hooks:
                 hook(self, t)
+            if self.finish_reason is not None:
+                return False
             if self.cfg.progress and t >= self._next_progress:
                 el = time.perf_counter() - self._t_wall0
                 print(f"  t = {t:7.3f} / {self.cfg.duration:g} s ({100 * t / self.cfg.duration:5.1f} %),"
@@ -326,6 +333,16 @@ class FlightModel:
                               t - self.cfg.dt)
         except Exception as e:  # noqa: BLE001 - a user-function error must stop the run cleanly
             return self._stop(f"error in the per-step update at t = {t:.4f} s: {e}", t)
+
+    def set_disturbance(self, force__G=(0.0, 0.0, 0.0), torque__G=(0.0, 0.0, 0.0)) -> None:
+        """External force and torque on the fuselage at the CG, global frame (held until
+        changed; a load hook can shape pulses with it, see ``disturbance.py``)."""
+        self.mbs.SetLoadParameter(self.lDistF, "loadVector", [float(c) for c in force__G])
+        self.mbs.SetLoadParameter(self.lDistM, "loadVector", [float(c) for c in torque__G])
+
+    def finish(self, reason: str) -> None:
+        """End the run successfully after this step (e.g. a trim search has converged)."""
+        self.finish_reason = reason
 
     def _stop(self, reason: str, t: float) -> bool:
         self.stop_reason = reason
@@ -361,12 +378,20 @@ class FlightModel:
         self._next_progress = 0.0
         ok = True
         try:
-            ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            # Exudyn warns (on stdout) about the memory allocations of the Python preStep
+            # function in every step; they are expected here, and the warning would corrupt
+            # --json output, so warnings are suppressed during the solve only
+            exu.SuppressWarnings(True)
+            try:
+                ok = self.mbs.SolveDynamic(ss,
+                                           solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            finally:
+                exu.SuppressWarnings(False)
         except (RuntimeError, ValueError) as e:
             ok = False
             if self.stop_reason is None:
                 self.stop_reason = f"solver failure (Newton did not converge): {str(e).strip()}"
         wall = time.perf_counter() - self._t_wall0
-        if not ok and self.stop_reason is None:
+        if not ok and self.stop_reason is None and self.finish_reason is None:
             self.stop_reason = "solver failure (Newton did not converge)"
         return FlightResult.from_model(self, wall)

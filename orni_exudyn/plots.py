@@ -188,3 +188,116 @@ def plot_fsi_deformed(res, runs, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+# ---------------------------------------------------------------------------- trim sweep
+def _save(fig, path) -> str:
+    path = Path(path)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return str(path)
+
+
+def plot_phase_portraits(windows: dict, path, x="pitch_deg", y="pitch_rate_deg_s",
+                         xlabel="pitch θ [deg]", ylabel="pitch rate θ̇ [deg/s]",
+                         title="") -> str:
+    """Fig. 9 / Fig. 10 style: one closed orbit per frequency over its last window, stacked
+    along a frequency axis (3D), plus the same orbits overlaid in 2D."""
+    plt = _plt()
+    fig = plt.figure(figsize=(12, 5.5))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    cmap = plt.get_cmap("viridis")
+    fs = sorted(windows)
+    for i, f in enumerate(fs):
+        w = windows[f]
+        c = cmap(i / max(len(fs) - 1, 1))
+        ax3.plot(w[x], w[y], np.full(len(w[x]), f), color=c, lw=0.7)
+        ax2.plot(w[x], w[y], color=c, lw=0.7, label=f"{f:g} Hz")
+    ax3.set_xlabel(xlabel, fontsize=8)
+    ax3.set_ylabel(ylabel, fontsize=8)
+    ax3.set_zlabel("flapping frequency [Hz]", fontsize=8)
+    ax2.set_xlabel(xlabel)
+    ax2.set_ylabel(ylabel)
+    ax2.grid(alpha=0.3)
+    if len(fs) <= 20:
+        ax2.legend(fontsize=6, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _windows(d, ok):
+    from .sweep import load_window
+
+    wins = {p["frequency_hz"]: load_window(d, p["frequency_hz"]) for p in ok}
+    return {f: w for f, w in wins.items() if w is not None}
+
+
+def plot_fig9(out_dir, points) -> str | None:
+    """Fig. 9: pitch phase portraits (theta vs theta-dot) of the converged trims."""
+    d = Path(out_dir)
+    wins = _windows(d, [p for p in points if p.get("converged")])
+    if not wins:
+        return None
+    return plot_phase_portraits(wins, d / "fig9_pitch_phase_portraits.png",
+                                title="Fig. 9: pitch phase portraits of the trims (last 10 cycles)")
+
+
+def plot_fig10(out_dir, points) -> str | None:
+    """Fig. 10: tail-tip aeroelastic response portraits (dz vs its rate)."""
+    d = Path(out_dir)
+    wins = _windows(d, [p for p in points if p.get("converged")])
+    if not wins:
+        return None
+    return plot_phase_portraits(
+        wins, d / "fig10_tail_tip_portraits.png", x="tail_tip_dz_m", y="tail_tip_vz_mps",
+        xlabel="tail-tip elastic dz [m]", ylabel="tail-tip elastic velocity [m/s]",
+        title="Fig. 10: aeroelastic response of the tail-wing tip (last 10 cycles)")
+
+
+def plot_fig11(out_dir, points) -> str | None:
+    """Fig. 11: peak-to-peak pitch and aeroelastic tail angle vs frequency."""
+    ok = [p for p in points if p.get("converged")]
+    if not ok:
+        return None
+    plt = _plt()
+    f = np.array([p["frequency_hz"] for p in ok])
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    ax[0].plot(f, [p["p2p_pitch_deg"] for p in ok], "o-")
+    ax[0].set_ylabel("p2p pitch θ [deg]")
+    ax[1].plot(f, [p["p2p_tail_angle_deg"] for p in ok], "s-", color="C1")
+    ax[1].set_ylabel("p2p aeroelastic tail angle [deg]")
+    ax[1].set_xlabel("flapping frequency [Hz]")
+    for a in ax:
+        a.grid(alpha=0.3)
+    fig.suptitle("Fig. 11: peak-to-peak values vs flapping frequency", fontsize=10)
+    return _save(fig, Path(out_dir) / "fig11_peak_to_peak.png")
+
+
+def plot_fig12(out_dir, points) -> str | None:
+    """Fig. 12: mean trimmed states vs frequency."""
+    ok = [p for p in points if p.get("converged")]
+    if not ok:
+        return None
+    plt = _plt()
+    f = np.array([p["frequency_hz"] for p in ok])
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    for a, (k, lab) in zip(ax.flat, (("tail_angle_deg", "trim tail angle δe [deg]"),
+                                     ("mean_speed_mps", "mean forward speed [m/s]"),
+                                     ("mean_pitch_deg", "mean pitch θ [deg]"),
+                                     ("p2p_pitch_deg", "p2p pitch θ [deg]"))):
+        a.plot(f, [p[k] for p in ok], "o-")
+        a.set_ylabel(lab)
+        a.grid(alpha=0.3)
+    for a in ax[1]:
+        a.set_xlabel("flapping frequency [Hz]")
+    fig.suptitle("Fig. 12: mean trimmed states vs flapping frequency (last 10 cycles)",
+                 fontsize=10)
+    return _save(fig, Path(out_dir) / "fig12_means.png")
+
+
+def plot_sweep_figures(out_dir, points: list[dict]) -> list[str]:
+    """Figs. 9-12 from a sweep (converged points only)."""
+    out = [fn(out_dir, points) for fn in (plot_fig9, plot_fig10, plot_fig11, plot_fig12)]
+    return [p for p in out if p]

@@ -65,6 +65,11 @@ class FlightResult:
                 S["tail_angle_deg"] = (np.degrees(np.arctan2(A_rel[:, 0, 2], A_rel[:, 0, 0])),
                                        "deg")
                 S["tail_tip_dz_m"] = (d["tip"][:, 2], "m")
+                # aeroelastic tail angle: delta_e plus the tip deflection over its distance
+                # behind J3 (trailing edge up positive, as delta_e)
+                arm = abs(float(wb.rw.mesh.nodes[wb.tip_node, 0]))
+                S["tail_elastic_angle_deg"] = (S["tail_angle_deg"][0] + np.degrees(
+                    np.arctan2(d["tip"][:, 2], arm)), "deg")
                 S["tail_hinge_torque_Nm"] = (d["torque"][:, 1], "N m")
             else:
                 kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * wb.side
@@ -90,6 +95,7 @@ class FlightResult:
             for k, u in units.items():
                 S[f"aero_{k}"] = (np.interp(t, tr, np.asarray(rec[k], float)), u)
         status = {"ok": m.stop_reason is None, "reason": m.stop_reason,
+                  "finished_early": m.finish_reason,
                   "stop_time_s": m.stop_time,
                   "t_end_s": float(t[-1]) if n else 0.0}
         cfgd = asdict(m.cfg)

@@ -8,9 +8,13 @@ Geometry assumption (Fig. 3b has no dimensions): the body frame B has its origin
 **vehicle** centre of gravity (all bodies, undeformed, wings at kappa_mean, tail at the
 initial delta_e), x_B forward, z_B up. The joints are placed relative to it:
 
-- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.020, 0, +0.015) m:
-  the wing root sits slightly ahead of and above the CG, as on a high-wing ornithopter whose
-  wing lift acts near the CG;
+- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.050, 0, +0.015) m:
+  the wing root sits ahead of and above the CG, as on a high-wing ornithopter whose wing lift
+  acts near the CG. **Calibration** (README, Calibrations): x_J1 = 0.05 m was chosen so that
+  trimmed level flight exists with |delta_e| < 45 deg over the paper's 6.5-16 Hz; with the
+  first guess 0.02 m the wing lift acted so far behind the CG that the 12 Hz trim needed
+  delta_e at the 45 deg limit and 8 Hz had none (tethered moments in the README). It is not
+  fitted to a paper number;
 - J2 follows from the wing design (0.025 m behind J1 on the same axis);
 - J3 (tail joint, apex of the delta tail) at (-0.160, 0, 0) m.
 
@@ -49,8 +53,9 @@ VEHICLE_SETTINGS = {
     "fuselage_length": (0.22, _pos, "m", "length of the uniform box used for the inertia"),
     "fuselage_width": (0.03, _pos, "m", "width of the box"),
     "fuselage_height": (0.04, _pos, "m", "height of the box"),
-    "J1": ((0.020, 0.0, 0.015), _vec3, "m", "left-wing driving point relative to the vehicle "
-           "CG, body frame (the right wing's is mirrored)"),
+    "J1": ((0.050, 0.0, 0.015), _vec3, "m", "left-wing driving point relative to the vehicle "
+           "CG, body frame (the right wing's is mirrored); x calibrated: trims exist over "
+           "6.5-16 Hz inside |delta_e| < 45 deg"),
     "J3": ((-0.160, 0.0, 0.0), _vec3, "m", "tail joint relative to the vehicle CG, body frame"),
     "kappa_mean_deg": (10.0, lambda v: -60 <= v <= 60, "deg", "mean flapping angle (Eq. 2)"),
     "kappa_amplitude_deg": (35.0, lambda v: 0 <= v <= 80, "deg", "flapping amplitude (Eq. 2)"),

@@ -1,0 +1,210 @@
+"""Frequency sweep of trims (paper Sec. III.B, Figs. 9-12) with continuation, parallel chains
+and resume.
+
+The sorted frequencies are split into ``workers`` contiguous chains. Each chain is one task on a
+``concurrent.futures.Executor`` (a process pool by default; any executor with ``submit`` works,
+e.g. a Dask ``distributed`` client's ``get_executor()``) and trims its frequencies in order,
+each from its neighbour's trim (continuation): first guess of delta_e = the neighbour's trim
+delta_e, initial speed and pitch = the neighbour's mean speed and pitch, no launch force. The
+first point of a chain starts cold, from the given hand launch.
+
+Every finished point is written at once to ``OUT/points/`` (trim JSON + the last-window time
+series CSV used by the phase portraits) under a key that hashes the parameters, the designs and
+the versions; a rerun of the same sweep loads the converged points whose key matches (a stale
+point is never used) and trims only the rest, so an interrupted sweep loses at most the points
+in progress.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from concurrent.futures import Executor, ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .trim import TRIM_FREQ_RANGE, trim
+
+SWEEP_ROW_KEYS = ("frequency_hz", "converged", "tail_angle_deg", "mean_speed_mps",
+                  "mean_pitch_deg", "rms_pitch_deg", "p2p_pitch_deg", "mean_climb_rate_mps",
+                  "p2p_tail_tip_m", "p2p_tail_angle_deg", "mean_tail_elastic_angle_deg",
+                  "p2p_speed_mps", "mean_flapping_power_W", "cycles_simulated",
+                  "simulated_time_s", "wall_time_s", "reason")
+
+
+def parse_frequencies(spec: str) -> list[float]:
+    """'a:b:step' (inclusive of b when it lies on the grid) or 'f1,f2,...' -> sorted list."""
+    s = str(spec).strip()
+    if not s:
+        raise InputError("empty frequency specification", "--frequencies")
+    try:
+        if ":" in s:
+            parts = [float(p) for p in s.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            a, b, h = parts
+            if h <= 0:
+                raise InputError(f"step must be > 0 in {s!r}", "--frequencies")
+            if b < a:
+                raise InputError(f"reversed range {s!r} (start > stop)", "--frequencies")
+            n = int(math.floor((b - a) / h + 1e-9))
+            freqs = [round(a + i * h, 9) for i in range(n + 1)]
+        else:
+            freqs = [float(p) for p in s.split(",") if p.strip()]
+    except ValueError:
+        raise InputError(f"cannot read {s!r}: use start:stop:step or f1,f2,...",
+                         "--frequencies") from None
+    if not freqs:
+        raise InputError(f"no frequency in {s!r}", "--frequencies")
+    lo, hi = TRIM_FREQ_RANGE
+    bad = [f for f in freqs if not (math.isfinite(f) and lo <= f <= hi)]
+    if bad:
+        raise InputError(f"{bad[0]:g} Hz is outside the model's range [{lo:g}, {hi:g}] Hz",
+                         "--frequencies")
+    if len(set(freqs)) != len(freqs):
+        raise InputError(f"repeated frequency in {s!r}", "--frequencies")
+    return sorted(freqs)
+
+
+def chains(freqs: list[float], workers: int) -> list[list[float]]:
+    """Split sorted frequencies into at most `workers` contiguous, nearly equal chains."""
+    k = max(1, min(int(workers), len(freqs)))
+    return [list(c) for c in np.array_split(np.asarray(freqs), k) if len(c)]
+
+
+def sweep_key(launch: dict, vehicle: dict, options: dict) -> str:
+    from .design import load_design
+    from .wingmodel import versions
+
+    blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": options,
+                       "designs": [load_design(n).content_hash() for n in
+                                   ("main_wing", "tail_wing")],
+                       "versions": versions()}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _point_path(out_dir: Path, f: float) -> Path:
+    return Path(out_dir) / "points" / f"f_{f:07.3f}.json"
+
+
+def load_point(out_dir, f: float, key: str) -> dict | None:
+    p = _point_path(out_dir, f)
+    try:
+        d = json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+    if d.get("sweep_key") != key or not d.get("trim", {}).get("converged"):
+        return None
+    return d["trim"]
+
+
+def _save_point(out_dir, f, key, summary, res) -> None:
+    from .results import write_rows_csv
+
+    d = Path(out_dir) / "points"
+    d.mkdir(parents=True, exist_ok=True)
+    n = summary["window_cycles"]
+    w = res.window_last_cycles(n)
+    t = res.t[w]
+    dz = res["tail_tip_dz_m"][w]
+    rows = [{"time_s": a, "pitch_deg": b, "pitch_rate_deg_s": c, "speed_mps": e,
+             "climb_rate_mps": g, "tail_tip_dz_m": h, "tail_tip_vz_mps": i,
+             "tail_elastic_angle_deg": j}
+            for a, b, c, e, g, h, i, j in zip(
+                t, res["pitch_deg"][w], res["pitch_rate_deg_s"][w], res["vx_mps"][w],
+                res["vz_mps"][w], dz, np.gradient(dz, t) if len(t) > 1 else 0 * t,
+                res["tail_elastic_angle_deg"][w])]
+    write_rows_csv(d / f"f_{f:07.3f}_window.csv", rows, f"last {n} cycles of the trim at {f} Hz")
+    p = _point_path(out_dir, f)
+    tmp = p.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"sweep_key": key, "trim": summary, "parameters": res.config},
+                              indent=1, default=str))
+    tmp.replace(p)   # atomic: a point file is either complete or absent
+
+
+def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, out_dir,
+              key: str, seed: dict | None = None, progress: bool = False) -> list[dict]:
+    """Trim the frequencies of one chain in order with continuation (module level: picklable
+    for process pools and distributed executors)."""
+    out = []
+    for f in freqs:
+        got = load_point(out_dir, f, key) if out_dir else None
+        if got is None:
+            la, d0 = dict(launch), None
+            if seed is not None:
+                la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
+                           "initial_pitch_deg": seed["mean_pitch_deg"]})
+                d0 = seed["tail_angle_deg"]
+            summary, res = trim(f, launch=la, vehicle=vehicle, options=options,
+                                initial_tail_deg=d0, progress=progress)
+            summary["continuation_from_hz"] = seed["frequency_hz"] if seed else None
+            if out_dir:
+                _save_point(out_dir, f, key, summary, res)
+            got = summary
+            if progress:
+                print(f"  {f:g} Hz: {'converged' if got['converged'] else got['reason']}, "
+                      f"delta_e {got['tail_angle_deg']:.2f} deg, wall {got['wall_time_s']:.0f} s",
+                      flush=True)
+        out.append(got)
+        if got["converged"]:
+            seed = got
+    return out
+
+
+def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,
+          out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
+          options: dict | None = None, progress: bool = False) -> list[dict]:
+    """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
+    are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
+    ``workers`` processes (``workers=1`` and no executor: in this process)."""
+    launch, vehicle, options = dict(launch or {}), dict(vehicle or {}), dict(options or {})
+    key = sweep_key(launch, vehicle, options)
+    parts = chains(sorted(freqs), workers)
+    if executor is None and workers <= 1:
+        results = [run_chain(c, launch, vehicle, options, out_dir, key, None, progress)
+                   for c in parts]
+    else:
+        own = executor is None
+        if own:
+            import multiprocessing as mp
+
+            executor = ProcessPoolExecutor(max_workers=len(parts),
+                                           mp_context=mp.get_context("spawn"))
+        try:
+            futs = [executor.submit(run_chain, c, launch, vehicle, options,
+                                    str(out_dir) if out_dir else None, key, None, progress)
+                    for c in parts]
+            results = [fu.result() for fu in futs]
+        finally:
+            if own:
+                executor.shutdown(wait=False, cancel_futures=True)
+    return sorted((p for c in results for p in c), key=lambda p: p["frequency_hz"])
+
+
+def write_sweep(out_dir, points: list[dict], figures: bool = True) -> list[str]:
+    """sweep.csv (one row per frequency, issue keys) + sweep.json + Figs. 9-12 PNGs."""
+    from .results import write_rows_csv
+
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    rows = [{k: p.get(k) for k in SWEEP_ROW_KEYS} for p in points]
+    files = [str(write_rows_csv(d / "sweep.csv", rows, "trimmed level flight per frequency"))]
+    pj = d / "sweep.json"
+    pj.write_text(json.dumps(points, indent=1, default=str))
+    files.append(str(pj))
+    if figures:
+        from .plots import plot_sweep_figures
+
+        files += plot_sweep_figures(d, points)
+    return files
+
+
+def load_window(out_dir, f: float) -> dict | None:
+    """Last-window time series of a saved point (for the phase portraits)."""
+    p = Path(out_dir) / "points" / f"f_{f:07.3f}_window.csv"
+    if not p.exists():
+        return None
+    a = np.genfromtxt(p, delimiter=",", names=True, comments="#")
+    return {n: a[n] for n in a.dtype.names}

@@ -1,0 +1,404 @@
+"""Trim search for longitudinal level flight (paper Sec. III.A, Eqs. 15-16).
+
+For one flapping frequency the tail mean deflection delta_e is the only trim variable (the
+paper's ornithopter has a passive tail). A trim is a delta_e at which the free flight, from a
+hand launch, settles on a bounded limit cycle whose cycle means do not drift and whose mean
+climb rate is zero:
+
+- Eq. 15 (means converge): the means of forward speed, pitch and climb rate over the last
+  ``window_cycles`` flapping cycles and over the ``window_cycles`` before them agree within
+  ``speed_tol_mps``, ``pitch_tol_deg`` and ``climb_tol_mps``;
+- Eq. 16 (bounded): over the last window every sample of pitch stays within
+  ``pitch_bound_deg`` of its mean, the forward speed stays positive;
+- level: ``|mean climb rate| <= climb_tol_mps`` over the last window.
+
+The search is a secant (regula falsi once a bracket is known, Illinois-modified) on the
+residual r(delta_e) = mean climb rate, run **in flight**: one continuous simulation in which
+delta_e is moved with the model's C2 ramp, each evaluation waiting ``settle_time_s`` for the
+transient and then averaging the climb rate over ``eval_time_s`` (about one phugoid period, so
+the phugoid averages out). When ``|r| <= search_tol_mps`` delta_e is frozen and the flight goes
+on until the criteria above hold on consecutive windows (converged) or ``max_time_s`` is
+reached (not converged: the residuals are reported, never a trim). If r keeps one sign at a
+bound of the allowed delta_e range, no trim exists there and the search says so.
+
+Pure parts (:func:`cycle_table`, :func:`check_trim`, :func:`secant_step`) take plain arrays and
+are tested alone; :class:`TrimSearch` is the per-step hook; :func:`trim` runs one frequency.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .vehicle import check_settings, pitch_from_rotation
+
+#: name: (default, check, unit, description) -- declared once (SHARPy style)
+TRIM_SETTINGS = {
+    "window_cycles": (10, lambda v: v >= 2 and v == int(v), "cycles",
+                      "cycles per window for the means (paper: 10)"),
+    "climb_tol_mps": (0.01, lambda v: v > 0, "m/s",
+                      "level-flight tolerance on |mean climb rate| and on its window change"),
+    "speed_tol_mps": (0.02, lambda v: v > 0, "m/s", "Eq. 15: change of mean speed between "
+                      "consecutive windows"),
+    "pitch_tol_deg": (0.2, lambda v: v > 0, "deg", "Eq. 15: change of mean pitch between "
+                      "consecutive windows"),
+    "pitch_bound_deg": (45.0, lambda v: v > 0, "deg", "Eq. 16: C2 bound on |pitch - mean pitch|"),
+    "search_tol_mps": (0.03, lambda v: v > 0, "m/s", "freeze delta_e when the averaged "
+                       "climb-rate residual is below this"),
+    "settle_time_s": (1.5, lambda v: v >= 0, "s", "wait after each delta_e change"),
+    "eval_time_s": (2.5, lambda v: v > 0, "s", "averaging time of the climb-rate residual"),
+    "max_time_s": (90.0, lambda v: v > 0, "s", "simulated time limit of one trim search"),
+    "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
+    "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
+    "max_step_deg": (8.0, lambda v: v > 0, "deg", "largest delta_e change per secant step"),
+    "slope_guess_mps_per_deg": (-0.05, lambda v: v != 0, "m/s/deg", "d(climb rate)/d(delta_e) "
+                                "for the first step (the secant learns the true slope)"),
+}
+
+
+def trim_options(values: dict | None = None) -> dict:
+    o = check_settings(values or {}, TRIM_SETTINGS)
+    o["window_cycles"] = int(o["window_cycles"])
+    if o["tail_min_deg"] >= o["tail_max_deg"]:
+        raise InputError("tail_min_deg must be below tail_max_deg", "tail_min_deg")
+    return o
+
+
+# ---------------------------------------------------------------------------- pure kernels
+def cycle_table(t: np.ndarray, x: np.ndarray, z: np.ndarray, pitch_deg: np.ndarray,
+                cycle_starts) -> dict:
+    """Per-cycle means of one flight: arrays t0, t1, speed (mean dx/dt), climb (mean dz/dt),
+    pitch (time mean), pitch_min, pitch_max. Cycle k spans [cycle_starts[k], cycle_starts[k+1]]
+    on the nearest samples; the mean speed and climb rate are exact (displacement / time)."""
+    t = np.asarray(t, float)
+    cs = np.asarray([c for c in cycle_starts if c <= t[-1] + 1e-12], float)
+    idx = np.clip(np.searchsorted(t, cs - 1e-12), 0, len(t) - 1)
+    out = {k: [] for k in ("t0", "t1", "speed", "climb", "pitch", "pitch_min", "pitch_max")}
+    for a, b in zip(idx[:-1], idx[1:]):
+        if b <= a:
+            continue
+        T = t[b] - t[a]
+        seg = slice(a, b + 1)
+        out["t0"].append(t[a])
+        out["t1"].append(t[b])
+        out["speed"].append((x[b] - x[a]) / T)
+        out["climb"].append((z[b] - z[a]) / T)
+        out["pitch"].append(np.trapezoid(pitch_deg[seg], t[seg]) / T)
+        out["pitch_min"].append(pitch_deg[seg].min())
+        out["pitch_max"].append(pitch_deg[seg].max())
+    return {k: np.asarray(v, float) for k, v in out.items()}
+
+
+def _window_mean(cyc: dict, name: str, lo: int, hi: int) -> float:
+    T = cyc["t1"][lo:hi] - cyc["t0"][lo:hi]
+    return float(np.sum(cyc[name][lo:hi] * T) / np.sum(T))
+
+
+def check_trim(cyc: dict, opts: dict) -> dict:
+    """Trim criteria (Eqs. 15-16 and level flight) on a cycle table; returns the residuals and
+    ``converged``. Needs at least two windows of ``window_cycles`` cycles."""
+    n = opts["window_cycles"]
+    N = len(cyc["t0"])
+    out = {"cycles": N, "converged": False}
+    if N < 2 * n:
+        out["reason"] = f"only {N} cycles, {2 * n} needed for two windows"
+        return out
+    last, prev = (N - n, N), (N - 2 * n, N - n)
+    res = {}
+    for name, tol in (("speed", opts["speed_tol_mps"]), ("pitch", opts["pitch_tol_deg"]),
+                      ("climb", opts["climb_tol_mps"])):
+        m1, m0 = _window_mean(cyc, name, *last), _window_mean(cyc, name, *prev)
+        res[f"mean_{name}"] = m1
+        res[f"change_{name}"] = m1 - m0
+        res[f"ok_change_{name}"] = bool(abs(m1 - m0) <= tol)
+    mp = res["mean_pitch"]
+    dev = max(np.max(cyc["pitch_max"][last[0]:]) - mp, mp - np.min(cyc["pitch_min"][last[0]:]))
+    res["max_pitch_deviation_deg"] = float(dev)
+    res["ok_bounded"] = bool(dev <= opts["pitch_bound_deg"] and np.all(cyc["speed"][last[0]:] > 0))
+    res["ok_level"] = bool(abs(res["mean_climb"]) <= opts["climb_tol_mps"])
+    out.update(res)
+    out["converged"] = bool(res["ok_level"] and res["ok_bounded"] and res["ok_change_speed"]
+                            and res["ok_change_pitch"] and res["ok_change_climb"])
+    if not out["converged"]:
+        failed = [k[3:] for k in res if k.startswith("ok_") and not res[k]]
+        out["reason"] = "criteria not met: " + ", ".join(failed)
+    return out
+
+
+def secant_step(history: list, opts: dict) -> tuple[float, str]:
+    """Next delta_e (deg) from the evaluated (delta_e, residual) pairs (latest last).
+
+    Regula falsi (Illinois) when a sign change is known, else a secant through the last two
+    points (or the slope guess for the first), limited to ``max_step_deg`` and clipped to the
+    allowed range. Returns (delta_e, note); note is 'bound' when the step was clipped to a
+    bound the residual already failed at (no trim in range)."""
+    lo_b, hi_b, hmax = opts["tail_min_deg"], opts["tail_max_deg"], opts["max_step_deg"]
+    d1, r1 = history[-1]
+    pos = [(d, r) for d, r in history if r > 0]
+    neg = [(d, r) for d, r in history if r < 0]
+    note = "secant"
+    if pos and neg:
+        # the bracketing pair nearest to the root: smallest |r| of each sign
+        dp, rp = min(pos, key=lambda p: abs(p[1]))
+        dn, rn = min(neg, key=lambda p: abs(p[1]))
+        # Illinois: halve the residual of the end that was kept twice
+        if len(history) >= 2 and (history[-2][1] > 0) == (r1 > 0):
+            if r1 > 0:
+                rn *= 0.5
+            else:
+                rp *= 0.5
+        d = dp - rp * (dn - dp) / (rn - rp)
+        note = "regula falsi"
+    else:
+        slope = opts["slope_guess_mps_per_deg"]
+        if len(history) >= 2:
+            d0, r0 = history[-2]
+            if d1 != d0 and (r1 - r0) / (d1 - d0) * slope > 0:  # keep the known sign
+                slope = (r1 - r0) / (d1 - d0)
+        d = d1 - r1 / slope
+    d = d1 + float(np.clip(d - d1, -hmax, hmax))
+    if d <= lo_b or d >= hi_b:
+        d = min(max(d, lo_b), hi_b)
+        if any(abs(h[0] - d) < 1e-9 for h in history):
+            note = "bound"
+    return float(d), note
+
+
+# ---------------------------------------------------------------------------- in-flight search
+@dataclass
+class TrimSearch:
+    """Per-step hook (``FlightModel.load_hooks``) running the in-flight secant on delta_e."""
+    opts: dict
+    tail_deg: float
+    history: list = field(default_factory=list)      # evaluated (delta_e, residual)
+    log: list = field(default_factory=list)          # readable search log
+    phase: str = "search"
+    outcome: dict | None = None
+
+    def __post_init__(self):
+        self._t_change = 0.0
+        self._k_cycle = None
+        self._cyc = {k: [] for k in ("t0", "t1", "speed", "climb", "pitch", "pitch_min",
+                                     "pitch_max")}
+        self._cur = None        # running sums of the cycle in progress
+        self._last = None       # previous sample (t, pitch)
+
+    def _state(self, model):
+        pos, A = model.fus_pose
+        return float(pos[0]), float(pos[2]), math.degrees(pitch_from_rotation(A))
+
+    def __call__(self, model, t: float) -> None:
+        ts = t - model.cfg.dt                      # time of the state read this step
+        x, z, p = self._state(model)
+        k = math.floor(model.flap.phase(ts) + 1e-9)
+        if self._cur is not None:                  # trapezoidal pitch integral
+            tl, pl = self._last
+            c = self._cur
+            c["int"] += 0.5 * (p + pl) * (ts - tl)
+            c["min"], c["max"] = min(c["min"], p), max(c["max"], p)
+        self._last = (ts, p)
+        if self._k_cycle is not None and k == self._k_cycle:
+            return
+        if self._cur is not None:                  # close the cycle that just ended
+            c, T = self._cur, ts - self._cur["t0"]
+            for key, v in (("t0", c["t0"]), ("t1", ts), ("speed", (x - c["x0"]) / T),
+                           ("climb", (z - c["z0"]) / T), ("pitch", c["int"] / T),
+                           ("pitch_min", c["min"]), ("pitch_max", c["max"])):
+                self._cyc[key].append(v)
+        self._k_cycle = k
+        self._cur = {"t0": ts, "x0": x, "z0": z, "int": 0.0, "min": p, "max": p}
+        if len(self._cyc["t0"]):
+            self._on_cycle_end(model, ts)
+
+    def cycles(self) -> dict:
+        """Cycle table of the flight so far (same layout as :func:`cycle_table`)."""
+        return {k: np.asarray(v, float) for k, v in self._cyc.items()}
+
+    def _mean_climb_since(self, t_from: float) -> float:
+        """Exact mean climb rate over the whole cycles that start at or after t_from."""
+        t0 = np.asarray(self._cyc["t0"])
+        i = int(np.searchsorted(t0, t_from - 1e-12))
+        if i >= len(t0):
+            return float("nan")
+        T = np.asarray(self._cyc["t1"][i:]) - t0[i:]
+        return float(np.sum(np.asarray(self._cyc["climb"][i:]) * T) / np.sum(T))
+
+    def _finish(self, model, ok: bool, reason: str):
+        self.outcome = {"converged": ok, "reason": reason}
+        model.finish(reason)
+
+    def _on_cycle_end(self, model, ts: float) -> None:
+        o = self.opts
+        if ts >= o["max_time_s"] - 1.5 * model.cfg.dt - 1.0 / model.cfg.frequency_hz:
+            self._finish(model, False, f"not converged within {o['max_time_s']:g} s of flight")
+            return
+        since = ts - self._t_change
+        if self.phase == "search":
+            if since < o["settle_time_s"] + o["eval_time_s"]:
+                return
+            r = self._mean_climb_since(ts - o["eval_time_s"])
+            if abs(r) <= o["search_tol_mps"]:
+                self._record(ts, r, "freeze")
+                self.phase = "verify"
+                self._t_change = ts - o["settle_time_s"]   # already settled: verify from now
+                return
+            self._evaluate(model, ts, r, "secant")
+        else:  # verify: delta_e frozen; converged when the criteria hold on the flight since
+            n = o["window_cycles"]
+            if since < o["settle_time_s"]:
+                return
+            cyc = self.cycles()
+            keep = cyc["t0"] >= self._t_change + o["settle_time_s"] - 1e-12
+            sub = {k: v[keep] for k, v in cyc.items()}
+            if len(sub["t0"]) >= 2 * n:
+                chk = check_trim(sub, o)
+                if chk["converged"]:
+                    self._finish(model, True, "trim criteria met")
+                    return
+                if chk["ok_change_speed"] and chk["ok_change_pitch"] and chk["ok_change_climb"]:
+                    # settled on a limit cycle but not level: a secant step from this accurate
+                    # residual (the windows agree, so the phugoid has decayed)
+                    self._evaluate(model, ts, chk["mean_climb"], "settled, not level")
+                    return
+            if since >= o["settle_time_s"] + o["eval_time_s"]:
+                r = self._mean_climb_since(ts - o["eval_time_s"])
+                if abs(r) > 2 * o["search_tol_mps"]:   # drifted away: back to the secant
+                    self.phase = "search"
+                    self._evaluate(model, ts, r, "drift in verification")
+
+    def _record(self, ts: float, r: float, note: str) -> None:
+        # a later residual at the same delta_e replaces the earlier, less settled one
+        self.history = [h for h in self.history if abs(h[0] - self.tail_deg) > 1e-9]
+        self.history.append((self.tail_deg, r))
+        self.log.append({"t_s": ts, "tail_angle_deg": self.tail_deg, "climb_residual_mps": r,
+                         "note": note})
+
+    def _evaluate(self, model, ts: float, r: float, note: str) -> None:
+        o = self.opts
+        self._record(ts, r, note)
+        d, how = secant_step(self.history, o)
+        if how == "bound":
+            self._finish(model, False, f"no trim in the allowed tail-angle range "
+                         f"[{o['tail_min_deg']:g}, {o['tail_max_deg']:g}] deg: the mean climb"
+                         f" rate stays {'positive' if r > 0 else 'negative'} at the bound "
+                         f"(delta_e, residual: {[(round(a, 2), round(b, 3)) for a, b in self.history]})")
+            return
+        self._set_tail(model, d, ts)
+
+    def _set_tail(self, model, d: float, ts: float) -> None:
+        model.set_tail_angle(d, ts + model.cfg.dt)
+        self.tail_deg = d
+        self._t_change = ts
+
+
+# ---------------------------------------------------------------------------- one frequency
+TRIM_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}
+
+
+def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None = None,
+         options: dict | None = None, initial_tail_deg: float | None = None,
+         progress: bool = False, config_overrides: dict | None = None):
+    """Trim search at one flapping frequency. Returns (TrimResult dict, FlightResult).
+
+    ``launch`` / ``vehicle`` override the hand launch and vehicle settings (``vehicle`` must not
+    set ``tail_angle_deg``: that is the unknown; give ``initial_tail_deg`` for the first guess,
+    e.g. a neighbouring frequency's trim). The flight starts at 500 m so that the search has
+    room; the floor is 0 m."""
+    from .flight import FlightConfig, FlightModel
+
+    if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
+            TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
+        raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
+                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+    opts = trim_options(options)
+    vehicle = dict(vehicle or {})
+    if "tail_angle_deg" in vehicle:
+        raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
+                         "tail_angle_deg")
+    d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
+    if not (opts["tail_min_deg"] <= d0 <= opts["tail_max_deg"]):
+        raise InputError(f"{d0!r} deg is outside [{opts['tail_min_deg']:g}, "
+                         f"{opts['tail_max_deg']:g}]", "initial_tail_deg")
+    vehicle["tail_angle_deg"] = d0
+    launch = {**TRIM_LAUNCH_DEFAULTS, **(launch or {})}
+    cfg = FlightConfig(frequency_hz=frequency_hz, duration=opts["max_time_s"], vehicle=vehicle,
+                       launch=launch, progress=progress, **(config_overrides or {}))
+    model = FlightModel(cfg)
+    search = TrimSearch(opts, d0)
+    model.load_hooks.append(search)
+    t0 = time.perf_counter()
+    res = model.run()
+    wall = time.perf_counter() - t0
+    return trim_summary(res, search, wall), res
+
+
+#: frequencies the trim accepts (Hz): the paper's 6.5-16 Hz sweep with a margin; outside it
+#: the flapping frequency approaches the first wing modes (24.6 Hz) or the vehicle cannot fly
+TRIM_FREQ_RANGE = (4.0, 20.0)
+
+
+def default_initial_tail(frequency_hz: float) -> float:
+    """First guess of delta_e (deg) for a cold start (no neighbouring trim): a line through
+    trims measured with the default vehicle (README, trim table); the secant corrects it."""
+    return float(np.clip(30.0 + 0.0 * (frequency_hz - 12.0), -45, 45))
+
+
+def trim_summary(res, search: TrimSearch, wall: float) -> dict:
+    """The trim object (``--json``): issue keys first, then residuals, search log, versions."""
+    from .wingmodel import versions
+
+    out = {"frequency_hz": res.frequency_hz}
+    flight_ok = res.status["ok"]
+    oc = search.outcome or {"converged": False,
+                            "reason": res.status["reason"] or "flight ended before convergence"}
+    if not flight_ok:
+        oc = {"converged": False, "reason": f"flight stopped: {res.status['reason']}"}
+    n = search.opts["window_cycles"]
+    w = res.window_last_cycles(n)
+    out["converged"] = bool(oc["converged"])
+    out["reason"] = oc["reason"]
+    out["tail_angle_deg"] = float(search.tail_deg)
+    for name, key in (("vx_mps", "speed_mps"), ("pitch_deg", "pitch_deg")):
+        s = res.stats(name, n)
+        out[f"mean_{key}"] = s["mean"]
+        if key == "pitch_deg":
+            out["rms_pitch_deg"] = s["rms"]
+            out["p2p_pitch_deg"] = s["p2p"]
+        else:
+            out["p2p_speed_mps"] = s["p2p"]
+    tw = res.t[w]
+    z = res["z_m"][w]
+    out["mean_climb_rate_mps"] = float((z[-1] - z[0]) / (tw[-1] - tw[0])) if len(tw) > 1 else 0.0
+    out["p2p_tail_tip_m"] = res.stats("tail_tip_dz_m", n)["p2p"]
+    out["p2p_tail_angle_deg"] = res.stats("tail_elastic_angle_deg", n)["p2p"]
+    out["mean_tail_elastic_angle_deg"] = res.stats("tail_elastic_angle_deg", n)["mean"]
+    out["rms_pitch_rate_deg_s"] = res.stats("pitch_rate_deg_s", n)["rms"]
+    out["mean_flapping_power_W"] = res.stats("flapping_power_W", n)["mean"]
+    out["cycles_simulated"] = int(max(len([c for c in res.cycle_starts if c <= res.t[-1]]) - 1, 0))
+    out["simulated_time_s"] = float(res.t[-1])
+    out["wall_time_s"] = float(wall)
+    out["window_cycles"] = n
+    cyc = search.cycles()
+    chk = check_trim(cyc, search.opts)
+    out["criteria"] = {k: v for k, v in chk.items() if k != "converged"}
+    out["search"] = search.log
+    out["options"] = search.opts
+    out["launch"] = res.config["launch"]
+    out["versions"] = versions()
+    return out
+
+
+def write_trim(out_dir, summary: dict, res, figure: bool = True) -> list[str]:
+    """trim.json (trim object + parameters) and the flight's time series / figure."""
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    files = res.write(d, figure=figure)
+    p = d / "trim.json"
+    p.write_text(json.dumps({"trim": summary, "parameters": res.config}, indent=1,
+                            default=str))
+    return [str(p)] + files
