@@ -380,12 +380,15 @@ class FlightModel:
         try:
             # Exudyn warns (on stdout) about the memory allocations of the Python preStep
             # function in every step; they are expected here, and the warning would corrupt
-            # --json output, so warnings are suppressed during the solve only
+            # --json output, so Exudyn's console output is off during the solve only (solver
+            # errors still arrive as exceptions and are reported by the stop reason)
             exu.SuppressWarnings(True)
+            exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
             try:
                 ok = self.mbs.SolveDynamic(ss,
                                            solverType=exu.DynamicSolverType.GeneralizedAlpha)
             finally:
+                exu.SetWriteToConsole(True)
                 exu.SuppressWarnings(False)
         except (RuntimeError, ValueError) as e:
             ok = False

@@ -301,3 +301,57 @@ def plot_sweep_figures(out_dir, points: list[dict]) -> list[str]:
     """Figs. 9-12 from a sweep (converged points only)."""
     out = [fn(out_dir, points) for fn in (plot_fig9, plot_fig10, plot_fig11, plot_fig12)]
     return [p for p in out if p]
+
+
+def plot_fig7(res, trim_summary: dict, path) -> str:
+    """Fig. 7: the trimmed flight's states, whole flight (left) and last window (right)."""
+    plt = _plt()
+    n = trim_summary.get("window_cycles", 10)
+    w = res.window_last_cycles(n)
+    panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("tail_tip_dz_m", "tail-tip dz [m]"),
+              ("pitch_deg", "pitch θ [deg]"), ("vx_mps", "forward speed [m/s]"),
+              ("vz_mps", "vertical speed [m/s]"), ("z_m", "altitude [m]")]
+    fig, axes = plt.subplots(len(panels), 2, figsize=(12, 11), sharex="col")
+    for row, (k, lab) in enumerate(panels):
+        axes[row, 0].plot(res.t, res[k], lw=0.5)
+        axes[row, 1].plot(res.t[w], res[k][w], lw=0.9)
+        axes[row, 0].set_ylabel(lab, fontsize=9)
+        for a in axes[row]:
+            a.grid(alpha=0.3)
+    for a in axes[-1]:
+        a.set_xlabel("time [s]")
+    axes[0, 0].set_title("from the hand launch (delta_e moved by the trim search)", fontsize=9)
+    axes[0, 1].set_title(f"last {n} cycles (trim window)", fontsize=9)
+    s = trim_summary
+    fig.suptitle(f"Fig. 7: trimmed flight at {s['frequency_hz']:g} Hz: δe = "
+                 f"{s['tail_angle_deg']:.2f}°, U = {s['mean_speed_mps']:.2f} m/s, θ = "
+                 f"{s['mean_pitch_deg']:.2f}° (p2p {s['p2p_pitch_deg']:.2f}°), climb "
+                 f"{s['mean_climb_rate_mps']:+.4f} m/s"
+                 + ("" if s["converged"] else "  NOT CONVERGED"), fontsize=10)
+    return _save(fig, path)
+
+
+def plot_fig8(t, pitch, pitch_rate, distance, pulses, recovery: dict, ref, path,
+              tol: float) -> str:
+    """Fig. 8: pitch phase plane with the disturbed trajectory over the undisturbed limit
+    cycle, and the distance to the limit cycle vs time with the pulses marked."""
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(13, 5.5))
+    ax[0].plot(pitch, pitch_rate, lw=0.3, color="0.6", label="disturbed flight")
+    ax[0].plot(ref[0], ref[1], lw=2.0, color="C3", label="undisturbed limit cycle")
+    ax[0].set_xlabel("pitch θ [deg]")
+    ax[0].set_ylabel("pitch rate θ̇ [deg/s]")
+    ax[0].legend(fontsize=8)
+    ax[0].grid(alpha=0.3)
+    ax[1].semilogy(t, np.maximum(distance, 1e-4), lw=0.6)
+    ax[1].axhline(tol, color="k", ls="--", lw=0.8, label=f"tolerance {tol:g}")
+    for i, p in enumerate(pulses):
+        ax[1].axvspan(p.t0, p.t1, color=f"C{i + 1}", alpha=0.4,
+                      label=f"{p.name}: back in {recovery[p.name]:.2f} s")
+    ax[1].set_xlabel("time [s]")
+    ax[1].set_ylabel("distance to the limit cycle (θ, θ̇ scaled by p2p)")
+    ax[1].legend(fontsize=7)
+    ax[1].grid(alpha=0.3, which="both")
+    fig.suptitle("Fig. 8: return of the pitch orbit to the limit cycle after disturbances",
+                 fontsize=10)
+    return _save(fig, path)

@@ -337,15 +337,18 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     return trim_summary(res, search, wall), res
 
 
-#: frequencies the trim accepts (Hz): the paper's 6.5-16 Hz sweep with a margin; outside it
-#: the flapping frequency approaches the first wing modes (24.6 Hz) or the vehicle cannot fly
-TRIM_FREQ_RANGE = (4.0, 20.0)
+#: frequencies the trim accepts (Hz). Above 14 Hz the linear modal main wing of the default
+#: design exceeds half its span of elastic tip deflection within the first 0.25 s (tethered,
+#: 5 m/s, 15 deg: 14 Hz gives 0.30 m peak-to-peak at the tip, 14.5-16 Hz diverge; README
+#: "Frequency range"), so the paper's 14.5-16 Hz points are outside this model's range.
+TRIM_FREQ_RANGE = (4.0, 14.0)
 
 
 def default_initial_tail(frequency_hz: float) -> float:
-    """First guess of delta_e (deg) for a cold start (no neighbouring trim): a line through
-    trims measured with the default vehicle (README, trim table); the secant corrects it."""
-    return float(np.clip(30.0 + 0.0 * (frequency_hz - 12.0), -45, 45))
+    """First guess of delta_e (deg) for a cold start (no neighbouring trim): the line through
+    the default vehicle's trims at 8 Hz (15.7 deg) and 12 Hz (35.7 deg); the secant corrects
+    it."""
+    return float(np.clip(35.7 + 5.0 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:
@@ -386,6 +389,15 @@ def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     cyc = search.cycles()
     chk = check_trim(cyc, search.opts)
     out["criteria"] = {k: v for k, v in chk.items() if k != "converged"}
+    if not out["converged"] and "change_speed" in chk:
+        parts = [f"{name} {chk['change_' + key]:+.3g} {unit}" for name, key, unit in (
+            ("speed", "speed", "m/s"), ("pitch", "pitch", "deg"), ("climb rate", "climb", "m/s"))
+            if not chk[f"ok_change_{key}"]]
+        if parts:
+            out["reason"] += (f"; the last two {n}-cycle windows still differ ({', '.join(parts)}):"
+                              " the flight has not settled on a flapping-locked limit cycle")
+        elif not chk["ok_level"]:
+            out["reason"] += f"; settled but mean climb rate {chk['mean_climb']:+.4f} m/s"
     out["search"] = search.log
     out["options"] = search.opts
     out["launch"] = res.config["launch"]

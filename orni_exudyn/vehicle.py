@@ -63,7 +63,7 @@ VEHICLE_SETTINGS = {
     "tail_angle_deg": (0.0, lambda v: -45 <= v <= 45, "deg",
                        "tail mean deflection delta_e, trailing edge up positive"),
     "tail_ramp_time": (0.05, _nonneg, "s", "C2 ramp when delta_e is changed during a run"),
-    "structural_damping": (1e-4, _nonneg, "s",
+    "structural_damping": (4e-4, _nonneg, "s",
                            "stiffness-proportional modal damping beta (zeta_n = beta omega_n / 2)"),
     "gravity": (9.81, _nonneg, "m/s^2", "gravitational acceleration (0 = no gravity)"),
 }

@@ -1,0 +1,25 @@
+"""Shared by the studies/ scripts: the sweep folder (resumable) and argument helpers."""
+import argparse
+from pathlib import Path
+
+SWEEP_DIR = "results/studies/sweep"
+PAPER_SWEEP = "6.5:16:0.5"
+
+
+def sweep_args(description: str) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--frequencies", default=PAPER_SWEEP, help="start:stop:step or f1,f2,...")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--sweep-dir", default=SWEEP_DIR,
+                    help="saved trim points (shared by Figs. 8-12; a rerun resumes)")
+    return ap.parse_args()
+
+
+def run_sweep(a):
+    """Trims of the requested frequencies, reusing every saved point of the same parameters."""
+    from orni_exudyn.sweep import parse_frequencies, sweep, write_sweep
+
+    pts = sweep(parse_frequencies(a.frequencies), workers=a.workers, out_dir=a.sweep_dir,
+                progress=True)
+    files = write_sweep(a.sweep_dir, pts, figures=False)
+    return pts, files, Path(a.sweep_dir)

@@ -1,0 +1,27 @@
+"""Paper Fig. 10: tail-tip aeroelastic response portraits of the trims.
+
+    python studies/fig10_tail_tip_response.py [--frequencies 6.5:16:0.5] [--workers 2]
+                      [--sweep-dir results/studies/sweep]
+
+Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:
+the first of them pays for the sweep, README "Studies"), writes sweep.csv / sweep.json and the
+figure into the sweep folder and prints where.
+"""
+from _common import run_sweep, sweep_args
+
+from orni_exudyn.plots import plot_fig10
+
+
+def main():
+    a = sweep_args(__doc__.splitlines()[0])
+    pts, files, d = run_sweep(a)
+    fig = plot_fig10(d, pts)
+    for f in files + ([fig] if fig else []):
+        print(f"wrote {f}")
+    bad = [p["frequency_hz"] for p in pts if not p["converged"]]
+    if bad:
+        print(f"no converged trim at {bad} Hz (see sweep.json for the residuals)")
+
+
+if __name__ == "__main__":
+    main()
