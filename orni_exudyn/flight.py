@@ -382,14 +382,14 @@ class FlightModel:
             # function in every step; they are expected here, and the warning would corrupt
             # --json output, so Exudyn's console output is off during the solve only (solver
             # errors still arrive as exceptions and are reported by the stop reason)
-            exu.SuppressWarnings(True)
+            exu.config.suppressWarnings = True
             exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
             try:
                 ok = self.mbs.SolveDynamic(ss,
                                            solverType=exu.DynamicSolverType.GeneralizedAlpha)
             finally:
                 exu.SetWriteToConsole(True)
-                exu.SuppressWarnings(False)
+                exu.config.suppressWarnings = False
         except (RuntimeError, ValueError) as e:
             ok = False
             if self.stop_reason is None:

@@ -1,6 +1,6 @@
 """Paper Fig. 10: tail-tip aeroelastic response portraits of the trims.
 
-    python studies/fig10_tail_tip_response.py [--frequencies 6.5:16:0.5] [--workers 2]
+    python studies/fig10_tail_tip_response.py [--frequencies 6.5:14:0.5] [--workers 2]
                       [--sweep-dir results/studies/sweep]
 
 Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:

@@ -1,6 +1,6 @@
 """Paper Fig. 11: peak-to-peak pitch and aeroelastic tail angle vs frequency.
 
-    python studies/fig11_peak_to_peak.py [--frequencies 6.5:16:0.5] [--workers 2]
+    python studies/fig11_peak_to_peak.py [--frequencies 6.5:14:0.5] [--workers 2]
                       [--sweep-dir results/studies/sweep]
 
 Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:

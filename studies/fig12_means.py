@@ -1,6 +1,6 @@
 """Paper Fig. 12: mean trimmed states (tail angle, speed, pitch, p2p pitch) vs frequency.
 
-    python studies/fig12_means.py [--frequencies 6.5:16:0.5] [--workers 2]
+    python studies/fig12_means.py [--frequencies 6.5:14:0.5] [--workers 2]
                       [--sweep-dir results/studies/sweep]
 
 Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:

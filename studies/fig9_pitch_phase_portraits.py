@@ -1,6 +1,6 @@
 """Paper Fig. 9: pitch phase portraits (theta vs theta-dot) of the trims.
 
-    python studies/fig9_pitch_phase_portraits.py [--frequencies 6.5:16:0.5] [--workers 2]
+    python studies/fig9_pitch_phase_portraits.py [--frequencies 6.5:14:0.5] [--workers 2]
                       [--sweep-dir results/studies/sweep]
 
 Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:

@@ -109,9 +109,15 @@ def test_tethered_steady_json(capsys):
 
 
 def test_diverging_coupled_solution_is_reported():
-    """At 20 m/s the loosely coupled steady wing diverges (README, point of application): the
-    run must stop with that cause instead of returning garbage."""
-    _, r = tethered(frequency_hz=0.0, duration=0.3, tether_speed=20.0, tether_pitch_deg=3.0)
+    """With the light structural damping of the first release (beta = 1e-4 s) the loosely
+    coupled steady wing diverges at 20 m/s (README, point of application; the default 4e-4 s
+    damps the high modes enough): the run must stop with that cause instead of returning
+    garbage."""
+    from orni_exudyn.flight import FlightConfig, FlightModel
+
+    r = FlightModel(FlightConfig(frequency_hz=0.0, duration=0.3, dof="tethered",
+                                 tether_speed=20.0, tether_pitch_deg=3.0,
+                                 vehicle={"gravity": 0.0, "structural_damping": 1e-4})).run()
     assert not r.status["ok"]
     assert "diverged" in r.status["reason"] or "NaN" in r.status["reason"]
     assert r.t[-1] < 0.3

@@ -147,7 +147,7 @@ def test_in_flight_cycle_table_equals_the_offline_one():
 
 
 def test_frequency_specs():
-    assert parse_frequencies("6.5:16:0.5") == [6.5 + 0.5 * i for i in range(20)]
+    assert parse_frequencies("6.5:14:0.5") == [6.5 + 0.5 * i for i in range(16)]
     assert parse_frequencies("12,8,16") == [8.0, 12.0, 16.0]
     assert parse_frequencies("12") == [12.0]
     for bad, what in (("", "empty"), ("16:6.5:0.5", "reversed"), ("6:8:0", "step"),
@@ -159,7 +159,7 @@ def test_frequency_specs():
 
 
 def test_chains_are_contiguous_and_cover_all():
-    f = parse_frequencies("6.5:16:0.5")
+    f = parse_frequencies("6.5:14:0.5")
     c = chains(f, 2)
     assert len(c) == 2 and c[0] + c[1] == f
     assert chains([12.0], 4) == [[12.0]]
