@@ -148,7 +148,7 @@ def test_in_flight_cycle_table_equals_the_offline_one():
 
 def test_frequency_specs():
     assert parse_frequencies("6.5:14:0.5") == [6.5 + 0.5 * i for i in range(16)]
-    assert parse_frequencies("12,8,16") == [8.0, 12.0, 16.0]
+    assert parse_frequencies("12,8,14") == [8.0, 12.0, 14.0]
     assert parse_frequencies("12") == [12.0]
     for bad, what in (("", "empty"), ("16:6.5:0.5", "reversed"), ("6:8:0", "step"),
                       ("8,30", "outside"), ("8,8", "repeated"), ("a,b", "cannot read"),
