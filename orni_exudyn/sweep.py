@@ -69,9 +69,27 @@ def parse_frequencies(spec: str) -> list[float]:
 
 
 def chains(freqs: list[float], workers: int) -> list[list[float]]:
-    """Split sorted frequencies into at most `workers` contiguous, nearly equal chains."""
+    """Split sorted frequencies into at most `workers` contiguous, nearly equal chains, each
+    ordered to start next to the middle of the range and run outwards (chains below the median
+    descend, the others ascend): the cold start of a chain is then at a mid-range frequency,
+    where the trims settle fastest, and the continuation carries it to the ends."""
     k = max(1, min(int(workers), len(freqs)))
-    return [list(c) for c in np.array_split(np.asarray(freqs), k) if len(c)]
+    blocks = [[float(x) for x in c] for c in np.array_split(np.asarray(freqs), k) if len(c)]
+    med = float(np.median(freqs))
+    return [b[::-1] if b[-1] < med else b for b in blocks]
+
+
+def saved_points(out_dir, key: str) -> dict:
+    """Converged points saved in out_dir under `key`: {frequency: trim object}."""
+    out = {}
+    for p in sorted((Path(out_dir) / "points").glob("f_*.json")):
+        try:
+            d = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+        if d.get("sweep_key") == key and d.get("trim", {}).get("converged"):
+            out[float(d["trim"]["frequency_hz"])] = d["trim"]
+    return out
 
 
 def sweep_key(launch: dict, vehicle: dict, options: dict) -> str:
@@ -129,6 +147,11 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
     """Trim the frequencies of one chain in order with continuation (module level: picklable
     for process pools and distributed executors)."""
     out = []
+    if seed is None and out_dir:   # continue from the nearest saved trim (e.g. another chain's)
+        have = saved_points(out_dir, key)
+        near = [g for g in have if g not in freqs]
+        if near:
+            seed = have[min(near, key=lambda g: abs(g - freqs[0]))]
     for f in freqs:
         got = load_point(out_dir, f, key) if out_dir else None
         if got is None:
@@ -206,5 +229,7 @@ def load_window(out_dir, f: float) -> dict | None:
     p = Path(out_dir) / "points" / f"f_{f:07.3f}_window.csv"
     if not p.exists():
         return None
-    a = np.genfromtxt(p, delimiter=",", names=True, comments="#")
-    return {n: a[n] for n in a.dtype.names}
+    lines = [ln for ln in p.read_text().splitlines() if ln and not ln.startswith("#")]
+    names = lines[0].split(",")
+    a = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]]).reshape(-1, len(names))
+    return {n: a[:, i] for i, n in enumerate(names)}

@@ -161,7 +161,8 @@ def test_frequency_specs():
 def test_chains_are_contiguous_and_cover_all():
     f = parse_frequencies("6.5:14:0.5")
     c = chains(f, 2)
-    assert len(c) == 2 and c[0] + c[1] == f
+    assert len(c) == 2 and sorted(c[0] + c[1]) == f
+    assert c[0] == f[:8][::-1] and c[1] == f[8:]       # both start in the middle
     assert chains([12.0], 4) == [[12.0]]
 
 
