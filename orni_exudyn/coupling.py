@@ -134,6 +134,10 @@ class AeroCoupling:
         # 5 m/s (P2/P4), while the P2/EA pair is stable to 15 m/s at the 0.5 ms step.
         self.pair_nodes = "p2ea"
         mbs = model.mbs
+        # parasite drag of the fuselage at the CG (vehicle setting fuselage_drag_area_m2)
+        self.fus_drag_area = float(model.cfg.vehicle["fuselage_drag_area_m2"])
+        self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=model.mFusNode,
+                                                        loadVector=[0, 0, 0]))
         self.wings = {}
         for key in ("left", "right"):
             wb = model.wings[key]
@@ -167,7 +171,7 @@ class AeroCoupling:
         self._prev = None
         self.records: dict[str, list] = {k: [] for k in (
             "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
-            "aero_power_W", "separated_strips", "twist_max_deg")}
+            "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N")}
         self._n = n
         self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
         self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
@@ -312,11 +316,16 @@ class AeroCoupling:
                          FT=(Ft, _cross(r_cp - pt, Ft)))
             else:
                 TL.apply(mbs, self.tail_w[:, None] * Ft[None, :], pt, At, None)
+        # fuselage parasite drag at the CG, against the CG velocity (no moment about the CG)
+        Fd = -0.5 * self.tail_p.rho * self.fus_drag_area * float(np.linalg.norm(vB)) * vB
+        if self.apply_loads and self.fus_drag_area > 0:
+            mbs.SetLoadParameter(self.lFusDrag, "loadVector", [float(c) for c in Fd])
         # records (state time t)
         rc = self.records
+        rc["fuselage_drag_N"].append(float(-Fd[0]))
         rc["t"].append(t)
-        rc["lift_N"].append(float(F[:, 2].sum()) + Ft[2])
-        rc["thrust_N"].append(float(F[:, 0].sum()) + Ft[0])
+        rc["lift_N"].append(float(F[:, 2].sum()) + Ft[2] + float(Fd[2]))
+        rc["thrust_N"].append(float(F[:, 0].sum()) + Ft[0] + float(Fd[0]))
         rc["moment_cg_Nm"].append(-float(mom[1]))  # nose-up positive
         rc["tail_lift_N"].append(tl["L"])
         rc["tail_drag_N"].append(tl["D"])

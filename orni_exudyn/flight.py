@@ -181,7 +181,7 @@ class FlightModel:
                                         referenceRotationMatrix=A0, initialVelocity=vel0,
                                         gravity=g)
         self.nFus = mbs.GetObject(self.oFus)["nodeNumber"]
-        mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
+        mFusNode = self.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
         oGround = mbs.AddObject(eii.ObjectGround())
 
         beta = v["structural_damping"]

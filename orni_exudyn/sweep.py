@@ -10,9 +10,10 @@ first point of a chain starts cold, from the given hand launch.
 
 Every finished point is written at once to ``OUT/points/`` (trim JSON + the last-window time
 series CSV used by the phase portraits) under a key that hashes the parameters, the designs and
-the versions; a rerun of the same sweep loads the converged points whose key matches (a stale
-point is never used) and trims only the rest, so an interrupted sweep loses at most the points
-in progress.
+the versions; a rerun of the same sweep loads the finished points whose key matches (a stale
+point is never used; a point that did not converge is kept as the finished result of that
+search, delete its file to search again) and trims only the rest, so an interrupted sweep
+loses at most the points in progress.
 """
 from __future__ import annotations
 
@@ -113,9 +114,9 @@ def load_point(out_dir, f: float, key: str) -> dict | None:
         d = json.loads(p.read_text())
     except (OSError, ValueError):
         return None
-    if d.get("sweep_key") != key or not d.get("trim", {}).get("converged"):
+    if d.get("sweep_key") != key or "trim" not in d:
         return None
-    return d["trim"]
+    return d["trim"]   # converged or not: a finished point (delete its file to retry it)
 
 
 def _save_point(out_dir, f, key, summary, res) -> None:

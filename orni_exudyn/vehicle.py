@@ -57,6 +57,9 @@ VEHICLE_SETTINGS = {
            "CG, body frame (the right wing's is mirrored); x calibrated: trims exist over "
            "6.5-16 Hz inside |delta_e| < 45 deg"),
     "J3": ((-0.160, 0.0, 0.0), _vec3, "m", "tail joint relative to the vehicle CG, body frame"),
+    "fuselage_drag_area_m2": (0.0, _nonneg, "m^2", "parasite drag area C_D S of fuselage, "
+                              "boom and fittings: drag 1/2 rho C_D S |v| v at the CG, against "
+                              "the CG velocity (0 = none, as in the paper)"),
     "kappa_mean_deg": (10.0, lambda v: -60 <= v <= 60, "deg", "mean flapping angle (Eq. 2)"),
     "kappa_amplitude_deg": (35.0, lambda v: 0 <= v <= 80, "deg", "flapping amplitude (Eq. 2)"),
     "ramp_time": (0.25, _nonneg, "s", "C2 ramp of flapping amplitude and frequency"),

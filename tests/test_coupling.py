@@ -134,3 +134,23 @@ def test_drive_power_balances_air_power():
     assert P_drive > 0 and P_air > 0
     assert P_drive == pytest.approx(P_air, rel=0.10)
     assert P_drive >= P_air * 0.99   # dissipation makes the drive supply a little more
+
+
+def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
+    """The optional parasite drag (vehicle setting fuselage_drag_area_m2) acts at the CG against
+    its velocity: tethered at 8 m/s it is 1/2 rho C_D S U^2 and lowers the net x-force by just
+    that (the wings see the same flow: the fuselage is held)."""
+    from orni_exudyn.flight import FlightConfig, FlightModel
+
+    out = {}
+    for cds in (0.0, 0.01):
+        r = FlightModel(FlightConfig(frequency_hz=0.0, duration=0.1, dof="tethered",
+                                     tether_speed=8.0, tether_pitch_deg=4.0,
+                                     vehicle={"gravity": 0.0,
+                                              "fuselage_drag_area_m2": cds})).run()
+        out[cds] = r
+    D = 0.5 * 1.225 * 0.01 * 8.0 ** 2
+    np.testing.assert_allclose(out[0.01]["aero_fuselage_drag_N"][5:], D, rtol=1e-9)
+    assert np.all(out[0.0]["aero_fuselage_drag_N"] == 0.0)
+    dx = out[0.01]["aero_thrust_N"] - out[0.0]["aero_thrust_N"]
+    np.testing.assert_allclose(dx[5:], -D, rtol=1e-9)
