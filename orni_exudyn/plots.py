@@ -256,40 +256,50 @@ def plot_fig10(out_dir, points) -> str | None:
         title="Fig. 10: aeroelastic response of the tail-wing tip (last 10 cycles)")
 
 
+def _mark_unconverged(ax, points, key):
+    bad = [p for p in points if not p.get("converged") and p.get(key) is not None]
+    if bad:
+        ax.plot([p["frequency_hz"] for p in bad], [p[key] for p in bad], "o", mfc="none",
+                color="0.5", label="not converged (last window)")
+
+
 def plot_fig11(out_dir, points) -> str | None:
-    """Fig. 11: peak-to-peak pitch and aeroelastic tail angle vs frequency."""
+    """Fig. 11: peak-to-peak pitch and aeroelastic tail angle vs frequency (hollow grey:
+    points whose trim search did not converge, their last window)."""
     ok = [p for p in points if p.get("converged")]
-    if not ok:
+    if not points:
         return None
     plt = _plt()
-    f = np.array([p["frequency_hz"] for p in ok])
     fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    ax[0].plot(f, [p["p2p_pitch_deg"] for p in ok], "o-")
-    ax[0].set_ylabel("p2p pitch θ [deg]")
-    ax[1].plot(f, [p["p2p_tail_angle_deg"] for p in ok], "s-", color="C1")
-    ax[1].set_ylabel("p2p aeroelastic tail angle [deg]")
-    ax[1].set_xlabel("flapping frequency [Hz]")
-    for a in ax:
+    for a, (k, lab, st) in zip(ax, (("p2p_pitch_deg", "p2p pitch θ [deg]", "o-"),
+                                    ("p2p_tail_angle_deg", "p2p aeroelastic tail angle [deg]",
+                                     "s-"))):
+        a.plot([p["frequency_hz"] for p in ok], [p[k] for p in ok], st, label="trim")
+        _mark_unconverged(a, points, k)
+        a.set_ylabel(lab)
         a.grid(alpha=0.3)
+    ax[0].legend(fontsize=8)
+    ax[1].set_xlabel("flapping frequency [Hz]")
     fig.suptitle("Fig. 11: peak-to-peak values vs flapping frequency", fontsize=10)
     return _save(fig, Path(out_dir) / "fig11_peak_to_peak.png")
 
 
 def plot_fig12(out_dir, points) -> str | None:
-    """Fig. 12: mean trimmed states vs frequency."""
+    """Fig. 12: mean trimmed states vs frequency (hollow grey: not converged)."""
     ok = [p for p in points if p.get("converged")]
-    if not ok:
+    if not points:
         return None
     plt = _plt()
-    f = np.array([p["frequency_hz"] for p in ok])
     fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     for a, (k, lab) in zip(ax.flat, (("tail_angle_deg", "trim tail angle δe [deg]"),
                                      ("mean_speed_mps", "mean forward speed [m/s]"),
                                      ("mean_pitch_deg", "mean pitch θ [deg]"),
                                      ("p2p_pitch_deg", "p2p pitch θ [deg]"))):
-        a.plot(f, [p[k] for p in ok], "o-")
+        a.plot([p["frequency_hz"] for p in ok], [p[k] for p in ok], "o-", label="trim")
+        _mark_unconverged(a, points, k)
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
+    ax[0, 0].legend(fontsize=8)
     for a in ax[1]:
         a.set_xlabel("flapping frequency [Hz]")
     fig.suptitle("Fig. 12: mean trimmed states vs flapping frequency (last 10 cycles)",
