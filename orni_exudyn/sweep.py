@@ -93,11 +93,31 @@ def saved_points(out_dir, key: str) -> dict:
     return out
 
 
+def _source_hash() -> str:
+    """Hash of every module that takes part in a trim (all but the CLI, plots and this file):
+    a saved point made by other code is stale."""
+    root = Path(__file__).parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        if p.name in ("cli.py", "plots.py", "sweep.py") or "__pycache__" in p.parts:
+            continue
+        h.update(p.relative_to(root).as_posix().encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def sweep_key(launch: dict, vehicle: dict, options: dict) -> str:
+    """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
+    included), the designs' content hashes, the library versions and the source hash."""
     from .design import load_design
+    from .trim import TRIM_LAUNCH_DEFAULTS, trim_options
+    from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
     from .wingmodel import versions
 
-    blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": options,
+    launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
+    vehicle = check_settings(vehicle, VEHICLE_SETTINGS)
+    blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": trim_options(options),
+                       "source": _source_hash(),
                        "designs": [load_design(n).content_hash() for n in
                                    ("main_wing", "tail_wing")],
                        "versions": versions()}, sort_keys=True, default=str)

@@ -52,7 +52,7 @@ TRIM_SETTINGS = {
                        "climb-rate residual is below this"),
     "settle_time_s": (1.5, lambda v: v >= 0, "s", "wait after each delta_e change"),
     "eval_time_s": (2.5, lambda v: v > 0, "s", "averaging time of the climb-rate residual"),
-    "max_time_s": (90.0, lambda v: v > 0, "s", "simulated time limit of one trim search"),
+    "max_time_s": (60.0, lambda v: v > 0, "s", "simulated time limit of one trim search"),
     "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
     "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
     "max_step_deg": (8.0, lambda v: v > 0, "deg", "largest delta_e change per secant step"),
@@ -382,6 +382,14 @@ def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     out["mean_tail_elastic_angle_deg"] = res.stats("tail_elastic_angle_deg", n)["mean"]
     out["rms_pitch_rate_deg_s"] = res.stats("pitch_rate_deg_s", n)["rms"]
     out["mean_flapping_power_W"] = res.stats("flapping_power_W", n)["mean"]
+    # slow (phugoid-period) content of the last 5 s: the mean climb rate over them and the half
+    # range of the per-cycle mean climb rates (a flapping-locked limit cycle has ~0)
+    cyc_all = search.cycles()
+    last5 = cyc_all["t0"] >= res.t[-1] - 5.0 if len(cyc_all["t0"]) else np.zeros(0, bool)
+    if np.count_nonzero(last5) >= 2:
+        T = cyc_all["t1"][last5] - cyc_all["t0"][last5]
+        out["mean_climb_rate_5s_mps"] = float(np.sum(cyc_all["climb"][last5] * T) / T.sum())
+        out["slow_climb_oscillation_mps"] = float(0.5 * np.ptp(cyc_all["climb"][last5]))
     out["cycles_simulated"] = int(max(len([c for c in res.cycle_starts if c <= res.t[-1]]) - 1, 0))
     out["simulated_time_s"] = float(res.t[-1])
     out["wall_time_s"] = float(wall)
