@@ -1,0 +1,75 @@
+"""Sweep bookkeeping without flying: points are saved as they finish, a rerun resumes from
+them, a point made with other parameters is never reused, continuation passes the neighbour's
+trim on, and any concurrent.futures executor can run the chains."""
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from orni_exudyn import sweep as sw
+
+
+class _FakeResult:
+    """What _save_point reads from a FlightResult."""
+
+    def __init__(self, f):
+        self.t = np.linspace(0, 1, 11)
+        z = np.zeros(11)
+        self.series = {k: (z + f, "") for k in ("pitch_deg", "pitch_rate_deg_s", "vx_mps",
+                                                "vz_mps", "tail_tip_dz_m",
+                                                "tail_elastic_angle_deg")}
+        self.config = {"frequency_hz": f}
+
+    def window_last_cycles(self, n):
+        return np.ones(11, bool)
+
+    def __getitem__(self, k):
+        return self.series[k][0]
+
+
+def _fake_trim(calls):
+    def trim(f, launch=None, vehicle=None, options=None, initial_tail_deg=None, progress=False):
+        calls.append((f, initial_tail_deg, dict(launch or {})))
+        s = {"frequency_hz": f, "converged": f != 9.0, "reason": "fake",
+             "tail_angle_deg": 2.0 * f, "mean_speed_mps": f / 2, "mean_pitch_deg": 20 - f,
+             "window_cycles": 10, "wall_time_s": 0.0}
+        return s, _FakeResult(f)
+    return trim
+
+
+def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    freqs = [8.0, 9.0, 10.0, 11.0]
+    pts = sw.sweep(freqs, workers=1, out_dir=tmp_path)
+    assert [p["frequency_hz"] for p in pts] == freqs and len(calls) == 4
+    assert len(list((tmp_path / "points").glob("f_*.json"))) == 4
+    # continuation: each point starts from the previous converged one, without launch force
+    by_f = {c[0]: c for c in calls}
+    assert by_f[8.0][1] is None                         # cold start of the chain
+    assert by_f[10.0][1] == 2.0 * 8.0                   # 9 Hz did not converge: seed stays 8
+    assert by_f[11.0][1] == 2.0 * 10.0 and by_f[11.0][2]["launch_force"] == 0.0
+    assert by_f[11.0][2]["launch_speed"] == 5.0
+    calls.clear()
+    again = sw.sweep(freqs, workers=1, out_dir=tmp_path)
+    assert calls == [] and again == pts                 # everything resumed
+    w = sw.load_window(tmp_path, 10.0)
+    assert set(w) >= {"pitch_deg", "tail_tip_vz_mps"} and np.all(w["pitch_deg"] == 10.0)
+
+
+def test_points_of_other_parameters_are_not_reused(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    sw.sweep([10.0], workers=1, out_dir=tmp_path)
+    sw.sweep([10.0], workers=1, out_dir=tmp_path, options={"climb_tol_mps": 0.005})
+    sw.sweep([10.0], workers=1, out_dir=tmp_path, vehicle={"kappa_amplitude_deg": 30.0})
+    assert len(calls) == 3
+    assert sw.sweep_key({}, {}, {}) == sw.sweep_key({}, {}, {"climb_tol_mps": 0.01})  # default
+
+
+def test_any_executor_runs_the_chains(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    with ThreadPoolExecutor(2) as ex:
+        pts = sw.sweep([7.0, 8.0, 12.0, 13.0], executor=ex, workers=2, out_dir=tmp_path)
+    assert [p["frequency_hz"] for p in pts] == [7.0, 8.0, 12.0, 13.0]
+    assert sorted(c[0] for c in calls) == [7.0, 8.0, 12.0, 13.0]
