@@ -1,7 +1,7 @@
 """Benchmark: wall time of one trim at 12 Hz (cold start from the default hand launch) and of a
 5-point sweep on 2 workers (fresh output folder, so nothing is resumed). Prints one JSON object.
 
-    python benchmarks/bench_sweep.py [--frequencies 10:12:0.5] [--workers 2] [--skip-single]
+    python benchmarks/bench_sweep.py [--frequencies 10.5:12.5:0.5] [--workers 2] [--skip-single]
 
 Goal (issue #5): the full 20-point 6.5-16 Hz sweep <= 15 min on this 2-core machine
 (ultimately <= 5 min); `projected_full_sweep_min` scales the 5-point time to 20 points.
@@ -15,7 +15,7 @@ import time
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--frequencies", default="10:12:0.5")
+    ap.add_argument("--frequencies", default="10.5:12.5:0.5")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--skip-single", action="store_true")
     a = ap.parse_args()
