@@ -31,7 +31,8 @@ def _fake_trim(calls):
         calls.append((f, initial_tail_deg, dict(launch or {})))
         s = {"frequency_hz": f, "converged": f != 9.0, "reason": "fake",
              "tail_angle_deg": 2.0 * f, "mean_speed_mps": f / 2, "mean_pitch_deg": 20 - f,
-             "window_cycles": 10, "wall_time_s": 0.0}
+             "window_cycles": 10, "wall_time_s": 0.0, "p2p_pitch_deg": 7.0,
+             "p2p_tail_angle_deg": 3.0, "mean_climb_rate_mps": 0.0}
         return s, _FakeResult(f)
     return trim
 
@@ -73,3 +74,28 @@ def test_any_executor_runs_the_chains(tmp_path, monkeypatch):
         pts = sw.sweep([7.0, 8.0, 12.0, 13.0], executor=ex, workers=2, out_dir=tmp_path)
     assert [p["frequency_hz"] for p in pts] == [7.0, 8.0, 12.0, 13.0]
     assert sorted(c[0] for c in calls) == [7.0, 8.0, 12.0, 13.0]
+
+
+def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monkeypatch, capsys):
+    """`orni-exudyn sweep ... --json`: the list of trim objects on stdout, one stderr line
+    naming the frequency without a trim, exit 2, and the finished points, CSV and figures
+    written all the same."""
+    import json
+
+    from orni_exudyn.cli import main
+
+    calls = []
+    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    rc = main(["sweep", "--frequencies", "8:10:1", "--workers", "1", "--json",
+               "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert rc == 2
+    pts = json.loads(out)
+    assert [p["frequency_hz"] for p in pts] == [8.0, 9.0, 10.0]
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "no trim at 9 Hz" in lines[0]
+    for f in ("sweep.csv", "sweep.json", "fig11_peak_to_peak.png", "fig12_means.png",
+              "fig9_pitch_phase_portraits.png"):
+        assert (tmp_path / f).exists(), f
+    rows = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert rows[0].startswith("# ") and len(rows) == 2 + 3
