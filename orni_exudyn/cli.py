@@ -148,14 +148,16 @@ def _print_trim(s: dict) -> None:
         print(f"  {k:24s} {s[k]: .5g}")
 
 
-def _trim(args, frequency=None, out=None, as_json=None) -> int:
+def _trim(args) -> int:
+    return _run_trim(args.frequency, _launch_args(args), _trim_options(args), args.initial_tail,
+                     args.out, args.json)
+
+
+def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool) -> int:
     from .trim import trim, write_trim
 
-    f = args.frequency if frequency is None else frequency
-    out = args.out if out is None else out
-    as_json = args.json if as_json is None else as_json
-    s, res = trim(f, launch=_launch_args(args), options=_trim_options(args),
-                  initial_tail_deg=args.initial_tail, progress=not as_json)
+    s, res = trim(f, launch=launch, options=options, initial_tail_deg=initial_tail,
+                  progress=not as_json)
     if out:
         s["files"] = write_trim(out, s, res)
     if as_json:
@@ -339,11 +341,7 @@ def main(argv=None) -> int:
             out = Path(args.out) / "modes_summary.json"
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
-            for a in ("launch_force", "launch_angle", "launch_time", "launch_speed",
-                      "initial_pitch", "initial_tail", "max_time"):
-                setattr(args, a, None)
-            return _trim(args, frequency=12.0, out=str(Path(args.out) / "trim_12Hz"),
-                         as_json=False)
+            return _run_trim(12.0, {}, {}, None, str(Path(args.out) / "trim_12Hz"), False)
         return 0
     except OrniError as e:
         print(f"orni-exudyn: error: {e}", file=sys.stderr)

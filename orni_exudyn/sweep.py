@@ -82,15 +82,8 @@ def chains(freqs: list[float], workers: int) -> list[list[float]]:
 
 def saved_points(out_dir, key: str) -> dict:
     """Converged points saved in out_dir under `key`: {frequency: trim object}."""
-    out = {}
-    for p in sorted((Path(out_dir) / "points").glob("f_*.json")):
-        try:
-            d = json.loads(p.read_text())
-        except (OSError, ValueError):
-            continue
-        if d.get("sweep_key") == key and d.get("trim", {}).get("converged"):
-            out[float(d["trim"]["frequency_hz"])] = d["trim"]
-    return out
+    pts = (_read_point(p, key) for p in sorted((Path(out_dir) / "points").glob("f_*.json")))
+    return {float(t["frequency_hz"]): t for t in pts if t is not None and t.get("converged")}
 
 
 def _source_hash() -> str:
@@ -128,15 +121,20 @@ def _point_path(out_dir: Path, f: float) -> Path:
     return Path(out_dir) / "points" / f"f_{f:07.3f}.json"
 
 
-def load_point(out_dir, f: float, key: str) -> dict | None:
-    p = _point_path(out_dir, f)
+def _read_point(path: Path, key: str) -> dict | None:
+    """The trim object of a saved point file if it was made under `key` (converged or not:
+    a finished point; delete its file to retry it), else None."""
     try:
-        d = json.loads(p.read_text())
+        d = json.loads(Path(path).read_text())
     except (OSError, ValueError):
         return None
     if d.get("sweep_key") != key or "trim" not in d:
         return None
-    return d["trim"]   # converged or not: a finished point (delete its file to retry it)
+    return d["trim"]
+
+
+def load_point(out_dir, f: float, key: str) -> dict | None:
+    return _read_point(_point_path(out_dir, f), key)
 
 
 def _save_point(out_dir, f, key, summary, res) -> None:

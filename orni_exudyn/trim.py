@@ -394,8 +394,7 @@ def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     out["simulated_time_s"] = float(res.t[-1])
     out["wall_time_s"] = float(wall)
     out["window_cycles"] = n
-    cyc = search.cycles()
-    chk = check_trim(cyc, search.opts)
+    chk = check_trim(cyc_all, search.opts)
     out["criteria"] = {k: v for k, v in chk.items() if k != "converged"}
     if not out["converged"] and "change_speed" in chk:
         parts = [f"{name} {chk['change_' + key]:+.3g} {unit}" for name, key, unit in (

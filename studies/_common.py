@@ -23,3 +23,15 @@ def run_sweep(a):
                 progress=True)
     files = write_sweep(a.sweep_dir, pts, figures=False)
     return pts, files, Path(a.sweep_dir)
+
+
+def figure_main(doc: str, plot_fn) -> None:
+    """main() of a Figs. 9-12 script: run/resume the sweep, draw one figure, print where."""
+    a = sweep_args(doc.splitlines()[0])
+    pts, files, d = run_sweep(a)
+    fig = plot_fn(d, pts)
+    for f in files + ([fig] if fig else []):
+        print(f"wrote {f}")
+    bad = [p["frequency_hz"] for p in pts if not p["converged"]]
+    if bad:
+        print(f"no converged trim at {bad} Hz (see sweep.json for the residuals)")

@@ -7,21 +7,9 @@ Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-1
 the first of them pays for the sweep, README "Studies"), writes sweep.csv / sweep.json and the
 figure into the sweep folder and prints where.
 """
-from _common import run_sweep, sweep_args
+from _common import figure_main
 
 from orni_exudyn.plots import plot_fig9
 
-
-def main():
-    a = sweep_args(__doc__.splitlines()[0])
-    pts, files, d = run_sweep(a)
-    fig = plot_fig9(d, pts)
-    for f in files + ([fig] if fig else []):
-        print(f"wrote {f}")
-    bad = [p["frequency_hz"] for p in pts if not p["converged"]]
-    if bad:
-        print(f"no converged trim at {bad} Hz (see sweep.json for the residuals)")
-
-
 if __name__ == "__main__":
-    main()
+    figure_main(__doc__, plot_fig9)
