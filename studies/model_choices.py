@@ -66,7 +66,7 @@ def _damping():
                     "initial_pitch_deg": 21.0})).run()
         for T in np.arange(1.0, r.t[-1] + 1e-9, 1.0):
             w = (r.t > T - 1.0) & (r.t <= T)
-            rows.append({"beta_s": beta, "window_end_s": T,
+            rows.append({"beta_s": beta, "window_end_s": float(T),
                          "p2p_tail_tip_m": float(np.ptp(r["tail_tip_dz_m"][w])),
                          "stopped": r.status["reason"] or ""})
     return rows, "8 Hz, delta_e 15.7 deg, from 5.9 m/s and 21 deg"
