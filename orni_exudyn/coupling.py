@@ -31,8 +31,8 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from .aero.mst import MSTParams, strip_loads
-from .aero.strips import build_strips, strip_kinematics
+from .aero.mst import MSTParams
+from .aero.strips import build_strips, section_angle, section_loads, strip_kinematics
 from .aero.tail import TailParams, tail_loads
 from .errors import OrniError
 
@@ -91,7 +91,7 @@ class _BodyLoads:
         if not rigid_too:
             return p, A, r, vel
         x0 = self.x @ A.T  # the undeformed wing carried by its floating frame
-        return p, A, r, vel, p + x0, v + _cross(om, x0)
+        return p, A, r, vel, p + x0, v + _cross(om, x0), om
 
     def resultant(self, f: np.ndarray, p: np.ndarray, r: np.ndarray):
         """Sum of the nodal forces f (k,3) and their torque about the frame origin p."""
@@ -219,10 +219,10 @@ class AeroCoupling:
         n = self._n
         S = self._scatter()
         states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [],
-                            "q2": [], "q3": [], "w2": [], "w3": []}
+                            "q2": [], "q3": [], "w2": [], "w3": [], "s": [], "sd": []}
         for key in keys:
             W = self.wings[key]
-            p, A, r, v, r0, v0 = W["loads"].state(mbs, rigid_too=True)
+            p, A, r, v, r0, v0, om = W["loads"].state(mbs, rigid_too=True)
             el = float(np.abs(r - r0).max())
             if el > self.max_elastic:
                 raise AeroDivergence(
@@ -234,20 +234,21 @@ class AeroCoupling:
                                    ("v3", v, i3), ("rea", r, iea), ("q2", r0, i2),
                                    ("q3", r0, i3), ("w2", v0, i2), ("w3", v0, i3)):
                 rows[name].append(arr[idx])
+            # span axis of the flapped wing (y of its floating frame) and its rate, per strip
+            rows["s"].append(np.broadcast_to(A[:, 1], (n, 3)))
+            rows["sd"].append(np.broadcast_to(_cross(om, A[:, 1]), (n, 3)))
         R = {k_: np.concatenate(v_) for k_, v_ in rows.items()}          # (2n, 3) each
-        kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b)
+        kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b,
+                               R["s"], R["sd"])
         th = kin["theta"]
         # accelerations (apparent-mass terms) from the floating-frame (rigid) motion only: the
         # apparent mass of a strip is as large as the membrane wing's own mass there, and a
         # lagged (explicit) apparent-mass load of that size on the elastic modes is unstable
         if self.acceleration_source == "rigid":
-            d0, dv0 = R["q2"] - R["q3"], R["w2"] - R["w3"]
-            th0 = np.arctan2(d0[:, 2], d0[:, 0])
-            rates = np.concatenate([-R["w2"][:, 2] * np.cos(th0 - theta_b),
-                                    (d0[:, 0] * dv0[:, 2] - d0[:, 2] * dv0[:, 0])
-                                    / (d0[:, 0] ** 2 + d0[:, 2] ** 2)])
+            _, thd0 = section_angle(R["q2"] - R["q3"], R["w2"] - R["w3"], R["s"], R["sd"])
+            rates = np.concatenate([-R["w2"][:, 2], thd0])
         else:
-            rates = np.concatenate([kin["hdot_star"], kin["theta_dot"]])
+            rates = np.concatenate([kin["hdot"], kin["theta_dot"]])
         # running mean pitch over the last flapping period, backward-difference accelerations
         f = cfg.frequency_hz
         n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
@@ -266,9 +267,8 @@ class AeroCoupling:
         s0 = self.wings["left"]["strips"]
         if not hasattr(self, "_chord2"):
             self._chord2, self._width2 = np.tile(s0.chord, 2), np.tile(s0.width, 2)
-        out = strip_loads(self._chord2, self._width2, U, kin["hdot_star"], acc[:2 * n], th,
-                          kin["theta_dot"], acc[2 * n:], theta_bar, theta_b, 2 * math.pi * f,
-                          self.mst, alpha0=kin["alpha0"] if self.use_camber else None)
+        out = section_loads(kin, self._chord2, self._width2, U, acc[:2 * n], acc[2 * n:],
+                            theta_bar, theta_b, 2 * math.pi * f, self.mst, self.use_camber)
         N, Fx = out["N"], out["Fx"]
         if not (np.all(np.isfinite(N)) and np.all(np.isfinite(Fx))):
             raise AeroDivergence("the strip aerodynamics produced NaN")

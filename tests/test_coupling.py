@@ -67,7 +67,7 @@ def test_rigid_wings_have_no_elastic_motion():
 def test_aero_nan_stops_with_cause(monkeypatch):
     import orni_exudyn.coupling as cp
 
-    real = cp.strip_loads
+    real = cp.section_loads
 
     def bad(*a, **k):
         out = real(*a, **k)
@@ -77,7 +77,7 @@ def test_aero_nan_stops_with_cause(monkeypatch):
         return out
 
     bad.n = 0
-    monkeypatch.setattr(cp, "strip_loads", bad)
+    monkeypatch.setattr(cp, "section_loads", bad)
     m, r = tethered(frequency_hz=12.0, duration=0.1)
     assert not r.status["ok"]
     assert "NaN" in r.status["reason"] and "t =" in r.status["reason"]
@@ -110,13 +110,12 @@ def test_tethered_steady_json(capsys):
 
 def test_diverging_coupled_solution_is_reported():
     """With the light structural damping of the first release (beta = 1e-4 s) the loosely
-    coupled steady wing diverges at 20 m/s (README, point of application; the default 4e-4 s
-    damps the high modes enough): the run must stop with that cause instead of returning
-    garbage."""
+    coupled steady wing diverges at 30 m/s (measured: at t = 0.037 s; README, point of
+    application): the run must stop with that cause instead of returning garbage."""
     from orni_exudyn.flight import FlightConfig, FlightModel
 
     r = FlightModel(FlightConfig(frequency_hz=0.0, duration=0.3, dof="tethered",
-                                 tether_speed=20.0, tether_pitch_deg=3.0,
+                                 tether_speed=30.0, tether_pitch_deg=3.0,
                                  vehicle={"gravity": 0.0, "structural_damping": 1e-4})).run()
     assert not r.status["ok"]
     assert "diverged" in r.status["reason"] or "NaN" in r.status["reason"]

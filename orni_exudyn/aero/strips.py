@@ -11,16 +11,36 @@ centre and to four nodes of that row:
 The aerodynamic chord is the planform chord at the strip centre and the width is span/n.
 
 Kinematics at time step j from global positions r and velocities v of those nodes (frames as in
-AXES.md, global z up; DeLaurier's plunge h is positive DOWN):
+AXES.md, global z up; DeLaurier's plunge h is positive DOWN) and the strip's span axis s_G (the
+y axis of the wing's floating frame, flapped by kappa and pitched with the body):
 
-- local pitch (Eq. 5, signed):  theta_k = atan2((r_P2 - r_P3)_z, (r_P2 - r_P3)_x)
-- rear-half angle (Eq. 6):      theta_c_k = atan2((r_P3 - r_P4)_z, (r_P3 - r_P4)_x)
-- camber -> zero-lift angle:    alpha0_k = 0.818 (theta_k - theta_c_k)   (thin-airfoil theory
-  for a plain flap of 50 % chord: d alpha_L0 / d delta = -(pi - th_f + sin th_f)/pi, th_f = pi/2)
-- plunge velocity (Eq. 7):      hdot_k = -(v_P2)_z  (the exact nodal velocity instead of the
-  paper's backward difference of positions, which it approximates to O(dt))
-- transformed plunge (Eq. 8):   hdot*_k = hdot_k cos(theta_k - theta_body)
-- pitch rate:                   theta_dot_k = d/dt atan2(...) from the nodal velocities
+- local pitch (Eq. 5, signed full angle): the angle between the chord d = r_P2 - r_P3 and the
+  plane spanned by the flow direction X_G and the span axis s_G,
+
+      n = (e_X x s) / |e_X x s|   (oriented with n_z >= 0),   theta_k = asin(d . n / |d|).
+
+  Why not the paper's arccos(d . e_X / |d|): it loses the sign, and once the chord has a
+  spanwise component (twist on a flapped wing) it jumps where d_z changes sign. Why not
+  atan2(d_z, d_x) in the x-z plane (the first release): a twist tau about a span axis flapped
+  by kappa has tan(theta) = tan(tau) cos(kappa) there, i.e. the twist times cos(kappa). This
+  definition gives theta_k = tau for that twist on a level body (the paper's arccos
+  magnitude, with its sign), is smooth, and is the section angle of attack of strip theory
+  (independence principle: the flow component along the span makes no section lift); for a
+  body pitched by theta_b under flapping it gives asin(sin theta_b cos kappa / |e_X x s|),
+  the pitch the flapped section actually sees.
+- camber angle (Eq. 6): theta_c_k, the same angle for the rear half r_P3 - r_P4.
+- camber -> zero-lift angle: alpha0_k = 0.818 (theta_c_k - theta_k), positive for a
+  trailing-edge-down (positive) camber, as DeLaurier's C_n = 2 pi (alpha' + alpha0 + theta_bar)
+  needs it (thin-airfoil theory for a plain flap of 50 % chord, deflection
+  delta = theta_c - theta: alpha_L0 = -(pi - th_f + sin th_f)/pi delta, th_f = pi/2, and
+  DeLaurier's alpha0 = -alpha_L0).
+- plunge velocity (Eq. 7): hdot_k = -(v_P2)_z (the exact nodal velocity instead of the
+  paper's backward difference of positions, which it approximates to O(dt)).
+- Eq. 8, hdot*_k = hdot_k cos(theta_k - theta_body), is DeLaurier's hdot cos(phi) with
+  phi = theta - theta_a, theta_a = theta_body: the MST kernel applies it, so the kernel takes
+  the untransformed hdot_k (``hdot``); ``hdot_star`` is returned for diagnostics only.
+- pitch rate: theta_dot_k, the exact time derivative of theta_k from the nodal velocities
+  and the span-axis rate s_dot = omega x s.
 """
 from __future__ import annotations
 
@@ -87,17 +107,48 @@ def build_strips(rw, n_strips: int | None = None) -> StripSet:
                     p4=np.asarray(p4), ea=np.asarray(ea))
 
 
-def strip_kinematics(r2, r3, r4, v2, v3, theta_body: float) -> dict:
-    """Eqs. 5-8 from global node positions r (n,3) and velocities v (n,3)."""
-    d = r2 - r3
-    e = r3 - r4
-    theta = np.arctan2(d[:, 2], d[:, 0])
-    theta_c = np.arctan2(e[:, 2], e[:, 0])
-    dv = v2 - v3
-    den = d[:, 0] ** 2 + d[:, 2] ** 2
-    theta_dot = (d[:, 0] * dv[:, 2] - d[:, 2] * dv[:, 0]) / den
-    hdot = -v2[:, 2]
+def section_angle(d, ddot, s, sdot):
+    """Signed angle (rad) between the vectors d (n,3) and the plane of e_X and the span axis
+    s ((3,) or (n,3)), nose up positive, and its time derivative from ddot and sdot (Eq. 5)."""
+    d = np.asarray(d, float)
+    ddot = np.asarray(ddot, float)
+    s = np.broadcast_to(np.asarray(s, float), d.shape)
+    sdot = np.broadcast_to(np.asarray(sdot, float), d.shape)
+    # m = e_X x s = (0, -s_z, s_y); oriented so that m_z = s_y >= 0 (both wings' s point +y)
+    sg = np.where(s[:, 1] >= 0.0, 1.0, -1.0)
+    m = np.stack([np.zeros(len(d)), -s[:, 2], s[:, 1]], axis=1) * sg[:, None]
+    md = np.stack([np.zeros(len(d)), -sdot[:, 2], sdot[:, 1]], axis=1) * sg[:, None]
+    lm = np.sqrt((m * m).sum(1))
+    n = m / lm[:, None]
+    nd = (md - n * (n * md).sum(1)[:, None]) / lm[:, None]
+    L = np.sqrt((d * d).sum(1))
+    g = (d * n).sum(1) / L
+    gd = ((ddot * n).sum(1) + (d * nd).sum(1)) / L - g * (d * ddot).sum(1) / (L * L)
+    g = np.clip(g, -1.0, 1.0)
+    return np.arcsin(g), gd / np.sqrt(np.maximum(1.0 - g * g, 1e-300))
+
+
+def strip_kinematics(r2, r3, r4, v2, v3, theta_body: float, span_axis, span_axis_dot) -> dict:
+    """Eqs. 5-8 from global node positions r (n,3), velocities v (n,3) and the span axis
+    s_G ((3,) or (n,3), unit, pointing to +y_B) with its rate (see the module docstring)."""
+    v4 = np.zeros_like(np.asarray(r4, float))  # the camber rate is not needed
+    theta, theta_dot = section_angle(r2 - r3, v2 - v3, span_axis, span_axis_dot)
+    theta_c, _ = section_angle(r3 - r4, v4, span_axis, span_axis_dot)
+    hdot = -np.asarray(v2, float)[:, 2]
     return {"theta": theta, "theta_camber": theta_c,
-            "alpha0": CAMBER_FACTOR * (theta - theta_c),
+            "alpha0": CAMBER_FACTOR * (theta_c - theta),
             "theta_dot": theta_dot, "hdot": hdot,
             "hdot_star": hdot * np.cos(theta - theta_body)}
+
+
+def section_loads(kin: dict, chord, width, U: float, hddot, theta_ddot, theta_bar,
+                  theta_body: float, omega: float, params, use_camber: bool = True) -> dict:
+    """MST loads of the strips from their kinematics (``strip_kinematics``): the one place
+    where the strip kinematics meet the kernel's arguments. The kernel takes the plain plunge
+    rate hdot and applies Eq. 8 itself (hdot cos(phi), phi = theta - theta_a with the
+    flapping-axis incidence theta_a = theta_body), so Eq. 8 is applied exactly once."""
+    from .mst import strip_loads
+
+    return strip_loads(chord, width, U, kin["hdot"], hddot, kin["theta"], kin["theta_dot"],
+                       theta_ddot, theta_bar, theta_body, omega, params,
+                       alpha0=kin["alpha0"] if use_camber else None)
