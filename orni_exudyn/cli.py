@@ -305,6 +305,13 @@ def _print_modes_text(s: dict) -> None:
           f"{s['first_bending_mode']}):")
     for i, (f, k) in enumerate(zip(s["frequencies_hz"], s["mode_kinds"]), 1):
         print(f"    {i:3d} {f:10.3f} Hz  {k}")
+    if s.get("elastic_axis_x_over_c"):
+        fmt = lambda v: "  -  " if v is None else f"{v:5.3f}"  # noqa: E731
+        print("  elastic axis x/c per strip (root -> tip; 0 = LE, 1 = TE):")
+        for lab, key in (("zero aero twist", "elastic_axis_x_over_c"),
+                         ("tip-torque zero line", "elastic_axis_tip_torque_x_over_c"),
+                         ("EA stiffeners", "ea_stiffener_x_over_c")):
+            print(f"    {lab:21s} " + " ".join(fmt(v) for v in s[key]))
     for f in s.get("figures", []):
         print(f"  wrote {f}")
 

@@ -24,10 +24,10 @@ from .fem.mesh import Mesh
 from .fem.model import build_fe_model, mass_properties, rigid_body_modes
 from .reduction import craig_bampton
 
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2  # 2: elastic axis stored with the reduced wing
 _CODE_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
                "fem/planform.py", "fem/model.py", "reduction.py", "wingmodel.py", "bridge.py",
-               "design.py")
+               "design.py", "elastic_axis.py")
 
 
 @dataclass
@@ -46,6 +46,9 @@ class ReducedWing:
     M_tt: sp.csr_matrix         # (3N, 3N) translational block of M (Exudyn mesh-point mass)
     element_mass: dict
     cms_data: dict = field(default_factory=dict)   # Exudyn ObjectFFRFreducedOrderInterface
+    # per-strip elastic axis of a main wing (elastic_axis.compute_elastic_axis; arrays of
+    # length n_strips, keys elastic_axis.ARRAY_KEYS); empty for a symmetric (tail) planform
+    elastic_axis: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)       # timings, cache key
 
     @property
@@ -118,7 +121,18 @@ class ReducedWing:
         return None
 
     def summary(self) -> dict:
+        """JSON-ready summary. The elastic-axis keys ``elastic_axis_x_over_c``,
+        ``elastic_axis_tip_torque_x_over_c`` and ``ea_stiffener_x_over_c`` are lists of
+        n_strips chordwise positions (0 = LE, 1 = TE; null where undefined) for a main wing,
+        and present with the value null for a symmetric (tail) planform, which has none."""
         c = self.classify_modes()
+        ea = self.elastic_axis
+
+        def _ea(key):
+            if not ea:
+                return None
+            return [None if not np.isfinite(v) else float(v) for v in ea[key]]
+
         return {
             "design": self.design.name,
             "source": self.design.source,
@@ -137,6 +151,9 @@ class ReducedWing:
             "part_mass_kg": {k: float(v) for k, v in self.element_mass.items()},
             "interfaces": {n: [int(i) for i in self.mesh.node_sets[n]]
                            for n in self.design.reduction["interfaces"]},
+            "elastic_axis_x_over_c": _ea("x_over_c"),
+            "elastic_axis_tip_torque_x_over_c": _ea("tip_torque_x_over_c"),
+            "ea_stiffener_x_over_c": _ea("stiffener_x_over_c"),
             "calibrations": self.design.calibrations,
             "cache": self.info.get("cache"),
             "design_hash": self.design.content_hash(),
@@ -205,12 +222,21 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
     for k in range(3):
         tr[k::6] = True
     M_tt = fe.M[tr][:, tr].tocsr()
+    t3 = time.perf_counter()
+    ea = {}
+    if not design.planform["symmetric"]:  # main wing: strips and their elastic axis
+        from .elastic_axis import compute_elastic_axis
+
+        ea = compute_elastic_axis(fe.K, fe.mesh, design)
+        ea.pop("timing_s", None)
+    t4 = time.perf_counter()
     rw = ReducedWing(
         design=design, mesh=fe.mesh, omega2=cb.omega2, phi=cb.phi, psi_c=cb.psi_c,
         mass=mp["mass"], com=mp["com"], inertia_origin=mp["inertia_origin"],
         inertia_com=mp["inertia_com"], m_trans_flex=R[:, :3].T @ MPhi,
         m_rot_flex=R[:, 3:].T @ MPhi, M_tt=M_tt, element_mass=fe.element_mass,
-        info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1})
+        elastic_axis=ea,
+        info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1, "t_elastic_axis_s": t4 - t3})
     try:
         from .bridge import ffrf_interface_data
 
@@ -237,6 +263,8 @@ def _save(rw: ReducedWing, path: Path, key: str) -> None:
         "Mtt_data": rw.M_tt.data, "Mtt_indices": rw.M_tt.indices, "Mtt_indptr": rw.M_tt.indptr,
         "element_mass": np.array(json.dumps(rw.element_mass)),
     }
+    for k, v in rw.elastic_axis.items():
+        arrs["ea__" + k] = np.asarray(v, float)
     for k, v in rw.cms_data.items():
         if k == "postProcessingModes":  # a dict (empty for us); restored by the bridge
             continue
@@ -266,12 +294,13 @@ def _load(design: Design, path: Path, key: str) -> ReducedWing | None:
         n3 = 3 * len(z["nodes"])
         M_tt = sp.csr_matrix((z["Mtt_data"], z["Mtt_indices"], z["Mtt_indptr"]), shape=(n3, n3))
         cms = {k[5:]: z[k] for k in z.files if k.startswith("cms__")}
+        ea = {k[4:]: z[k] for k in z.files if k.startswith("ea__")}
         return ReducedWing(
             design=design, mesh=mesh, omega2=z["omega2"], phi=z["phi"], psi_c=z["psi_c"],
             mass=float(z["mass"]), com=z["com"], inertia_origin=z["inertia_origin"],
             inertia_com=z["inertia_com"], m_trans_flex=z["m_trans_flex"],
             m_rot_flex=z["m_rot_flex"], M_tt=M_tt,
-            element_mass=json.loads(str(z["element_mass"])), cms_data=cms)
+            element_mass=json.loads(str(z["element_mass"])), cms_data=cms, elastic_axis=ea)
     except (OSError, KeyError, ValueError):  # unreadable/corrupt: rebuild
         return None
 
@@ -330,6 +359,8 @@ def mirror_wing(rw: ReducedWing) -> ReducedWing:
         com=S3 @ rw.com, inertia_origin=S3 @ rw.inertia_origin @ S3,
         inertia_com=S3 @ rw.inertia_com @ S3, m_trans_flex=S3 @ rw.m_trans_flex,
         m_rot_flex=P3 @ rw.m_rot_flex, M_tt=M_tt.tocsr(), element_mass=rw.element_mass,
+        elastic_axis={k: (-v if k in ("y_w", "y_center") else v.copy())
+                      for k, v in rw.elastic_axis.items()},
         info=dict(rw.info, mirrored=True))
     out.info = copy.deepcopy(out.info)
     from .bridge import ffrf_interface_data
