@@ -27,6 +27,18 @@ def _draw_stiffeners(ax, mesh, design, lw=2.0, legend=True):
                 label=name if legend and b == np.where(mesh.beam_stiffener == si)[0][0] else None)
 
 
+def _draw_elastic_axis(ax, ea) -> None:
+    """Computed elastic axis per strip (both definitions) and the EA-stiffener crossings."""
+    if not ea:
+        return
+    y, xle, c = ea["y_w"], ea["x_le_w"], ea["row_chord"]
+    for key, style, col, lab in (
+            ("x_over_c", "o-", "black", "elastic axis: zero aero twist (per strip)"),
+            ("tip_torque_x_over_c", "^--", "tab:cyan", "elastic axis: tip-torque zero line"),
+            ("stiffener_x_over_c", "x", "0.3", "EA stiffeners at the strip rows")):
+        ax.plot(y, xle - ea[key] * c, style, color=col, ms=4, lw=1.0, label=lab)
+
+
 def plot_mesh(model, path: Path) -> Path:
     """Planform view (y_W to the right, x_W up) of skin triangles, stiffeners and interfaces."""
     plt = _plt()
@@ -40,6 +52,7 @@ def plot_mesh(model, path: Path) -> Path:
         ax.plot(X[ns, 1], X[ns, 0], "ks", ms=6, mfc="none")
         ax.annotate(it["name"], (X[ns[0], 1], X[ns[0], 0]), textcoords="offset points",
                     xytext=(6, 6))
+    _draw_elastic_axis(ax, getattr(model, "elastic_axis", None))
     ax.set_aspect("equal")
     ax.set_xlabel("y_W [m] (spanwise)")
     ax.set_ylabel("x_W [m] (forward)")
