@@ -57,6 +57,10 @@ the mid-chord. Chordwise position on the row: s = (x_P2 - x) / (x_P2 - x_P4), s 
    by least squares, u_z = a + b x, and the line of no bending is x* = -a / b (NaN when
    |b| (x_P2 - x_P4) <= 1e-9 max|u_z| over the row). Not clipped: a value outside [0, 1] says
    that the line of no deflection lies outside the chord at that strip.
+   ``tip_torque_zero_x_over_c``: the same load case, but the zero of u_z(s) along the row by
+   the sign-change rule of 1. With a soft skin the row is far from straight under the torque
+   (the skin behind / ahead of a single spar bends chordwise as a cantilever plate), so the
+   linear fit misplaces the zero line by up to ~0.1 c while u_z itself vanishes on the spar.
 
 Also returned: ``stiffener_x_over_c``, where the polylines of ``design.aero["elastic_axis"]``
 cross the strip's row station |y| (the crossing nearest the LE if several; NaN where none
@@ -75,7 +79,8 @@ from scipy.sparse.linalg import splu
 from .fem.planform import Planform
 
 #: per-strip float arrays returned by compute_elastic_axis (the npz cache stores these)
-ARRAY_KEYS = ("x_over_c", "chord_line_x_over_c", "tip_torque_x_over_c", "stiffener_x_over_c",
+ARRAY_KEYS = ("x_over_c", "chord_line_x_over_c", "tip_torque_x_over_c",
+              "tip_torque_zero_x_over_c", "stiffener_x_over_c",
               "twist_per_newton_at_mid_chord", "n_sign_changes", "x_w", "y_w", "x_le_w",
               "chord", "row_chord", "y_center")
 
@@ -209,6 +214,7 @@ def compute_elastic_axis(K, mesh, design, n_strips: int | None = None) -> dict:
         (a, bb), *_ = np.linalg.lstsq(A, w, rcond=None)
         if abs(bb) * c > 1e-9 * max(np.abs(w).max(), 1e-300):
             out["tip_torque_x_over_c"][k] = (xr[0] - (-a / bb)) / c
+        out["tip_torque_zero_x_over_c"][k], _ = first_zero(s[live], w[live])
         ys = abs(float(sr["y_station"][k]))
         xe = _stiffener_crossing(design, ys)
         out["stiffener_x_over_c"][k] = (xr[0] - xe) / c
