@@ -160,3 +160,13 @@ def test_tail_wing_has_no_elastic_axis(capsys):
     assert main(["modes", "tail_wing", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["elastic_axis_x_over_c"] is None and s["ea_stiffener_x_over_c"] is None
+
+
+def test_strip_rows_is_build_strips_rule(main_wing):
+    # strip_rows must pick the same row nodes as the aerodynamics (aero/strips.py)
+    from orni_exudyn.aero.strips import build_strips
+
+    st = build_strips(main_wing)
+    sr = strip_rows(main_wing.mesh, main_wing.design)
+    for k in ("p2", "p3", "p4", "chord", "width", "y_center"):
+        np.testing.assert_array_equal(sr[k], getattr(st, k), err_msg=k)
