@@ -127,12 +127,11 @@ class AeroCoupling:
         self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
         self.use_moment = True
-        # the pitching moment acts as a force pair on the leading-edge node P2 and the
-        # elastic-axis node EA, both on stiffeners. A pair on skin nodes (P3 or the trailing
-        # edge P4) makes the light membrane carry the aerodynamic torsional stiffness and
-        # damping explicitly; measured: it diverges within 20 ms at 12 m/s (P2/P3) or even at
-        # 5 m/s (P2/P4), while the P2/EA pair is stable to 15 m/s at the 0.5 ms step.
-        self.pair_nodes = "p2ea"
+        # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
+        # stiffener node when the axis is on the leading edge; aero/strips.py), both on
+        # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic
+        # torsional stiffness and damping explicitly; measured (first release): it diverges
+        # within 20 ms at 12 m/s (P2/P3) or even at 5 m/s (P2/P4).
         mbs = model.mbs
         # parasite drag of the fuselage at the CG (vehicle setting fuselage_drag_area_m2)
         self.fus_drag_area = float(model.cfg.vehicle["fuselage_drag_area_m2"])
@@ -143,7 +142,7 @@ class AeroCoupling:
             wb = model.wings[key]
             s = build_strips(wb.rw)
             nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
-            idx = inv.reshape(4, -1)   # rows p2, p3, p4, ea -> positions in `nodes`
+            idx = inv.reshape(5, -1)   # rows p2, p3, p4, ea, pair -> positions in `nodes`
             self.wings[key] = {"strips": s, "idx": idx, "loads": _BodyLoads(mbs, wb, nodes,
                                                                             load_path)}
         # tail: lift/drag distributed over the tail nodes with area weights shifted so that the
@@ -190,10 +189,9 @@ class AeroCoupling:
             self._S = {}
             for key, W in self.wings.items():
                 k = len(W["loads"].nodes)
-                i2, i3, _, iea = W["idx"]
-                ipair = i3 if self.pair_nodes == "p2p3" else iea
+                i2, i3, _, iea, ipr = W["idx"]
                 S = {}
-                for name, idx in (("p2", i2), ("pair", ipair), ("ea", iea)):
+                for name, idx in (("pair", ipr), ("ea", iea)):
                     M = np.zeros((k, len(idx)))
                     M[idx, np.arange(len(idx))] = 1.0
                     S[name] = M
@@ -218,7 +216,7 @@ class AeroCoupling:
         keys = ("left", "right")
         n = self._n
         S = self._scatter()
-        states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [],
+        states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [], "rpr": [],
                             "q2": [], "q3": [], "w2": [], "w3": [], "s": [], "sd": []}
         for key in keys:
             W = self.wings[key]
@@ -228,10 +226,11 @@ class AeroCoupling:
                 raise AeroDivergence(
                     f"elastic displacement {el:.3g} m of the {key} wing exceeds half its span: "
                     "the coupled solution diverged (time step too large for the loose coupling?)")
-            i2, i3, i4, iea = W["idx"]
+            i2, i3, i4, iea, ipr = W["idx"]
             states[key] = (p, A, r)
             for name, arr, idx in (("r2", r, i2), ("r3", r, i3), ("r4", r, i4), ("v2", v, i2),
-                                   ("v3", v, i3), ("rea", r, iea), ("q2", r0, i2),
+                                   ("v3", v, i3), ("rea", r, iea), ("rpr", r, ipr),
+                                   ("q2", r0, i2),
                                    ("q3", r0, i3), ("w2", v0, i2), ("w3", v0, i3)):
                 rows[name].append(arr[idx])
             # span axis of the flapped wing (y of its floating frame) and its rate, per strip
@@ -281,16 +280,16 @@ class AeroCoupling:
         C[:, 1] -= out["M_le"]           # nose-up about -y_G
         if not self.use_moment:
             C[:] = 0.0
-        # ... applied as a force pair on P2 and the pair node (EA by default, see __init__)
-        rp = R["r3"] if self.pair_nodes == "p2p3" else R["rea"]
-        dpair = R["r2"] - rp
+        # ... applied as a force pair on the PAIR node (+fp) and the EA node (-fp): both on
+        # stiffeners (aero/strips.py); the component of C along the pair arm is dropped
+        dpair = R["rpr"] - R["rea"]
         fp = _cross(C, dpair) / (dpair * dpair).sum(1)[:, None]
         mom = np.zeros(3)
         forces_all = {}
         for w_i, key in enumerate(keys):
             sl = slice(w_i * n, (w_i + 1) * n)
             Sw = S[key]
-            fn = Sw["ea"] @ F[sl] + Sw["p2"] @ fp[sl] - Sw["pair"] @ fp[sl]
+            fn = Sw["ea"] @ (F[sl] - fp[sl]) + Sw["pair"] @ fp[sl]
             forces_all[key] = fn
             p, A, r = states[key]
             W = self.wings[key]

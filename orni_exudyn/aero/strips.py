@@ -2,11 +2,19 @@ r"""Aerodynamic strips of a main wing and their kinematics from nodal positions 
 
 Strips (paper Sec. II.C.1, Fig. 4a): ``n_strips`` equal strips along the span (27 by default),
 strip k = 1 at the root. Each strip is tied to the mesh row (spanwise station) nearest its
-centre and to four nodes of that row:
+centre (``elastic_axis.strip_rows``, the one rule) and to these nodes of that row:
 
 - P2: the leading-edge node, P3: the node nearest the mid-chord, P4: the trailing-edge node;
-- EA: the elastic-axis node (the row node on the EA stiffeners nearest the strip centre; the
-  node nearest 25 % chord when the design has no elastic-axis stiffeners).
+- EA: the stiffener node nearest the design's COMPUTED elastic axis on that strip
+  (``x_over_c`` of ``orni_exudyn/elastic_axis.py``: where a transverse load gives no Eq.-5
+  section twist), for every strip, the outer ones beyond the EA stiffeners included (paper
+  Sec. II.C.1: "applied to the structural nodal point nearest to the elastic axis on the
+  AST"). Stiffener nodes only: a point force or a force pair on a bare 0.04 mm skin node dents
+  the membrane locally (measured: pairs on skin nodes diverge, coupling.py). Where the
+  computed axis is undefined: the EA-stiffener node, else the node nearest 25 % chord;
+- PAIR: the second node of the force pair that carries the strip couple about EA: P2, unless
+  EA is P2 itself (an axis on the leading-edge rod), then the EA-stiffener node of the row
+  (else the node nearest 25 % chord).
 
 The aerodynamic chord is the planform chord at the strip centre and the width is span/n.
 
@@ -48,7 +56,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fem.planform import Planform
 
 CAMBER_FACTOR = 0.818  # (pi/2 + 1)/pi: zero-lift-angle shift per unit rear-half deflection
 
@@ -61,50 +68,52 @@ class StripSet:
     p2: np.ndarray           # (n,) node index (leading edge)
     p3: np.ndarray           # (n,) node index (mid-chord)
     p4: np.ndarray           # (n,) node index (trailing edge)
-    ea: np.ndarray           # (n,) node index (elastic axis)
+    ea: np.ndarray           # (n,) node index (nearest the computed elastic axis)
+    pair: np.ndarray         # (n,) node index: second node of the couple's force pair (with ea)
+    ea_x_over_c: np.ndarray  # (n,) chordwise position of the ea node (0 = LE, 1 = TE)
 
     @property
     def n(self) -> int:
         return len(self.chord)
 
     def nodes(self) -> np.ndarray:
-        """All node indices used, (4, n) rows p2, p3, p4, ea."""
-        return np.vstack([self.p2, self.p3, self.p4, self.ea])
+        """All node indices used, (5, n) rows p2, p3, p4, ea, pair."""
+        return np.vstack([self.p2, self.p3, self.p4, self.ea, self.pair])
 
 
 def build_strips(rw, n_strips: int | None = None) -> StripSet:
     """Strips of a (half) main wing; works for a mirrored wing as well (|y| is used)."""
+    from ..elastic_axis import strip_rows
+
     d = rw.design
-    n = int(n_strips or d.aero["n_strips"])
-    pf = Planform.from_design(d)
+    sr = strip_rows(rw.mesh, d, n_strips)
     X = rw.mesh.nodes
-    sign = 1.0 if X[:, 1].sum() >= 0 else -1.0  # mirrored right wing has y <= 0
-    b = pf.y_max - max(pf.y_min, 0.0)
-    edges = np.linspace(0.0, b, n + 1)
-    yc = 0.5 * (edges[:-1] + edges[1:])
-    stations = np.abs(np.asarray(rw.mesh.stations))
     ea_set = set(int(i) for i in rw.mesh.node_sets.get("elastic_axis", []))
-    p2, p3, p4, ea = [], [], [], []
-    for y in yc:
-        k = int(np.argmin(np.abs(stations - y)))
-        row = np.asarray(rw.mesh.rows[k])
-        if len(row) < 3:  # collapsed tip row: use the previous full row
-            k = max(i for i in range(len(stations)) if len(rw.mesh.rows[i]) >= 3
-                    and stations[i] <= y + 1e-12)
-            row = np.asarray(rw.mesh.rows[k])
+    ea_info = getattr(rw, "elastic_axis", None) or {}
+    x_axis = np.asarray(ea_info.get("x_w", np.full(len(sr["rows"]), np.nan)), float)
+    if len(x_axis) != len(sr["rows"]):
+        x_axis = np.full(len(sr["rows"]), np.nan)
+    beam_nodes = set(int(i) for i in np.asarray(rw.mesh.beams).ravel())
+    ea, pair, xoc = [], [], []
+    for k, row in enumerate(sr["rows"]):
         x = X[row, 0]
         xle, xte = x[0], x[-1]
-        p2.append(row[0])
-        p4.append(row[-1])
-        p3.append(row[int(np.argmin(np.abs(x - 0.5 * (xle + xte))))])
-        on_ea = [i for i in row if int(i) in ea_set]
-        if on_ea:
-            ea.append(on_ea[0])
+        on_ea = [int(i) for i in row if int(i) in ea_set]
+        fallback = on_ea[0] if on_ea else int(row[int(np.argmin(np.abs(x - (xle - 0.25 * (xle - xte)))))])
+        on_beam = [j for j, i in enumerate(row) if int(i) in beam_nodes]
+        if np.isfinite(x_axis[k]) and on_beam:
+            e = int(row[on_beam[int(np.argmin(np.abs(x[on_beam] - x_axis[k])))]])
         else:
-            ea.append(row[int(np.argmin(np.abs(x - (xle - 0.25 * (xle - xte)))))])
-    return StripSet(y_center=sign * yc, chord=np.asarray(pf.chord(yc), float),
-                    width=np.full(n, b / n), p2=np.asarray(p2), p3=np.asarray(p3),
-                    p4=np.asarray(p4), ea=np.asarray(ea))
+            e = fallback
+        ea.append(e)
+        if e != int(row[0]):
+            pair.append(int(row[0]))
+        else:
+            pair.append(fallback if fallback != e else int(row[1]))
+        xoc.append((xle - X[e, 0]) / (xle - xte))
+    return StripSet(y_center=sr["y_center"], chord=sr["chord"], width=sr["width"], p2=sr["p2"],
+                    p3=sr["p3"], p4=sr["p4"], ea=np.asarray(ea), pair=np.asarray(pair),
+                    ea_x_over_c=np.asarray(xoc))
 
 
 def section_angle(d, ddot, s, sdot):
