@@ -69,6 +69,8 @@ class FlightConfig:
     fsi: bool = True          # apply the air loads (False: computed and recorded, not applied)
     rigid: bool = False       # freeze the elastic modes of all wings (rigid wings)
     record_nodal_forces: bool = False  # keep every step's nodal air forces (Fig. 5; memory)
+    strip_couple: bool = True  # apply each strip's pitching moment about the elastic axis
+    #                            (paper Sec. II.C.1); False: the strip force alone, at the EA
 
     def validated(self) -> "FlightConfig":
         def num(name, lo, hi, lo_open=False):

@@ -64,15 +64,16 @@ def _twist_series(m):
 
 
 def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21, speed: float = 4.0,
-                cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False):
-    """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held."""
+                cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False, **kw):
+    """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held.
+    ``kw`` goes to :class:`FlightConfig` (e.g. ``main_design``, ``strip_couple``)."""
     if not (isinstance(frequency, (int, float)) and 0 < frequency <= 40):
         raise InputError(f"must be in (0, 40] Hz, got {frequency!r}", "frequency")
     duration = 0.25 + (cycles + 4) / frequency
     runs = {}
     for fsi in (True, False):
         m, r = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, fsi=fsi,
-                        progress=progress, record_nodal_forces=True)
+                        progress=progress, record_nodal_forces=True, **kw)
         if not r.status["ok"]:
             raise InputError(f"the FSI-{'on' if fsi else 'off'} run stopped: "
                              f"{r.status['reason']}", "fsi-compare")

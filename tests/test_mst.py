@@ -486,3 +486,20 @@ def test_alpha0_override_and_errors():
 def test_params_validation(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         MSTParams(**bad)
+
+
+def test_ds_suction_off_drops_only_the_suction_of_dynamic_stall_strips():
+    """ds_suction=False: strips in the dynamic-stall range lose exactly their leading-edge
+    suction eta_s 2 pi (alpha' + theta_bar - c theta_dot/4U)^2 rho U V/2 c dy (and its power);
+    attached and separated strips are unchanged."""
+    kw = dict(c=0.1, dy=0.01, U=5.0, hdot=np.linspace(-6, 6, 25), hddot=0.0, theta=0.3,
+              theta_dot=0.0, theta_ddot=0.0, theta_bar=0.05, theta_a=0.05, omega=75.0)
+    on = strip_loads(**kw)
+    off = strip_loads(**kw, params=MSTParams(ds_suction=False))
+    ds = on["regime"] == 1
+    assert ds.any() and (~ds).any()
+    a = on["alpha_eff"] + 0.05
+    Ts = 0.98 * 2 * math.pi * a ** 2 * 0.5 * 1.225 * 5.0 * on["V"] * 0.1 * 0.01
+    assert np.allclose((on["Fx"] - off["Fx"])[ds], Ts[ds], rtol=1e-12)
+    assert np.array_equal(on["Fx"][~ds], off["Fx"][~ds])
+    assert np.array_equal(on["N"], off["N"])

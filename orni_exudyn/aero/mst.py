@@ -57,7 +57,8 @@ The flow angle at the leading edge ``alpha_le = alpha' + theta_bar - 3/4 c theta
 
     0 attached       |alpha_le| <= alpha_stall
     1 dynamic stall  alpha_stall < |alpha_le| <= ds_factor alpha_stall and V_res/|hdot| < ds_ratio
-                     (attached equations kept)
+                     (attached equations kept; without the leading-edge suction T_s when
+                     ds_suction is False)
     2 post-stall     otherwise (separated equations)
 
 ``V_res`` is the **inflow resultant speed at the section**, ``V_res = sqrt(V_x^2 + V_n^2)``
@@ -121,6 +122,10 @@ class MSTParams:
     """Dynamic stall when V_res/|hdot| < ds_ratio: unverified stand-in of note §2."""
     ds_factor: float = 2.0
     """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""
+    ds_suction: bool = True
+    """In the dynamic-stall range keep the leading-edge suction T_s (True, attached model
+    unchanged) or drop it (False: the separated leading edge carries no suction, the
+    attached normal force is kept). The paper does not say; see the README's sensitivity."""
     separation: bool = True
     """False: always attached flow (for the analytic tests and linear studies)."""
 
@@ -151,7 +156,7 @@ class MSTParams:
         if self.friction not in ("turbulent", "none"):
             raise ValueError("MSTParams.friction must be 'turbulent' or 'none', "
                              f"got {self.friction!r}")
-        for name in ("dynamic_stall", "separation"):
+        for name in ("dynamic_stall", "separation", "ds_suction"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"MSTParams.{name} must be a bool, got {getattr(self, name)!r}")
 
@@ -335,7 +340,8 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
     Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
     Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
     ts_ang = a_qc - 0.25 * ctd * inv_U
-    Fx = (p.eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV   # leading-edge suction
+    Ts = (p.eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV   # leading-edge suction
+    Fx = Ts
     if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
         Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
     if p.friction == "turbulent":
@@ -362,6 +368,9 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
             regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
         else:
             regime = 2 * (ale > p.alpha_stall).astype(np.int8)
+        if not p.ds_suction:
+            Fx = np.where(regime == DYNAMIC_STALL, Fx - Ts, Fx)
+            P = np.where(regime == DYNAMIC_STALL, P - Ts * hdot * sphi, P)
         sep = regime == SEPARATED
         if np.any(sep):
             Nc_s = p.cd_cf * qcd * V_res * Vn

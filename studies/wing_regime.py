@@ -1,0 +1,164 @@
+"""Which modelling choice sets the flight regime (issue "Main wing to the paper's structural
+intent"): measurements behind the README's "Main-wing designs" and "Trim and the paper".
+
+    python studies/wing_regime.py tethered  [--designs A,B,C] [--speeds 6,10]   # ~1 min
+    python studies/wing_regime.py defects   [--design main_wing]                 # ~40 s
+    python studies/wing_regime.py fsi       [--designs ...] [--speed U]          # ~1 min
+    python studies/wing_regime.py ds        [--design main_wing] [--cases ...]   # ~2 min/case
+
+- tethered: 12 Hz at the paper's 3.21 deg, gravity off: cycle means of lift, net x-force,
+  moment about the CG and drive power for every design, dynamic-stall stand-in on and off.
+- defects: the same at 10 m/s with each of the first release's three strip-kinematics
+  defects put back one at a time (Eq. 5 as the x-z atan2, the camber sign, Eq. 8 applied
+  twice), to show what each one did. The old formulas are patched in for this study only.
+- fsi: FSI on/off at 12 Hz, 3.21 deg for every design, strip couple on and off: phases,
+  twist amplitudes (paper: the same on and off), tip amplitude.
+- ds: the 12 Hz trim of one design for each case of the dynamic-stall stand-in
+  (ds_ratio, ds_factor, eta_s) and the fuselage drag area; each case a full trim search.
+
+Every run writes one CSV row (parameters, versions) to results/studies/wing_regime_<what>.csv.
+"""
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+DESIGNS = {"A": "main_wing_flat_strips", "B": "main_wing_edge_strips", "C": "main_wing_edge_carbon"}
+
+
+def _design(x):
+    return DESIGNS.get(x, x)
+
+
+def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6):
+    from orni_exudyn.flight import FlightConfig, FlightModel
+
+    cfg = FlightConfig(frequency_hz=f, duration=0.25 + (cycles + 2) / f, dof="tethered",
+                       tether_pitch_deg=pitch, tether_speed=U, vehicle={"gravity": 0.0},
+                       main_design=design, aero_params=dict(aero or {}))
+    r = FlightModel(cfg).run()
+    g = lambda k: r.stats(k, cycles)  # noqa: E731
+    return {"design": design, "speed_mps": U, "frequency_hz": f, "pitch_deg": pitch,
+            "aero": json.dumps(aero or {}), "ok": r.status["ok"],
+            "mean_lift_N": g("aero_lift_N")["mean"], "mean_x_force_N": g("aero_thrust_N")["mean"],
+            "mean_moment_cg_Nm": g("aero_moment_cg_Nm")["mean"],
+            "mean_drive_power_W": g("flapping_power_W")["mean"],
+            "p2p_tip_P1_m": g("tip_P1_left_dz_m")["p2p"]}
+
+
+def _patch(defect):
+    """Put one first-release defect back (this study only)."""
+    import orni_exudyn.aero.strips as st
+
+    if defect == "eq5_xz":
+        def sa(d, ddot, s, sdot):
+            d, ddot = np.asarray(d, float), np.asarray(ddot, float)
+            th = np.arctan2(d[:, 2], d[:, 0])
+            return th, (d[:, 0] * ddot[:, 2] - d[:, 2] * ddot[:, 0]) / (d[:, 0] ** 2 + d[:, 2] ** 2)
+        st.section_angle = sa
+    elif defect == "camber_sign":
+        real = st.strip_kinematics
+
+        def sk(*a, **k):
+            out = real(*a, **k)
+            out["alpha0"] = -out["alpha0"]
+            return out
+        st.strip_kinematics = sk
+        import orni_exudyn.coupling as cp
+        cp.strip_kinematics = sk
+    elif defect == "eq8_twice":
+        real = st.section_loads
+
+        def sl(kin, *a, **k):
+            kin = dict(kin)
+            kin["hdot"] = kin["hdot_star"]
+            return real(kin, *a, **k)
+        import orni_exudyn.coupling as cp
+        cp.section_loads = sl
+    if defect == "eq5_xz":
+        import orni_exudyn.coupling as cp
+        cp.section_angle = st.section_angle
+
+
+def _write(rows, what, header):
+    from orni_exudyn.results import write_rows_csv
+
+    p = write_rows_csv(Path("results/studies") / f"wing_regime_{what}.csv", rows, header)
+    print(f"wrote {p}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "_defect_one"))
+    ap.add_argument("--designs", default="A,B,C")
+    ap.add_argument("--design", default="main_wing")
+    ap.add_argument("--speeds", default="6,10")
+    ap.add_argument("--speed", type=float, default=None)
+    ap.add_argument("--defect", default="none")
+    ap.add_argument("--cases", default=None, help="JSON list of {aero_params, vehicle} dicts")
+    a = ap.parse_args()
+    rows = []
+    if a.what == "tethered":
+        for d in a.designs.split(","):
+            for ds in (True, False):
+                for U in [float(x) for x in a.speeds.split(",")]:
+                    row = tethered_row(_design(d), U, aero={"dynamic_stall": ds})
+                    rows.append(row)
+                    print(json.dumps(row), flush=True)
+        _write(rows, "tethered", "12 Hz, 3.21 deg, tethered, gravity off")
+    elif a.what == "_defect_one":   # one process per defect: the patches do not mix
+        _patch(a.defect)
+        row = tethered_row(_design(a.design), a.speed or 10.0)
+        row["defect_restored"] = a.defect
+        print("ROW " + json.dumps(row), flush=True)
+    elif a.what == "defects":
+        import subprocess
+
+        for defect in ("none", "eq5_xz", "camber_sign", "eq8_twice"):
+            out = subprocess.run([sys.executable, __file__, "_defect_one", "--defect", defect,
+                                  "--design", a.design, "--speed", str(a.speed or 10.0)],
+                                 capture_output=True, text=True).stdout
+            row = json.loads([ln for ln in out.splitlines() if ln.startswith("ROW ")][0][4:])
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+        _write(rows, "defects", "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
+    elif a.what == "fsi":
+        from orni_exudyn.tunnel import fsi_compare
+
+        for d in a.designs.split(","):
+            for moment in (True, False):
+                res, _, _ = fsi_compare(12.0, 3.21, a.speed or 4.0, main_design=_design(d),
+                                        strip_couple=moment)
+                row = {k: v for k, v in res.items() if not isinstance(v, dict)}
+                row["strip_couple"] = moment
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+        _write(rows, "fsi", "FSI on/off at 12 Hz, 3.21 deg")
+    elif a.what == "ds":
+        from orni_exudyn.trim import trim
+
+        cases = json.loads(a.cases) if a.cases else [
+            {}, {"aero_params": {"dynamic_stall": False}},
+            {"aero_params": {"ds_ratio": 1.0}}, {"aero_params": {"ds_ratio": 3.0}},
+            {"aero_params": {"ds_factor": 1.5}}, {"aero_params": {"eta_s": 0.5}},
+            {"aero_params": {"ds_suction": False}},
+            {"vehicle": {"fuselage_drag_area_m2": 0.0015}}]
+        for c in cases:
+            s, _ = trim(12.0, vehicle=c.get("vehicle"),
+                        config_overrides={"main_design": _design(a.design),
+                                          "aero_params": c.get("aero_params", {})})
+            row = {"case": json.dumps(c), "converged": s["converged"],
+                   "tail_angle_deg": s["tail_angle_deg"], "mean_speed_mps": s["mean_speed_mps"],
+                   "mean_pitch_deg": s["mean_pitch_deg"], "p2p_pitch_deg": s["p2p_pitch_deg"],
+                   "mean_climb_rate_mps": s["mean_climb_rate_mps"],
+                   "mean_flapping_power_W": s["mean_flapping_power_W"], "reason": s["reason"]}
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+            _write(rows, f"ds_{_design(a.design)}", "12 Hz trims, one stand-in parameter changed")
+
+
+if __name__ == "__main__":
+    main()
