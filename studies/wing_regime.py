@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-DESIGNS = {"A": "main_wing_flat_strips", "B": "main_wing_edge_strips", "C": "main_wing_edge_carbon"}
+DESIGNS = {"A": "main_wing_flat_strips", "B": "main_wing", "C": "main_wing_edge_carbon"}
 
 
 def _design(x):

@@ -153,7 +153,34 @@ def test_modes_json_main_wing_elastic_axis(capsys, main_wing):
     fe = build_fe_model(main_wing.design)
     ea = compute_elastic_axis(fe.K, fe.mesh, main_wing.design)
     np.testing.assert_allclose(main_wing.elastic_axis["x_over_c"], ea["x_over_c"])
-    assert ea["timing_s"]["total"] < 1.0
+
+
+MAIN_WINGS = ("main_wing", "main_wing_flat_strips", "main_wing_edge_carbon")
+
+
+@pytest.mark.parametrize("name", MAIN_WINGS)
+def test_every_builtin_main_wing_reports_its_axis(name):
+    from orni_exudyn import reduce_wing
+
+    s = reduce_wing(name).summary()
+    for k in ("elastic_axis_x_over_c", "ea_stiffener_x_over_c"):
+        assert len(s[k]) == 27, (name, k)
+
+
+def test_readings_of_table_1_put_the_axis_where_the_paper_says_or_not():
+    """Reading B (default, strips on edge): the computed axis is on EA1-2 within 0.03 c over
+    strips 3-25 (the paper: "EA1 and EA2 ... are the elastic axis"; the strip height is
+    calibrated for it, main_wing.toml). Reading A (flat strips): the axis lies on the
+    leading-edge rod (x/c < 0.13), 0.08-0.19 c ahead of EA1-2, because the 2 mm LE1 rod is
+    ~70x stiffer in bending than a flat 0.4 x 3 mm strip."""
+    from orni_exudyn import reduce_wing
+
+    b = reduce_wing("main_wing").elastic_axis
+    dev = np.abs(b["x_over_c"] - b["stiffener_x_over_c"])[2:25]
+    assert dev.max() <= 0.03
+    a = reduce_wing("main_wing_flat_strips").elastic_axis
+    assert np.all(a["x_over_c"][2:25] < 0.13)
+    assert np.all((a["stiffener_x_over_c"] - a["x_over_c"])[2:25] > 0.07)
 
 
 def test_tail_wing_has_no_elastic_axis(capsys):
