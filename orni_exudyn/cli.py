@@ -108,9 +108,10 @@ def _tethered(args) -> int:
 
 
 def _fsi_compare(args) -> int:
-    from .tunnel import fsi_compare, write_fsi_figures
+    from .tunnel import FSI_COMPARE_SPEED, fsi_compare, write_fsi_figures
 
-    res, runs, series = fsi_compare(args.frequency, args.pitch, args.speed, progress=True)
+    speed = FSI_COMPARE_SPEED if args.speed is None else args.speed
+    res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True)
     if args.out:
         res["files"] = write_fsi_figures(res, runs, series, args.out)
         p = Path(args.out) / "fsi_compare.json"
@@ -123,6 +124,9 @@ def _fsi_compare(args) -> int:
         for k in ("bending_phase_deg_fsi_on", "bending_phase_deg_fsi_off",
                   "twist_phase_deg_fsi_on", "twist_phase_deg_fsi_off", "max_twist_strip"):
             print(f"{k:26s} {res[k]:12.1f} {res['paper'][k]:8.1f}")
+        print(f"{'twist amplitude on / off':26s} {res['twist_amplitude_deg_fsi_on']:6.2f} / "
+              f"{res['twist_amplitude_deg_fsi_off']:.2f} deg (paper: the same), inflow "
+              f"{res['speed_mps']:g} m/s")
     return 0
 
 
@@ -252,7 +256,8 @@ def _parser() -> argparse.ArgumentParser:
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
     fc.add_argument("--frequency", type=_num, default=12.0, help="flapping frequency (Hz)")
     fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
-    fc.add_argument("--speed", type=_num, default=4.0, help="inflow speed (m/s)")
+    fc.add_argument("--speed", type=_num, default=None,
+                    help="inflow speed (m/s; default: the 12 Hz trim speed, 5.22 m/s)")
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
     tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")

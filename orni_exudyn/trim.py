@@ -337,18 +337,20 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     return trim_summary(res, search, wall), res
 
 
-#: frequencies the trim accepts (Hz). Above 14 Hz the linear modal main wing of the default
-#: design exceeds half its span of elastic tip deflection within the first 0.25 s (tethered,
-#: 5 m/s, 15 deg: 14 Hz gives 0.30 m peak-to-peak at the tip, 14.5-16 Hz diverge; README
-#: "Frequency range"), so the paper's 14.5-16 Hz points are outside this model's range.
-TRIM_FREQ_RANGE = (4.0, 14.0)
+#: frequencies the trim accepts (Hz): the paper's 6.5-16 Hz with margin below. With the default
+#: main wing (reading B, first bending 78.7 Hz) the tethered tip P1 moves 15-23 mm peak to peak
+#: at 13-16 Hz (5 m/s, 15 deg; `python studies/model_choices.py range`), inside the bound a
+#: linear modal wing represents (README "Frequency range": 0.1 x semispan = 27 mm peak to
+#: peak). A softer design that leaves that range (reading A: 0.2-0.3 m at 13-14 Hz) is stopped
+#: by the coupling's half-span guard with that cause.
+TRIM_FREQ_RANGE = (4.0, 16.0)
 
 
 def default_initial_tail(frequency_hz: float) -> float:
-    """First guess of delta_e (deg) for a cold start (no neighbouring trim): the line through
-    the default vehicle's trims at 8 Hz (15.7 deg) and 12 Hz (35.7 deg); the secant corrects
-    it."""
-    return float(np.clip(35.7 + 5.0 * (frequency_hz - 12.0), -40.0, 44.0))
+    """First guess of delta_e (deg) for a cold start (no neighbouring trim): the default
+    vehicle's 12 Hz trim (22.5 deg) with a guessed slope of +2.5 deg/Hz; the secant corrects
+    it (a sweep starts its other points from their neighbours' trims)."""
+    return float(np.clip(22.5 + 2.5 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:

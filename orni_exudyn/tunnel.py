@@ -63,7 +63,14 @@ def _twist_series(m):
     return tr, tw
 
 
-def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21, speed: float = 4.0,
+#: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's trimmed
+#: 12 Hz flight (`orni-exudyn trim --frequency 12`: 5.22 m/s). The paper does not state the
+#: speed of this test; it holds the body at its mean trim attitude, 3.21 deg (Sec. II.D).
+FSI_COMPARE_SPEED = 5.22
+
+
+def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
+                speed: float = FSI_COMPARE_SPEED,
                 cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False, **kw):
     """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held.
     ``kw`` goes to :class:`FlightConfig` (e.g. ``main_design``, ``strip_couple``)."""

@@ -3,7 +3,7 @@ import argparse
 from pathlib import Path
 
 SWEEP_DIR = "results/studies/sweep"
-PAPER_SWEEP = "6.5:14:0.5"   # the paper: 6.5:16:0.5; above 14 Hz outside the model (README)
+PAPER_SWEEP = "6.5:16:0.5"   # the paper's frequencies (Sec. III)
 
 
 def sweep_args(description: str) -> argparse.Namespace:

@@ -13,14 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.tunnel import fsi_compare, write_fsi_figures
+from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare, write_fsi_figures
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--pitch", type=float, default=3.21)
-    ap.add_argument("--speed", type=float, default=4.0)
+    ap.add_argument("--speed", type=float, default=FSI_COMPARE_SPEED)
     ap.add_argument("--out", default="results/studies/fig5_fig6")
     a = ap.parse_args()
     res, runs, series = fsi_compare(a.frequency, a.pitch, a.speed)

@@ -126,11 +126,11 @@ def main():
             print(json.dumps(row), flush=True)
         _write(rows, "defects", "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
     elif a.what == "fsi":
-        from orni_exudyn.tunnel import fsi_compare
+        from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare
 
         for d in a.designs.split(","):
             for moment in (True, False):
-                res, _, _ = fsi_compare(12.0, 3.21, a.speed or 4.0, main_design=_design(d),
+                res, _, _ = fsi_compare(12.0, 3.21, a.speed or FSI_COMPARE_SPEED, main_design=_design(d),
                                         strip_couple=moment)
                 row = {k: v for k, v in res.items() if not isinstance(v, dict)}
                 row["strip_couple"] = moment
