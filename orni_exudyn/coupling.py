@@ -217,7 +217,7 @@ class AeroCoupling:
         n = self._n
         S = self._scatter()
         states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [], "rpr": [],
-                            "q2": [], "q3": [], "w2": [], "w3": [], "s": [], "sd": []}
+                            "q2": [], "q3": [], "w2": [], "w3": [], "Aw": [], "ow": []}
         for key in keys:
             W = self.wings[key]
             p, A, r, v, r0, v0, om = W["loads"].state(mbs, rigid_too=True)
@@ -233,18 +233,19 @@ class AeroCoupling:
                                    ("q2", r0, i2),
                                    ("q3", r0, i3), ("w2", v0, i2), ("w3", v0, i3)):
                 rows[name].append(arr[idx])
-            # span axis of the flapped wing (y of its floating frame) and its rate, per strip
-            rows["s"].append(np.broadcast_to(A[:, 1], (n, 3)))
-            rows["sd"].append(np.broadcast_to(_cross(om, A[:, 1]), (n, 3)))
+            # the wing's floating frame per strip (Eq. 5 undoes the flapping rotation)
+            rows["Aw"].append(np.broadcast_to(A, (n, 3, 3)))
+            rows["ow"].append(np.broadcast_to(om, (n, 3)))
         R = {k_: np.concatenate(v_) for k_, v_ in rows.items()}          # (2n, 3) each
         kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b,
-                               R["s"], R["sd"])
+                               R["Aw"], R["ow"], AB, omB)
         th = kin["theta"]
         # accelerations (apparent-mass terms) from the floating-frame (rigid) motion only: the
         # apparent mass of a strip is as large as the membrane wing's own mass there, and a
         # lagged (explicit) apparent-mass load of that size on the elastic modes is unstable
         if self.acceleration_source == "rigid":
-            _, thd0 = section_angle(R["q2"] - R["q3"], R["w2"] - R["w3"], R["s"], R["sd"])
+            _, thd0 = section_angle(R["q2"] - R["q3"], R["w2"] - R["w3"], R["Aw"], R["ow"], AB,
+                                    omB)
             rates = np.concatenate([-R["w2"][:, 2], thd0])
         else:
             rates = np.concatenate([kin["hdot"], kin["theta_dot"]])

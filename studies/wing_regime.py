@@ -16,9 +16,11 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
 - ds: the 12 Hz trim of one design for each case of the dynamic-stall stand-in
   (ds_ratio, ds_factor, eta_s) and the fuselage drag area; each case a full trim search.
 
-Every run writes one CSV row (parameters, versions) to results/studies/wing_regime_<what>.csv.
+Every run writes its rows (parameters, versions) to results/studies/wing_regime_<what>.csv
+(ds: wing_regime_ds_<design>_<hash of the case list>.csv, so that parallel runs do not collide).
 """
 import argparse
+import hashlib
 import json
 import math
 import sys
@@ -157,7 +159,9 @@ def main():
                    "mean_flapping_power_W": s["mean_flapping_power_W"], "reason": s["reason"]}
             rows.append(row)
             print(json.dumps(row), flush=True)
-            _write(rows, f"ds_{_design(a.design)}", "12 Hz trims, one stand-in parameter changed")
+            tag = hashlib.sha256(json.dumps(cases).encode()).hexdigest()[:8]
+            _write(rows, f"ds_{_design(a.design)}_{tag}",
+                   "12 Hz trims, one stand-in parameter changed")
 
 
 if __name__ == "__main__":

@@ -45,46 +45,38 @@ def test_tail_bad_speed():
 
 def test_strip_kinematics_of_rigid_flapping_plate(main_wing):
     """A rigid plate flapping by kappa about x_B on a body pitched by theta_b: the strip pitch is
-    the angle the flapped section sees, asin(sin theta_b cos kappa / |e_X x s|) (Eq. 5 as
-    decided, see aero/strips.py), its rate is the exact derivative of that angle (checked by a
-    finite difference), and the plunge velocity (h down) is -d/dt[y sin(kappa) cos(theta_b)]
+    theta_b at any kappa (Eq. 5 with the flapping rotation undone, aero/strips.py), its rate
+    the body pitch rate, and the plunge velocity (h down) is -d/dt[y sin(kappa) cos(theta_b)]
     of the leading edge."""
     s = build_strips(main_wing)
     X = main_wing.mesh.nodes
     kap, kd, th, thd = 0.4, 7.0, math.radians(5), 0.3
 
-    def R(k, t):
-        cx, sx, cy, sy = math.cos(k), math.sin(k), math.cos(t), math.sin(t)
-        Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-        Ry = np.array([[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]])  # nose up by t
-        return Ry @ Rx
+    def Rx(k):
+        c, s_ = math.cos(k), math.sin(k)
+        return np.array([[1, 0, 0], [0, c, -s_], [0, s_, c]])
+
+    def Ry(t):  # nose up by t
+        c, s_ = math.cos(t), math.sin(t)
+        return np.array([[c, 0, -s_], [0, 1, 0], [s_, 0, c]])
 
     def pos(idx, k, t):
-        return X[idx] @ R(k, t).T
+        return X[idx] @ (Ry(t) @ Rx(k)).T
 
-    def kin(k, t, kdot, tdot, eps=1e-7):
-        r = {n: pos(getattr(s, n), k, t) for n in ("p2", "p3", "p4")}
-        v = {n: (pos(getattr(s, n), k + kdot * eps, t + tdot * eps) - r[n]) / eps
-             for n in ("p2", "p3")}
-        sp = R(k, t)[:, 1]
-        spd = (R(k + kdot * eps, t + tdot * eps)[:, 1] - sp) / eps
-        return strip_kinematics(r["p2"], r["p3"], r["p4"], v["p2"], v["p3"], t, sp, spd)
-
-    k = kin(kap, th, kd, thd)
-    expect = math.asin(math.sin(th) * math.cos(kap)
-                       / math.hypot(math.cos(th) * math.sin(kap), math.cos(kap)))
-    assert np.allclose(k["theta"], expect, atol=1e-12)
+    eps = 1e-7
+    r = {n: pos(getattr(s, n), kap, th) for n in ("p2", "p3", "p4")}
+    v = {n: (pos(getattr(s, n), kap + kd * eps, th + thd * eps) - r[n]) / eps for n in ("p2", "p3")}
+    Aw, Ab = Ry(th) @ Rx(kap), Ry(th)
+    om_b = np.array([0.0, -thd, 0.0])             # nose-up rate = rotation about -y
+    om_w = om_b + Ab @ np.array([kd, 0.0, 0.0])   # plus the flapping rate about x_B
+    k = strip_kinematics(r["p2"], r["p3"], r["p4"], v["p2"], v["p3"], th, Aw, om_w, Ab, om_b)
+    assert np.allclose(k["theta"], th, atol=1e-12)
     assert np.allclose(k["alpha0"], 0.0, atol=1e-12)        # flat plate: no camber
-    h = 1e-6
-    fd = (kin(kap + kd * h, th + thd * h, kd, thd)["theta"]
-          - kin(kap - kd * h, th - thd * h, kd, thd)["theta"]) / (2 * h)
-    assert np.allclose(k["theta_dot"], fd, rtol=1e-4, atol=1e-6)
+    assert np.allclose(k["theta_dot"], thd, rtol=1e-5)
     y = X[s.p2, 1]
     hdot = -(y * kd * math.cos(kap) * math.cos(th) - y * math.sin(kap) * math.sin(th) * thd)
     assert np.allclose(k["hdot"], hdot, rtol=1e-5, atol=1e-6)
-    assert np.allclose(k["hdot_star"], hdot * np.cos(k["theta"] - th), rtol=1e-5, atol=1e-6)
-    # level body: the pitch is zero at any flapping angle
-    assert np.allclose(kin(kap, 0.0, kd, 0.0)["theta"], 0.0, atol=1e-12)
+    assert np.allclose(k["hdot_star"], hdot, rtol=1e-5, atol=1e-6)  # theta_k = theta_b
 
 
 def test_strips_cover_the_wing(main_wing):

@@ -19,23 +19,23 @@ centre (``elastic_axis.strip_rows``, the one rule) and to these nodes of that ro
 The aerodynamic chord is the planform chord at the strip centre and the width is span/n.
 
 Kinematics at time step j from global positions r and velocities v of those nodes (frames as in
-AXES.md, global z up; DeLaurier's plunge h is positive DOWN) and the strip's span axis s_G (the
-y axis of the wing's floating frame, flapped by kappa and pitched with the body):
+AXES.md, global z up; DeLaurier's plunge h is positive DOWN), the rotation A_W and angular
+velocity omega_W of the wing's floating frame, and those of the body, A_B and omega_B:
 
-- local pitch (Eq. 5, signed full angle): the angle between the chord d = r_P2 - r_P3 and the
-  plane spanned by the flow direction X_G and the span axis s_G,
-
-      n = (e_X x s) / |e_X x s|   (oriented with n_z >= 0),   theta_k = asin(d . n / |d|).
-
-  Why not the paper's arccos(d . e_X / |d|): it loses the sign, and once the chord has a
-  spanwise component (twist on a flapped wing) it jumps where d_z changes sign. Why not
-  atan2(d_z, d_x) in the x-z plane (the first release): a twist tau about a span axis flapped
-  by kappa has tan(theta) = tan(tau) cos(kappa) there, i.e. the twist times cos(kappa). This
-  definition gives theta_k = tau for that twist on a level body (the paper's arccos
-  magnitude, with its sign), is smooth, and is the section angle of attack of strip theory
-  (independence principle: the flow component along the span makes no section lift); for a
-  body pitched by theta_b under flapping it gives asin(sin theta_b cos kappa / |e_X x s|),
-  the pitch the flapped section actually sees.
+- local pitch (Eq. 5, signed): the paper's aerodynamic-surface transformation (Sec. II.C.1:
+  rotated back by the flapping angle kappa, "the aerodynamic surface is parallel to the global
+  X_G-Y_G plane") applied to the chord d = r_P2 - r_P3: express d in the wing's floating
+  frame W (which carries the body attitude and the flapping rotation) and map it with the
+  body rotation alone, e' = A_B A_W^T d, i.e. the chord with the flapping rotation undone;
+  then theta_k = atan2(e'_z, e'_x) in the global x-z plane.
+  For the longitudinal vehicle this is theta_k = theta_body + tau_k, tau_k the twist of the
+  chord about the wing's own span axis: a twist tau on a flapped wing and a level body gives
+  theta_k = tau, a pitched rigid plate gives theta_k = theta_body, at any kappa -- both
+  equal to the magnitude of the paper's arccos(d . e_X / |d|), with its sign, and smooth.
+  Rejected: the arccos itself (it loses the sign, and once the chord has a spanwise
+  component it jumps where d_z changes sign) and the first release's atan2(d_z, d_x) of the
+  flapped chord in the x-z plane (a twist tau about a span axis flapped by kappa has
+  tan(theta) = tan(tau) cos(kappa) there: the twist times cos(kappa)).
 - camber angle (Eq. 6): theta_c_k, the same angle for the rear half r_P3 - r_P4.
 - camber -> zero-lift angle: alpha0_k = 0.818 (theta_c_k - theta_k), positive for a
   trailing-edge-down (positive) camber, as DeLaurier's C_n = 2 pi (alpha' + alpha0 + theta_bar)
@@ -48,7 +48,7 @@ y axis of the wing's floating frame, flapped by kappa and pitched with the body)
   phi = theta - theta_a, theta_a = theta_body: the MST kernel applies it, so the kernel takes
   the untransformed hdot_k (``hdot``); ``hdot_star`` is returned for diagnostics only.
 - pitch rate: theta_dot_k, the exact time derivative of theta_k from the nodal velocities
-  and the span-axis rate s_dot = omega x s.
+  and the frames' angular velocities.
 """
 from __future__ import annotations
 
@@ -116,33 +116,33 @@ def build_strips(rw, n_strips: int | None = None) -> StripSet:
                     ea_x_over_c=np.asarray(xoc))
 
 
-def section_angle(d, ddot, s, sdot):
-    """Signed angle (rad) between the vectors d (n,3) and the plane of e_X and the span axis
-    s ((3,) or (n,3)), nose up positive, and its time derivative from ddot and sdot (Eq. 5)."""
+def section_angle(d, ddot, A_w, om_w, A_b, om_b):
+    """Signed pitch (rad) of the vectors d (n,3) after undoing the flapping rotation (Eq. 5,
+    see the module docstring), and its time derivative from ddot (n,3).
+
+    A_w, om_w: the wing frame's rotation matrices (n,3,3) or (3,3) and angular velocities
+    (n,3) or (3,); A_b (3,3), om_b (3,): the body's. All global."""
     d = np.asarray(d, float)
     ddot = np.asarray(ddot, float)
-    s = np.broadcast_to(np.asarray(s, float), d.shape)
-    sdot = np.broadcast_to(np.asarray(sdot, float), d.shape)
-    # m = e_X x s = (0, -s_z, s_y); oriented so that m_z = s_y >= 0 (both wings' s point +y)
-    sg = np.where(s[:, 1] >= 0.0, 1.0, -1.0)
-    m = np.stack([np.zeros(len(d)), -s[:, 2], s[:, 1]], axis=1) * sg[:, None]
-    md = np.stack([np.zeros(len(d)), -sdot[:, 2], sdot[:, 1]], axis=1) * sg[:, None]
-    lm = np.sqrt((m * m).sum(1))
-    n = m / lm[:, None]
-    nd = (md - n * (n * md).sum(1)[:, None]) / lm[:, None]
-    L = np.sqrt((d * d).sum(1))
-    g = (d * n).sum(1) / L
-    gd = ((ddot * n).sum(1) + (d * nd).sum(1)) / L - g * (d * ddot).sum(1) / (L * L)
-    g = np.clip(g, -1.0, 1.0)
-    return np.arcsin(g), gd / np.sqrt(np.maximum(1.0 - g * g, 1e-300))
+    n = len(d)
+    A_w = np.broadcast_to(np.asarray(A_w, float), (n, 3, 3))
+    om_w = np.broadcast_to(np.asarray(om_w, float), (n, 3))
+    A_b = np.asarray(A_b, float)
+    om_b = np.asarray(om_b, float)
+    dW = np.einsum("nji,nj->ni", A_w, d)                       # A_w^T d
+    dWd = np.einsum("nji,nj->ni", A_w, ddot - np.cross(om_w, d))
+    e = dW @ A_b.T                                              # A_b A_w^T d
+    ed = np.cross(om_b, e) + dWd @ A_b.T
+    th = np.arctan2(e[:, 2], e[:, 0])
+    return th, (e[:, 0] * ed[:, 2] - e[:, 2] * ed[:, 0]) / (e[:, 0] ** 2 + e[:, 2] ** 2)
 
 
-def strip_kinematics(r2, r3, r4, v2, v3, theta_body: float, span_axis, span_axis_dot) -> dict:
-    """Eqs. 5-8 from global node positions r (n,3), velocities v (n,3) and the span axis
-    s_G ((3,) or (n,3), unit, pointing to +y_B) with its rate (see the module docstring)."""
+def strip_kinematics(r2, r3, r4, v2, v3, theta_body: float, A_w, om_w, A_b, om_b) -> dict:
+    """Eqs. 5-8 from global node positions r (n,3), velocities v (n,3) and the rotations and
+    angular velocities of the wing frame (per strip or one) and of the body."""
     v4 = np.zeros_like(np.asarray(r4, float))  # the camber rate is not needed
-    theta, theta_dot = section_angle(r2 - r3, v2 - v3, span_axis, span_axis_dot)
-    theta_c, _ = section_angle(r3 - r4, v4, span_axis, span_axis_dot)
+    theta, theta_dot = section_angle(r2 - r3, v2 - v3, A_w, om_w, A_b, om_b)
+    theta_c, _ = section_angle(r3 - r4, v4, A_w, om_w, A_b, om_b)
     hdot = -np.asarray(v2, float)[:, 2]
     return {"theta": theta, "theta_camber": theta_c,
             "alpha0": CAMBER_FACTOR * (theta_c - theta),
