@@ -257,7 +257,7 @@ def _parser() -> argparse.ArgumentParser:
     fc.add_argument("--frequency", type=_num, default=12.0, help="flapping frequency (Hz)")
     fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
     fc.add_argument("--speed", type=_num, default=None,
-                    help="inflow speed (m/s; default: the 12 Hz trim speed, 5.22 m/s)")
+                    help="inflow speed (m/s; default: the 12 Hz flight speed, 5.34 m/s)")
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
     tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")

@@ -347,10 +347,10 @@ TRIM_FREQ_RANGE = (4.0, 16.0)
 
 
 def default_initial_tail(frequency_hz: float) -> float:
-    """First guess of delta_e (deg) for a cold start (no neighbouring trim): the default
-    vehicle's 12 Hz trim (22.5 deg) with a guessed slope of +2.5 deg/Hz; the secant corrects
-    it (a sweep starts its other points from their neighbours' trims)."""
-    return float(np.clip(22.5 + 2.5 * (frequency_hz - 12.0), -40.0, 44.0))
+    """First guess of delta_e (deg) for a cold start (no neighbouring trim): where the default
+    vehicle's 12 Hz search ends (17.0 deg) with a guessed slope of +3 deg/Hz; the secant
+    corrects it (a sweep starts its other points from their neighbours' trims)."""
+    return float(np.clip(17.0 + 3.0 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:

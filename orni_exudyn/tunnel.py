@@ -63,10 +63,12 @@ def _twist_series(m):
     return tr, tw
 
 
-#: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's trimmed
-#: 12 Hz flight (`orni-exudyn trim --frequency 12`: 5.22 m/s). The paper does not state the
+#: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's 12 Hz
+#: flight at the tail angle where the trim search stops (delta_e = 16.98 deg; 20 s of flight
+#: after a 10-s settling, 5.34 m/s). That flight keeps a slow phugoid-period oscillation and
+#: has no flapping-locked trim (README "Trim and the paper"). The paper does not state the
 #: speed of this test; it holds the body at its mean trim attitude, 3.21 deg (Sec. II.D).
-FSI_COMPARE_SPEED = 5.22
+FSI_COMPARE_SPEED = 5.34
 
 
 def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,

@@ -56,10 +56,11 @@ def _patch(defect):
     import orni_exudyn.aero.strips as st
 
     if defect == "eq5_xz":
-        def sa(d, ddot, s, sdot):
+        def sa(d, ddot, *frames):
             d, ddot = np.asarray(d, float), np.asarray(ddot, float)
             th = np.arctan2(d[:, 2], d[:, 0])
-            return th, (d[:, 0] * ddot[:, 2] - d[:, 2] * ddot[:, 0]) / (d[:, 0] ** 2 + d[:, 2] ** 2)
+            rate = (d[:, 0] * ddot[:, 2] - d[:, 2] * ddot[:, 0]) / (d[:, 0] ** 2 + d[:, 2] ** 2)
+            return th, rate
         st.section_angle = sa
     elif defect == "camber_sign":
         real = st.strip_kinematics
@@ -126,7 +127,8 @@ def main():
             row = json.loads([ln for ln in out.splitlines() if ln.startswith("ROW ")][0][4:])
             rows.append(row)
             print(json.dumps(row), flush=True)
-        _write(rows, "defects", "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
+        _write(rows, f"defects_{_design(a.design)}",
+               "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
     elif a.what == "fsi":
         from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare
 
