@@ -108,6 +108,9 @@ def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
         res[f"bending_amplitude_m_fsi_{key}"] = amplitude(t_win, r["tip_P1_left_dz_m"][w],
                                                           frequency)
         res[f"twist_amplitude_deg_fsi_{key}"] = amplitude(tr[wt], tw[wt, kmax], frequency)
+        # every strip (root -> tip), e.g. the paper's most-twisting strip 19
+        res[f"twist_amplitude_deg_per_strip_fsi_{key}"] = [
+            float(amplitude(tr[wt], tw[wt, k], frequency)) for k in range(tw.shape[1])]
         series[key] = {"t": r.t, "kappa": r["kappa_cmd_deg"], "bend": r["tip_P1_left_dz_m"],
                        "t_tw": tr, "twist": tw[:, kmax]}
     res["paper"] = {"bending_phase_deg_fsi_on": -56.0, "bending_phase_deg_fsi_off": 4.0,

@@ -4,7 +4,8 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
     python studies/wing_regime.py tethered  [--designs A,B,C] [--speeds 6,10]   # ~1 min
     python studies/wing_regime.py defects   [--design main_wing]                 # ~40 s
     python studies/wing_regime.py fsi       [--designs ...] [--speed U]          # ~1 min
-    python studies/wing_regime.py ds        [--design main_wing] [--cases ...]   # ~2 min/case
+    python studies/wing_regime.py ds        [--design main_wing] [--cases ...]   # 2-5 min/case
+    python studies/wing_regime.py ds_tethered [--design main_wing] [--speeds 11.3]  # ~1 min
 
 - tethered: 12 Hz at the paper's 3.21 deg, gravity off: cycle means of lift, net x-force,
   moment about the CG and drive power for every design, dynamic-stall stand-in on and off.
@@ -14,7 +15,10 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
 - fsi: FSI on/off at 12 Hz, 3.21 deg for every design, strip couple on and off: phases,
   twist amplitudes (paper: the same on and off), tip amplitude.
 - ds: the 12 Hz trim of one design for each case of the dynamic-stall stand-in
-  (ds_ratio, ds_factor, eta_s) and the fuselage drag area; each case a full trim search.
+  (ds_ratio, ds_factor, eta_s, the suction in the dynamic-stall range) and the fuselage
+  drag area; each case a full trim search.
+- ds_tethered: the same cases tethered at 3.21 deg (fast): lift, net x-force and the drag
+  area C_D S that would cancel the x-force at that speed.
 
 Every run writes its rows (parameters, versions) to results/studies/wing_regime_<what>.csv
 (ds: wing_regime_ds_<design>_<hash of the case list>.csv, so that parallel runs do not collide).
@@ -29,17 +33,23 @@ from pathlib import Path
 import numpy as np
 
 DESIGNS = {"A": "main_wing_flat_strips", "B": "main_wing", "C": "main_wing_edge_carbon"}
+DS_CASES = [{}, {"aero_params": {"dynamic_stall": False}},
+            {"aero_params": {"ds_ratio": 1.0}}, {"aero_params": {"ds_ratio": 3.0}},
+            {"aero_params": {"ds_factor": 1.5}}, {"aero_params": {"eta_s": 0.5}},
+            {"aero_params": {"eta_s": 0.0}}, {"aero_params": {"ds_suction": False}},
+            {"vehicle": {"fuselage_drag_area_m2": 0.0015}}]
 
 
 def _design(x):
     return DESIGNS.get(x, x)
 
 
-def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6):
+def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6, vehicle=None):
     from orni_exudyn.flight import FlightConfig, FlightModel
 
     cfg = FlightConfig(frequency_hz=f, duration=0.25 + (cycles + 2) / f, dof="tethered",
-                       tether_pitch_deg=pitch, tether_speed=U, vehicle={"gravity": 0.0},
+                       tether_pitch_deg=pitch, tether_speed=U,
+                       vehicle={"gravity": 0.0, **(vehicle or {})},
                        main_design=design, aero_params=dict(aero or {}))
     r = FlightModel(cfg).run()
     g = lambda k: r.stats(k, cycles)  # noqa: E731
@@ -95,7 +105,8 @@ def _write(rows, what, header):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "_defect_one"))
+    ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "ds_tethered",
+                                     "_defect_one"))
     ap.add_argument("--designs", default="A,B,C")
     ap.add_argument("--design", default="main_wing")
     ap.add_argument("--speeds", default="6,10")
@@ -136,20 +147,31 @@ def main():
             for moment in (True, False):
                 res, _, _ = fsi_compare(12.0, 3.21, a.speed or FSI_COMPARE_SPEED, main_design=_design(d),
                                         strip_couple=moment)
-                row = {k: v for k, v in res.items() if not isinstance(v, dict)}
+                row = {k: v for k, v in res.items() if not isinstance(v, (dict, list))}
+                for key in ("on", "off"):
+                    row[f"twist_amplitude_deg_strip19_fsi_{key}"] = \
+                        res[f"twist_amplitude_deg_per_strip_fsi_{key}"][18]
                 row["strip_couple"] = moment
                 rows.append(row)
                 print(json.dumps(row), flush=True)
         _write(rows, "fsi", "FSI on/off at 12 Hz, 3.21 deg")
+    elif a.what == "ds_tethered":
+        cases = json.loads(a.cases) if a.cases else DS_CASES
+        for c in cases:
+            for U in [float(x) for x in a.speeds.split(",")]:
+                row = tethered_row(_design(a.design), U, aero=c.get("aero_params", {}),
+                                   vehicle=c.get("vehicle"))
+                row["case"] = json.dumps(c)
+                q = 0.5 * 1.225 * U * U
+                row["drag_area_for_zero_x_force_m2"] = row["mean_x_force_N"] / q
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+        _write(rows, f"ds_tethered_{_design(a.design)}",
+               "12 Hz, 3.21 deg, tethered, gravity off; one stand-in parameter changed")
     elif a.what == "ds":
         from orni_exudyn.trim import trim
 
-        cases = json.loads(a.cases) if a.cases else [
-            {}, {"aero_params": {"dynamic_stall": False}},
-            {"aero_params": {"ds_ratio": 1.0}}, {"aero_params": {"ds_ratio": 3.0}},
-            {"aero_params": {"ds_factor": 1.5}}, {"aero_params": {"eta_s": 0.5}},
-            {"aero_params": {"ds_suction": False}},
-            {"vehicle": {"fuselage_drag_area_m2": 0.0015}}]
+        cases = json.loads(a.cases) if a.cases else DS_CASES
         for c in cases:
             s, _ = trim(12.0, vehicle=c.get("vehicle"),
                         config_overrides={"main_design": _design(a.design),

@@ -153,3 +153,25 @@ def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
     assert np.all(out[0.0]["aero_fuselage_drag_N"] == 0.0)
     dx = out[0.01]["aero_thrust_N"] - out[0.0]["aero_thrust_N"]
     np.testing.assert_allclose(dx[5:], -D, rtol=1e-9)
+
+
+def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
+    """`fsi-compare --frequency 12 --pitch 3.21 --json` (issue #9): twist amplitudes with and
+    without the air loads (most-twisting strip, first harmonic) and the inflow speed beside the
+    phases. With the default wing (elastic axis on EA1-2) the air loads change the twist
+    amplitude by ~25 % (the paper: "the same value"); the first release's wing, with the axis
+    on the leading edge, 3.7x. The bound 1.5 separates the two readings."""
+    from orni_exudyn.tunnel import FSI_COMPARE_SPEED
+
+    assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    for k in ("twist_amplitude_deg_fsi_on", "twist_amplitude_deg_fsi_off", "speed_mps",
+              "bending_phase_deg_fsi_on", "twist_phase_deg_fsi_off", "max_twist_strip"):
+        assert k in s, k
+    assert s["speed_mps"] == FSI_COMPARE_SPEED
+    assert len(s["twist_amplitude_deg_per_strip_fsi_on"]) == 27
+    k = s["max_twist_strip"] - 1
+    assert s["twist_amplitude_deg_fsi_on"] == pytest.approx(
+        s["twist_amplitude_deg_per_strip_fsi_on"][k])
+    ratio = s["twist_amplitude_deg_fsi_on"] / s["twist_amplitude_deg_fsi_off"]
+    assert 1.0 / 1.5 < ratio < 1.5
