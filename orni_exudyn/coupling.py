@@ -284,7 +284,8 @@ class AeroCoupling:
         # ... applied as a force pair on the PAIR node (+fp) and the EA node (-fp): both on
         # stiffeners (aero/strips.py); the component of C along the pair arm is dropped
         dpair = R["rpr"] - R["rea"]
-        fp = _cross(C, dpair) / (dpair * dpair).sum(1)[:, None]
+        d2 = (dpair * dpair).sum(1)
+        fp = _cross(C, dpair) / np.where(d2 > 0.0, d2, 1.0)[:, None]   # no pair: fp = 0
         mom = np.zeros(3)
         forces_all = {}
         for w_i, key in enumerate(keys):

@@ -91,3 +91,20 @@ def test_strips_cover_the_wing(main_wing):
     # P2 on the leading edge, P4 on the trailing edge, EA between, all in one row
     assert np.allclose(X[s.p2, 1], X[s.p4, 1]) and np.allclose(X[s.p2, 1], X[s.ea, 1])
     assert np.all(X[s.p2, 0] >= X[s.ea, 0]) and np.all(X[s.ea, 0] >= X[s.p4, 0])
+
+
+def test_strip_loads_act_at_the_computed_elastic_axis(main_wing):
+    """Paper Sec. II.C.1: the strip force at the structural node nearest the elastic axis. For
+    the default wing the load node is a stiffener node on every strip, within 0.03 c of the
+    computed axis on strips 3-25 (the EA1-2 crossings; the outer strips 26-27, beyond EA2,
+    are loaded at their nearest stiffener node too), and the couple's pair nodes are
+    stiffener nodes as well."""
+    s = build_strips(main_wing)
+    beam_nodes = set(np.asarray(main_wing.mesh.beams).ravel().tolist())
+    assert all(int(e) in beam_nodes for e in s.ea)
+    assert all(int(p) in beam_nodes for p in s.pair)
+    # the couple's second node differs, except on the tip strips 26-27, whose rows have no
+    # second stiffener node (no pair: the couple is dropped rather than put on the skin)
+    assert np.all(s.pair[:25] != s.ea[:25]) and np.all(s.pair[25:] == s.ea[25:])
+    x_axis = main_wing.elastic_axis["x_over_c"]
+    assert np.abs(s.ea_x_over_c - x_axis)[2:25].max() <= 0.03

@@ -13,8 +13,10 @@ centre (``elastic_axis.strip_rows``, the one rule) and to these nodes of that ro
   the membrane locally (measured: pairs on skin nodes diverge, coupling.py). Where the
   computed axis is undefined: the EA-stiffener node, else the node nearest 25 % chord;
 - PAIR: the second node of the force pair that carries the strip couple about EA: P2, unless
-  EA is P2 itself (an axis on the leading-edge rod), then the EA-stiffener node of the row
-  (else the node nearest 25 % chord).
+  EA is P2 itself (an axis on the leading-edge rod), then the row's other stiffener node
+  nearest the axis; a row with no second stiffener node (the tip strips 26-27 of the default
+  wing, beyond EA2) has PAIR = EA and its couple is not applied rather than put on a skin
+  node (whose force pairs diverge, coupling.py).
 
 The aerodynamic chord is the planform chord at the strip centre and the width is span/n.
 
@@ -99,17 +101,22 @@ def build_strips(rw, n_strips: int | None = None) -> StripSet:
         x = X[row, 0]
         xle, xte = x[0], x[-1]
         on_ea = [int(i) for i in row if int(i) in ea_set]
-        fallback = on_ea[0] if on_ea else int(row[int(np.argmin(np.abs(x - (xle - 0.25 * (xle - xte)))))])
+        quarter = int(row[int(np.argmin(np.abs(x - (xle - 0.25 * (xle - xte)))))])
+        fallback = on_ea[0] if on_ea else quarter
         on_beam = [j for j, i in enumerate(row) if int(i) in beam_nodes]
         if np.isfinite(x_axis[k]) and on_beam:
             e = int(row[on_beam[int(np.argmin(np.abs(x[on_beam] - x_axis[k])))]])
         else:
             e = fallback
         ea.append(e)
+        others = [j for j in on_beam if int(row[j]) != e]
         if e != int(row[0]):
             pair.append(int(row[0]))
-        else:
-            pair.append(fallback if fallback != e else int(row[1]))
+        elif others:   # axis on the leading edge: the stiffener node nearest the axis
+            xa = x_axis[k] if np.isfinite(x_axis[k]) else x[0]
+            pair.append(int(row[others[int(np.argmin(np.abs(x[others] - xa)))]]))
+        else:          # no second stiffener node on the row: no pair, the couple is dropped
+            pair.append(e)
         xoc.append((xle - X[e, 0]) / (xle - xte))
     return StripSet(y_center=sr["y_center"], chord=sr["chord"], width=sr["width"], p2=sr["p2"],
                     p3=sr["p3"], p4=sr["p4"], ea=np.asarray(ea), pair=np.asarray(pair),
