@@ -158,9 +158,10 @@ def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
 def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
     """`fsi-compare --frequency 12 --pitch 3.21 --json` (issue #9): twist amplitudes with and
     without the air loads (most-twisting strip, first harmonic) and the inflow speed beside the
-    phases. With the default wing (elastic axis on EA1-2) the air loads change the twist
-    amplitude by ~25 % (the paper: "the same value"); the first release's wing, with the axis
-    on the leading edge, 3.7x. The bound 1.5 separates the two readings."""
+    phases. With the default wing (elastic axis on EA1-2) the air loads leave the twist
+    amplitude of the most-twisting strip unchanged (measured x0.99; the paper: "the same
+    value"); the first release's wing, with the axis on the leading edge, x5. The bound 1.5
+    separates the two readings."""
     from orni_exudyn.tunnel import FSI_COMPARE_SPEED
 
     assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--json"]) == 0
