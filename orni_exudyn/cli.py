@@ -278,6 +278,8 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--json", action="store_true", help="print the list of trim objects")
     r = sub.add_parser("run", help="main job: trimmed 12 Hz flight and the wing modes")
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
+    r.add_argument("--max-time", type=_num, default=None,
+                   help="simulated-time limit of the 12 Hz trim search (s; default 60)")
     sub.add_parser("designs", help="list the built-in designs")
     return p
 
@@ -353,7 +355,8 @@ def main(argv=None) -> int:
             out = Path(args.out) / "modes_summary.json"
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
-            return _run_trim(12.0, {}, {}, None, str(Path(args.out) / "trim_12Hz"), False)
+            return _run_trim(12.0, {}, _trim_options(args), None,
+                             str(Path(args.out) / "trim_12Hz"), False)
         return 0
     except OrniError as e:
         print(f"orni-exudyn: error: {e}", file=sys.stderr)

@@ -39,7 +39,13 @@ def test_modes_design_path(capsys, tmp_path):
 
 
 def test_run_main_job(capsys, tmp_path):
-    assert main(["run", "--out", str(tmp_path)]) == 0
+    """The README's first command with a short trim search (the full one runs 60 s of flight
+    and, with the default vehicle, finds no flapping-locked trim: exit 2 after writing)."""
+    assert main(["run", "--out", str(tmp_path), "--max-time", "3"]) == 2
     s = json.loads((tmp_path / "modes_summary.json").read_text())
     assert set(s) == {"main_wing", "tail_wing"}
+    assert len(s["main_wing"]["elastic_axis_x_over_c"]) == 27
     assert (tmp_path / "main_wing_modes.png").exists()
+    t = json.loads((tmp_path / "trim_12Hz" / "trim.json").read_text())["trim"]
+    assert t["converged"] is False and t["simulated_time_s"] <= 3.0 + 1e-9
+    assert (tmp_path / "trim_12Hz" / "flight.png").exists()
