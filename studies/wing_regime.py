@@ -6,6 +6,7 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
     python studies/wing_regime.py fsi       [--designs ...] [--speed U]          # ~1 min
     python studies/wing_regime.py ds        [--design main_wing] [--cases ...]   # 2-5 min/case
     python studies/wing_regime.py ds_tethered [--design main_wing] [--speeds 11.3]  # ~1 min
+    python studies/wing_regime.py free --aero '{"eta_s": 0}' [--tail-angles 3,4,4.5]  # 2.5 min each
 
 - tethered: 12 Hz at the paper's 3.21 deg, gravity off: cycle means of lift, net x-force,
   moment about the CG and drive power for every design, dynamic-stall stand-in on and off.
@@ -19,6 +20,8 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
   drag area; each case a full trim search.
 - ds_tethered: the same cases tethered at 3.21 deg (fast): lift, net x-force and the drag
   area C_D S that would cancel the x-force at that speed.
+- free: free flights at fixed tail angles from an 11.5 m/s, 5 deg launch (no launch force),
+  2-s means of pitch, speed, climb rate and drive power: does the flight settle?
 
 Every run writes its rows (parameters, versions) to results/studies/wing_regime_<what>.csv
 (ds: wing_regime_ds_<design>_<hash of the case list>.csv, so that parallel runs do not collide).
@@ -105,8 +108,12 @@ def _write(rows, what, header):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "ds_tethered",
+    ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "ds_tethered", "free",
                                      "_defect_one"))
+    ap.add_argument("--frequency", type=float, default=12.0)
+    ap.add_argument("--tail-angles", default="3,4,4.5")
+    ap.add_argument("--duration", type=float, default=30.0)
+    ap.add_argument("--aero", default=None, help='MSTParams overrides as JSON, e.g. {"eta_s": 0}')
     ap.add_argument("--designs", default="A,B,C")
     ap.add_argument("--design", default="main_wing")
     ap.add_argument("--speeds", default="6,10")
@@ -168,6 +175,27 @@ def main():
                 print(json.dumps(row), flush=True)
         _write(rows, f"ds_tethered_{_design(a.design)}",
                "12 Hz, 3.21 deg, tethered, gravity off; one stand-in parameter changed")
+    elif a.what == "free":
+        from orni_exudyn.flight import FlightConfig, FlightModel
+
+        aero = json.loads(a.aero) if a.aero else {}
+        for de in [float(x) for x in a.tail_angles.split(",")]:
+            cfg = FlightConfig(frequency_hz=a.frequency, duration=a.duration,
+                               vehicle={"tail_angle_deg": de}, aero_params=aero,
+                               launch={"initial_altitude": 300.0, "launch_speed": 11.5,
+                                       "initial_pitch_deg": 5.0, "launch_force": 0.0})
+            r = FlightModel(cfg).run()
+            for k in range(0, int(a.duration), 2):
+                w = (r.t >= k) & (r.t < k + 2)
+                row = {"frequency_hz": a.frequency, "tail_angle_deg": de, "aero": json.dumps(aero),
+                       "t0_s": k, "mean_pitch_deg": float(r["pitch_deg"][w].mean()),
+                       "mean_speed_mps": float(r["vx_mps"][w].mean()),
+                       "mean_climb_rate_mps": float(r["vz_mps"][w].mean()),
+                       "mean_flapping_power_W": float(r["flapping_power_W"][w].mean()),
+                       "status": r.status["reason"] or "ok"}
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+        _write(rows, f"free_{a.frequency:g}Hz", "free flight at fixed delta_e, 2-s means")
     elif a.what == "ds":
         from orni_exudyn.trim import trim
 
