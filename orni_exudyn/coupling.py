@@ -126,7 +126,7 @@ class AeroCoupling:
         self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
         self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
-        self.use_moment = bool(getattr(model.cfg, "strip_couple", True))
+        self.use_moment = model.cfg.strip_couple
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
         # stiffener node when the axis is on the leading edge; aero/strips.py), both on
         # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic

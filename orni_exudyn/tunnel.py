@@ -64,9 +64,10 @@ def _twist_series(m):
 
 
 #: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's 12 Hz
-#: flight at the tail angle where the trim search stops (delta_e = 16.98 deg; 20 s of flight
-#: after a 10-s settling, 5.34 m/s). That flight keeps a slow phugoid-period oscillation and
-#: has no flapping-locked trim (README "Trim and the paper"). The paper does not state the
+#: flight once the trim search has frozen the tail angle (`orni-exudyn run`: delta_e = 15.80
+#: deg from t = 20.1 s; mean forward speed over t = 20.1-60 s, 5.340 m/s). That flight keeps a
+#: slow phugoid-period oscillation and has no flapping-locked trim (README "Trim and the
+#: paper"). The paper does not state the
 #: speed of this test; it holds the body at its mean trim attitude, 3.21 deg (Sec. II.D).
 FSI_COMPARE_SPEED = 5.34
 

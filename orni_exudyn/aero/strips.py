@@ -125,31 +125,29 @@ def build_strips(rw, n_strips: int | None = None) -> StripSet:
 
 def section_angle(d, ddot, A_w, om_w, A_b, om_b):
     """Signed pitch (rad) of the vectors d (n,3) after undoing the flapping rotation (Eq. 5,
-    see the module docstring), and its time derivative from ddot (n,3).
+    see the module docstring), and its time derivative from ddot (n,3) (None: no rate).
 
     A_w, om_w: the wing frame's rotation matrices (n,3,3) or (3,3) and angular velocities
     (n,3) or (3,); A_b (3,3), om_b (3,): the body's. All global."""
     d = np.asarray(d, float)
-    ddot = np.asarray(ddot, float)
     n = len(d)
     A_w = np.broadcast_to(np.asarray(A_w, float), (n, 3, 3))
-    om_w = np.broadcast_to(np.asarray(om_w, float), (n, 3))
     A_b = np.asarray(A_b, float)
-    om_b = np.asarray(om_b, float)
-    dW = np.einsum("nji,nj->ni", A_w, d)                       # A_w^T d
-    dWd = np.einsum("nji,nj->ni", A_w, ddot - np.cross(om_w, d))
-    e = dW @ A_b.T                                              # A_b A_w^T d
-    ed = np.cross(om_b, e) + dWd @ A_b.T
+    e = np.einsum("nji,nj->ni", A_w, d) @ A_b.T                # A_b A_w^T d
     th = np.arctan2(e[:, 2], e[:, 0])
+    if ddot is None:
+        return th, None
+    om_w = np.broadcast_to(np.asarray(om_w, float), (n, 3))
+    dWd = np.einsum("nji,nj->ni", A_w, np.asarray(ddot, float) - np.cross(om_w, d))
+    ed = np.cross(np.asarray(om_b, float), e) + dWd @ A_b.T
     return th, (e[:, 0] * ed[:, 2] - e[:, 2] * ed[:, 0]) / (e[:, 0] ** 2 + e[:, 2] ** 2)
 
 
 def strip_kinematics(r2, r3, r4, v2, v3, theta_body: float, A_w, om_w, A_b, om_b) -> dict:
     """Eqs. 5-8 from global node positions r (n,3), velocities v (n,3) and the rotations and
     angular velocities of the wing frame (per strip or one) and of the body."""
-    v4 = np.zeros_like(np.asarray(r4, float))  # the camber rate is not needed
     theta, theta_dot = section_angle(r2 - r3, v2 - v3, A_w, om_w, A_b, om_b)
-    theta_c, _ = section_angle(r3 - r4, v4, A_w, om_w, A_b, om_b)
+    theta_c, _ = section_angle(r3 - r4, None, A_w, om_w, A_b, om_b)   # no camber rate needed
     hdot = -np.asarray(v2, float)[:, 2]
     return {"theta": theta, "theta_camber": theta_c,
             "alpha0": CAMBER_FACTOR * (theta_c - theta),
