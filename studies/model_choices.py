@@ -1,7 +1,7 @@
 """The measurements behind the model choices of issue #5 (README "Frequency range",
 "Calibrations" J1, "The vehicle" structural damping, "Point of application").
 
-    python studies/model_choices.py range     # tethered wing tip amplitude at 13-16 Hz (20 s)
+    python studies/model_choices.py range [--design D]  # tethered tip amplitude at 13-16 Hz (40 s)
     python studies/model_choices.py j1        # tethered moments and launches for x_J1 (40 s)
     python studies/model_choices.py damping   # 8 Hz free flight, tail tip with beta 1e-4 / 4e-4
                                               # (25 s of flight each, about 3 min)
@@ -19,19 +19,20 @@ from orni_exudyn.flight import FlightConfig, FlightModel
 from orni_exudyn.results import write_rows_csv
 
 
-def _range():
+def _range(design="main_wing"):
     """Tethered at 5 m/s, 15 deg, delta_e 30 deg: tip P1 peak-to-peak over the last 0.5 s, or
-    the divergence (elastic displacement beyond half the span)."""
+    the divergence (elastic displacement beyond half the span); ``--design`` picks the main
+    wing."""
     rows = []
     for f in (13.0, 14.0, 14.5, 15.0, 15.5, 16.0):
         r = FlightModel(FlightConfig(frequency_hz=f, duration=1.5, dof="tethered",
-                                     tether_speed=5.0, tether_pitch_deg=15.0,
+                                     tether_speed=5.0, tether_pitch_deg=15.0, main_design=design,
                                      vehicle={"tail_angle_deg": 30.0})).run()
         w = r.t > 1.0
         rows.append({"frequency_hz": f, "stopped": r.status["reason"] or "",
                      "p2p_tip_P1_last_0.5s_m": float(np.ptp(r["tip_P1_left_dz_m"][w]))
                      if w.any() else float("nan")})
-    return rows, "tethered 5 m/s, 15 deg, delta_e 30 deg"
+    return rows, f"tethered 5 m/s, 15 deg, delta_e 30 deg, main wing {design}"
 
 
 def _j1():
@@ -92,8 +93,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("case", choices=sorted(CASES))
     ap.add_argument("--out", default="results/studies/model_choices")
+    ap.add_argument("--design", default=None, help="main wing (range only; default main_wing)")
     a = ap.parse_args()
-    rows, what = CASES[a.case]()
+    rows, what = CASES[a.case](a.design) if a.design else CASES[a.case]()
     for r in rows:
         print(r, flush=True)
     print(f"wrote {write_rows_csv(Path(a.out) / f'{a.case}.csv', rows, what)}")

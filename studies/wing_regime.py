@@ -1,7 +1,8 @@
 """Which modelling choice sets the flight regime (issue "Main wing to the paper's structural
 intent"): measurements behind the README's "Main-wing designs" and "Trim and the paper".
 
-    python studies/wing_regime.py tethered  [--designs A,B,C] [--speeds 6,10]   # ~1 min
+    python studies/wing_regime.py tethered  [--designs A,B,C] [--speeds 6,10] [--pitch 3.21]
+                                            [--tail-angle 0]                     # ~1 min
     python studies/wing_regime.py defects   [--design main_wing]                 # ~40 s
     python studies/wing_regime.py fsi       [--designs ...] [--speed U]          # ~1 min
     python studies/wing_regime.py ds        [--design main_wing] [--cases ...]   # 2-5 min/case
@@ -48,6 +49,7 @@ def _design(x):
 
 
 def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6, vehicle=None):
+    """Cycle means of one tethered run (gravity off)."""
     from orni_exudyn.flight import FlightConfig, FlightModel
 
     cfg = FlightConfig(frequency_hz=f, duration=0.25 + (cycles + 2) / f, dof="tethered",
@@ -61,7 +63,9 @@ def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6, vehicle=Non
             "mean_lift_N": g("aero_lift_N")["mean"], "mean_x_force_N": g("aero_thrust_N")["mean"],
             "mean_moment_cg_Nm": g("aero_moment_cg_Nm")["mean"],
             "mean_drive_power_W": g("flapping_power_W")["mean"],
-            "p2p_tip_P1_m": g("tip_P1_left_dz_m")["p2p"]}
+            "p2p_tip_P1_m": g("tip_P1_left_dz_m")["p2p"],
+            "mean_separated_strips": g("aero_separated_strips")["mean"],
+            "tail_angle_deg": (vehicle or {}).get("tail_angle_deg", 0.0)}
 
 
 def _patch(defect):
@@ -111,6 +115,8 @@ def main():
     ap.add_argument("what", choices=("tethered", "defects", "fsi", "ds", "ds_tethered", "free",
                                      "_defect_one"))
     ap.add_argument("--frequency", type=float, default=12.0)
+    ap.add_argument("--pitch", type=float, default=3.21, help="tethered: body pitch (deg)")
+    ap.add_argument("--tail-angle", type=float, default=0.0, help="tethered: delta_e (deg)")
     ap.add_argument("--tail-angles", default="3,4,4.5")
     ap.add_argument("--duration", type=float, default=30.0)
     ap.add_argument("--aero", default=None, help='MSTParams overrides as JSON, e.g. {"eta_s": 0}')
@@ -126,10 +132,12 @@ def main():
         for d in a.designs.split(","):
             for ds in (True, False):
                 for U in [float(x) for x in a.speeds.split(",")]:
-                    row = tethered_row(_design(d), U, aero={"dynamic_stall": ds})
+                    row = tethered_row(_design(d), U, pitch=a.pitch, aero={"dynamic_stall": ds},
+                                       vehicle={"tail_angle_deg": a.tail_angle})
                     rows.append(row)
                     print(json.dumps(row), flush=True)
-        _write(rows, "tethered", "12 Hz, 3.21 deg, tethered, gravity off")
+        _write(rows, "tethered", f"12 Hz, {a.pitch} deg, delta_e {a.tail_angle} deg, tethered, "
+               "gravity off")
     elif a.what == "_defect_one":   # one process per defect: the patches do not mix
         _patch(a.defect)
         row = tethered_row(_design(a.design), a.speed or 10.0)
