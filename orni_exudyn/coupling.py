@@ -103,15 +103,34 @@ class _BodyLoads:
         and ``FT`` (force, torque about p) may be given when already known."""
         if self.path == "fast":
             F, T = FT if FT is not None else self.resultant(f, p, r)
-            mbs.SetLoadParameter(self.lF, "loadVector", F.tolist())
-            mbs.SetLoadParameter(self.lT, "loadVector", T.tolist())
             if Q is None:
                 Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
-            for l, qj in zip(self.lQ, Q.tolist()):
+            self.last = (F.tolist(), T.tolist(), Q.tolist())
+        else:
+            self.last = [fi.tolist() for fi in f]
+        self.reapply(mbs)
+
+    def reapply(self, mbs) -> None:
+        """Set the loads of the last ``apply`` again (after a restart from a stored state)."""
+        last = getattr(self, "last", None)
+        if last is None:
+            return
+        if self.path == "fast":
+            F, T, Q = last
+            mbs.SetLoadParameter(self.lF, "loadVector", F)
+            mbs.SetLoadParameter(self.lT, "loadVector", T)
+            for l, qj in zip(self.lQ, Q):
                 mbs.SetLoadParameter(l, "load", qj)
         else:
-            for l, fi in zip(self.lN, f):
-                mbs.SetLoadParameter(l, "loadVector", fi.tolist())
+            for l, fi in zip(self.lN, last):
+                mbs.SetLoadParameter(l, "loadVector", fi)
+
+    def get_last(self):
+        return getattr(self, "last", None)
+
+    def set_last(self, mbs, last) -> None:
+        self.last = last
+        self.reapply(mbs)
 
 
 class AeroCoupling:
@@ -168,6 +187,8 @@ class AeroCoupling:
         n = self.wings["left"]["strips"].n
         self._theta_hist = None
         self._prev = None
+        self._last_acc = None
+        self._restart_acc = None   # set by set_memory: rebuild _prev from it at the next step
         self.records: dict[str, list] = {k: [] for k in (
             "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
             "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N")}
@@ -175,6 +196,50 @@ class AeroCoupling:
         self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
         self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
         model.load_hooks.append(self.step)
+
+    # ------------------------------------------------------------------ memory (restarts)
+    def get_memory(self) -> dict | None:
+        """The coupling's memory at the current state: the running-mean pitch history (one
+        flapping period of strip angles, a ring buffer) and the last strip accelerations. With
+        :meth:`set_memory` a run restarted from a stored state continues as if uninterrupted."""
+        if self._theta_hist is None:
+            return None
+        loads = {k: W["loads"].get_last() for k, W in self.wings.items()}
+        loads["tail"] = self.tail_loads.get_last()
+        loads["fuselage_drag"] = getattr(self, "_fd_last", None)
+        return {"theta_hist": self._theta_hist.copy(), "hist_i": int(self._hist_i),
+                "acc": self._last_acc.copy(), "loads": loads}
+
+    def set_memory(self, mem: dict, n_hist: int, theta_shift: float = 0.0) -> None:
+        """Restore a memory from :meth:`get_memory` (resampled to ``n_hist`` samples per period
+        if it comes from another step or frequency). ``theta_shift`` (rad) shifts the pitch
+        history with a body-pitch perturbation of the restarted state. The backward-difference
+        accelerations continue from the stored ones: the first step after the restart sets the
+        previous rates to ``rates - acc dt`` (no spurious acceleration from a changed rate)."""
+        mem = resample_memory(mem, n_hist)
+        self._theta_hist = np.asarray(mem["theta_hist"], float) + theta_shift
+        self._hist_sum = self._theta_hist.sum(0)
+        self._hist_i = int(mem["hist_i"])
+        self._restart_acc = np.asarray(mem["acc"], float).copy()
+        self._last_acc = self._restart_acc.copy()
+        # the loads acting during the last step before the stored state: Exudyn computes the
+        # initial accelerations of the restarted solve with them, as in an uninterrupted run
+        loads = mem.get("loads") or {}
+        mbs = self.m.mbs
+        for k, W in self.wings.items():
+            if loads.get(k) is not None:
+                W["loads"].set_last(mbs, loads[k])
+        if loads.get("tail") is not None:
+            self.tail_loads.set_last(mbs, loads["tail"])
+        if loads.get("fuselage_drag") is not None:
+            self._fd_last = loads["fuselage_drag"]
+            mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
+
+    def clear_records(self) -> None:
+        for v in self.records.values():
+            v.clear()
+        self.strip_twist_left.clear()
+        self.strip_F_left.clear()
 
     @staticmethod
     def _aspect_ratio(model) -> float:
@@ -257,6 +322,9 @@ class AeroCoupling:
             self._hist_sum = self._theta_hist.sum(0)
             self._hist_i = 0
             self._prev = rates.copy()
+        if self._restart_acc is not None:   # restarted from a stored state (orbit.py)
+            self._prev = rates - self._restart_acc * dt
+            self._restart_acc = None
         j = self._hist_i % n_hist
         self._hist_sum += th - self._theta_hist[j]
         self._theta_hist[j] = th
@@ -264,6 +332,7 @@ class AeroCoupling:
         theta_bar = self._hist_sum / n_hist
         acc = (rates - self._prev) / dt
         self._prev = rates
+        self._last_acc = acc
         s0 = self.wings["left"]["strips"]
         if not hasattr(self, "_chord2"):
             self._chord2, self._width2 = np.tile(s0.chord, 2), np.tile(s0.width, 2)
@@ -320,7 +389,8 @@ class AeroCoupling:
         # fuselage parasite drag at the CG, against the CG velocity (no moment about the CG)
         Fd = -0.5 * self.tail_p.rho * self.fus_drag_area * float(np.linalg.norm(vB)) * vB
         if self.apply_loads and self.fus_drag_area > 0:
-            mbs.SetLoadParameter(self.lFusDrag, "loadVector", [float(c) for c in Fd])
+            self._fd_last = [float(c) for c in Fd]
+            mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
         # records (state time t)
         rc = self.records
         rc["fuselage_drag_N"].append(float(-Fd[0]))
@@ -336,6 +406,21 @@ class AeroCoupling:
         self.strip_twist_left.append(th[:n] - theta_b)
         if self.record_nodal_forces:  # ~2.4 kB per step: only when asked (Fig. 5)
             self.strip_F_left.append(forces_all["left"])
+
+
+def resample_memory(mem: dict, n_new: int) -> dict:
+    """The coupling memory of another frequency or step (running-mean history of n_old samples over one
+    period) resampled to n_new samples over one period (continuation over a sweep)."""
+    hist = np.asarray(mem["theta_hist"], float)
+    n_old = hist.shape[0]
+    if n_old == n_new:
+        return mem
+    j = int(mem["hist_i"]) % n_old
+    chron = np.concatenate([hist[j:], hist[:j]])          # oldest first
+    s_old = (np.arange(n_old) + 0.5) / n_old
+    s_new = (np.arange(n_new) + 0.5) / n_new
+    new = np.stack([np.interp(s_new, s_old, chron[:, i]) for i in range(hist.shape[1])], 1)
+    return {**mem, "theta_hist": new, "hist_i": 0}
 
 
 def _nodal_areas(X: np.ndarray, T: np.ndarray) -> np.ndarray:

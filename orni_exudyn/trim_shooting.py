@@ -1,0 +1,401 @@
+r"""Trim by shooting: the flapping-locked periodic orbit of level flight and its Floquet
+multipliers (paper Sec. III.A; the method of multiflap, Ducci et al., J. Nonlinear Sci. 2021).
+
+Unknowns ``u = [vx__G, vz__G, q, theta, delta_e]`` at flap phase 0 (CG velocity, m/s; pitch
+rate, rad/s nose up; pitch, rad nose up; tail mean deflection, rad); residuals: periodicity of
+the four slow states over one flapping period and zero mean climb rate over it. One period,
+not several: the orbit is flapping-locked (period T) and a one-period map has the smallest
+nonlinearity per Newton step; a subharmonic orbit would show as a multiplier crossing -1.
+
+The elastic modes of the three FFRF bodies and the coupling's memory ride along
+(Newton-Picard, ``shooting.py``): every flight of one Newton iteration starts from the same
+ride-along state, and an accepted iterate moves it to the end of its base flight. Measured in
+tethered flight (10 Hz, 8.3 m/s): the modal periodicity error falls by 0.5 per period, so each
+iteration settles them by that factor; the search stops only when they are periodic too
+(``tol_elastic``). Newton (``shooting.solve_shooting``) uses forward-difference Jacobians whose
+n + 1 flights run in parallel on ``workers`` processes, chord steps while it converges fast,
+step limits and halving when a residual grows or a trial flight fails.
+
+Floquet stability: from the converged orbit, the base flight and four flights with one slow
+state perturbed run ``floquet_periods`` periods; the slow monodromy is
+``X_K X_{K-1}^{-1}`` (``shooting.reduced_monodromy``: the elastic states have settled on the
+slow manifold by then). Its eigenvalues are the multipliers reported, each with modulus, period,
+damping ratio and a label from its eigenvector in body axes (phugoid-like: speed change larger
+than incidence change; short-period-like: the reverse). ``stable`` = all |mu| < 1. An unstable
+orbit is a result, reported as such.
+
+Finally the orbit is flown ``window_cycles`` periods without restarts (sensors every step) for
+the trim's cycle statistics, time series and figure (the same keys as the time-marching trim).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .errors import InputError
+from .orbit import OrbitState, PeriodMap
+from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
+                       time_to_decay)
+from .vehicle import check_settings
+
+#: name: (default, check, unit, description) -- declared once, as TRIM_SETTINGS
+SHOOTING_SETTINGS = {
+    "warmup_s": (1.0, lambda v: v >= 0, "s", "flight from the hand launch before the first "
+                 "shooting iterate (cold start only): settles the elastic modes"),
+    "max_iterations": (25, lambda v: 1 <= v <= 200 and v == int(v), "1",
+                       "Newton iterations (accepted iterates) before giving up"),
+    "tol_speed_mps": (5e-3, lambda v: v > 0, "m/s", "periodicity of vx and vz over one period"),
+    "tol_pitch_rate_deg_s": (2.0, lambda v: v > 0, "deg/s", "periodicity of the pitch rate"),
+    "tol_pitch_deg": (0.05, lambda v: v > 0, "deg", "periodicity of the pitch"),
+    "tol_climb_mps": (3e-3, lambda v: v > 0, "m/s", "mean climb rate over the period"),
+    "tol_elastic": (0.05, lambda v: v > 0, "1", "periodicity of the modal coordinates and "
+                    "of the modal rates of every body (2-norm of the change / 2-norm)"),
+    "fd_speed_mps": (0.05, lambda v: v > 0, "m/s", "finite-difference step of vx and vz"),
+    "fd_pitch_rate_deg_s": (5.0, lambda v: v > 0, "deg/s", "finite-difference step of q"),
+    "fd_pitch_deg": (0.2, lambda v: v > 0, "deg", "finite-difference step of theta"),
+    "fd_tail_deg": (0.5, lambda v: v > 0, "deg", "finite-difference step of delta_e"),
+    "max_step_speed_mps": (1.5, lambda v: v > 0, "m/s", "largest Newton step of vx, vz"),
+    "max_step_pitch_rate_deg_s": (60.0, lambda v: v > 0, "deg/s", "largest Newton step of q"),
+    "max_step_pitch_deg": (4.0, lambda v: v > 0, "deg", "largest Newton step of theta"),
+    "max_step_tail_deg": (4.0, lambda v: v > 0, "deg", "largest Newton step of delta_e"),
+    "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
+    "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
+    "floquet_periods": (24, lambda v: 2 <= v <= 60 and v == int(v), "periods",
+                        "length of the perturbed flights for the monodromy"),
+    "floquet_scale": (4.0, lambda v: v > 0, "1", "perturbations of the Floquet flights in "
+                      "units of the finite-difference steps (above the flights' noise floor)"),
+    "window_cycles": (10, lambda v: v >= 1 and v == int(v), "cycles",
+                      "periods flown on the orbit for the cycle statistics (paper: 10)"),
+}
+
+SHOOTING_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}
+
+
+def shooting_options(values: dict | None = None) -> dict:
+    o = check_settings(values or {}, SHOOTING_SETTINGS)
+    for k in ("max_iterations", "floquet_periods", "window_cycles"):
+        o[k] = int(o[k])
+    if o["tail_min_deg"] >= o["tail_max_deg"]:
+        raise InputError("tail_min_deg must be below tail_max_deg", "tail_min_deg")
+    return o
+
+
+# ---------------------------------------------------------------------------- evaluations
+_MAPS: dict = {}   # per process: model spec -> PeriodMap (a worker keeps its models)
+
+
+def _period_map(spec: tuple) -> PeriodMap:
+    pm = _MAPS.get(spec)
+    if pm is None:
+        f, veh, la, over = spec
+        if len(_MAPS) > 4:
+            _MAPS.clear()
+        pm = _MAPS[spec] = PeriodMap(f, _thaw(veh), _thaw(la), _thaw(over))
+    return pm
+
+
+def _freeze(d: dict) -> tuple:
+    """A hashable form of a settings dict (nested dicts marked, lists as tuples)."""
+    return tuple(sorted((k, ("__dict__", _freeze(v)) if isinstance(v, dict) else
+                         (tuple(v) if isinstance(v, list) else v)) for k, v in d.items()))
+
+
+def _thaw(t) -> dict:
+    return {k: (_thaw(v[1]) if isinstance(v, tuple) and len(v) == 2 and v[0] == "__dict__"
+                else v) for k, v in t}
+
+
+def _elastic_change(a: OrbitState, b: OrbitState) -> float:
+    worst = 0.0
+    for k, (q0, qt0) in a.modal.items():
+        q1, qt1 = b.modal[k]
+        for x0, x1 in ((q0, q1), (qt0, qt1)):
+            s = max(float(np.linalg.norm(x0)), float(np.linalg.norm(x1)), 1e-12)
+            worst = max(worst, float(np.linalg.norm(x1 - x0)) / s)
+    return worst
+
+
+class _Evaluator:
+    """Runs batches of flights in this process or on a process pool of ``workers``."""
+
+    def __init__(self, workers: int):
+        self.workers = int(workers)
+        self.pool = None
+        if self.workers > 1:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            self.pool = ProcessPoolExecutor(max_workers=self.workers,
+                                            mp_context=mp.get_context("spawn"))
+
+    def map(self, spec, jobs: list) -> list[dict]:
+        """jobs: (state, u, periods) each."""
+        if self.pool is None or len(jobs) == 1:
+            return [_run_task_local(spec, *j) for j in jobs]
+        futs = [self.pool.submit(_run_task_local, spec, *j) for j in jobs]
+        return [fu.result() for fu in futs]
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = None
+
+
+def _run_task_local(spec, state, u, periods):
+    pm = _period_map(spec)
+    out = pm.run(state, y=np.asarray(u[:4], float), tail_angle_deg=math.degrees(u[4]),
+                 periods=periods)
+    if not out["ok"] and str(out["reason"]).startswith("interrupted by the user"):
+        raise KeyboardInterrupt
+    if out["ok"]:
+        out["elastic_change"] = _elastic_change(state, out["end"])
+    return out
+
+
+# ---------------------------------------------------------------------------- labels
+def _labeler(theta0: float, U0: float, T: float):
+    c, s = math.cos(theta0), math.sin(theta0)
+
+    def label(v, mu) -> str:
+        # slow-state eigenvector (vx, vz, q, theta) -> body axes: du/U and d(alpha)
+        du = (c * v[0] + s * v[1]) / U0
+        dw = (-s * v[0] + c * v[1]) / U0          # +z_B up: alpha change = -dw
+        da = abs(dw - v[3])                       # incidence = pitch - flight path angle
+        kind = "phugoid-like" if abs(du) > abs(da) else "short-period-like"
+        if abs(complex(mu).imag) > 1e-9:
+            return kind
+        return ("speed subsidence" if kind == "phugoid-like" else "incidence/pitch subsidence") \
+            + (" (growing)" if abs(mu) > 1 else "") + (" (sign-alternating)"
+                                                         if complex(mu).real < 0 else "")
+    return label
+
+
+# ---------------------------------------------------------------------------- the trim
+def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None = None,
+                  options: dict | None = None, initial_tail_deg: float | None = None,
+                  initial_state: OrbitState | None = None, workers: int = 2,
+                  progress: bool = False, config_overrides: dict | None = None):
+    """Periodic-orbit trim at one frequency. Returns (trim dict, FlightResult or None,
+    OrbitState or None: the orbit at flap phase 0, for continuation).
+
+    ``initial_state``: an orbit of a neighbouring frequency (sweep continuation; its slow states
+    and delta_e are the first iterate); otherwise a warm-up flight of ``warmup_s`` from the hand
+    launch at ``initial_tail_deg`` (default ``trim.default_initial_tail``)."""
+    from .trim import TRIM_FREQ_RANGE, default_initial_tail
+    from .wingmodel import versions
+
+    if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
+            TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
+        raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
+                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+    o = shooting_options(options)
+    vehicle = dict(vehicle or {})
+    if "tail_angle_deg" in vehicle:
+        raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
+                         "tail_angle_deg")
+    launch = {**SHOOTING_LAUNCH_DEFAULTS, **(launch or {})}
+    over = dict(config_overrides or {})
+    wall0 = time.perf_counter()
+    spec = (float(frequency_hz), _freeze(vehicle), _freeze(launch), _freeze(over))
+    pm = _period_map(spec)
+    T = pm.T
+    if initial_state is not None:
+        d0 = initial_state.tail_angle_deg if initial_tail_deg is None else initial_tail_deg
+        ride = initial_state.copy()
+        ride.frequency_hz = pm.frequency_hz
+        warm = "continuation"
+    else:
+        d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
+        if not (o["tail_min_deg"] <= d0 <= o["tail_max_deg"]):
+            raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
+                             f"{o['tail_max_deg']:g}]", "initial_tail_deg")
+        try:
+            ride = pm.warmup(o["warmup_s"], d0)
+        except RuntimeError as e:
+            return _failed(frequency_hz, str(e), o, launch, wall0), None, None
+        ride.tail_angle_deg = d0
+        warm = f"warm-up flight of {o['warmup_s']:g} s from the hand launch"
+    p_start = np.array([0.0, 0.0, float(launch["initial_altitude"])])
+    ride.p_CG__G = p_start.copy()
+    u0 = np.concatenate([ride.y, [math.radians(d0)]])
+    d2r = math.radians
+    fd = np.array([o["fd_speed_mps"], o["fd_speed_mps"], d2r(o["fd_pitch_rate_deg_s"]),
+                   d2r(o["fd_pitch_deg"]), d2r(o["fd_tail_deg"])])
+    tol = np.array([o["tol_speed_mps"], o["tol_speed_mps"], d2r(o["tol_pitch_rate_deg_s"]),
+                    d2r(o["tol_pitch_deg"]), o["tol_climb_mps"]])
+    max_step = np.array([o["max_step_speed_mps"], o["max_step_speed_mps"],
+                         d2r(o["max_step_pitch_rate_deg_s"]), d2r(o["max_step_pitch_deg"]),
+                         d2r(o["max_step_tail_deg"])])
+    lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
+    upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
+    ev = _Evaluator(workers)
+    box = {"ride": ride}
+    log = []
+
+    def evaluate(us):
+        outs = ev.map(spec, [(box["ride"], u, 1) for u in us])
+        res = []
+        for u, out in zip(us, outs):
+            if not out["ok"]:
+                res.append((None, out["reason"]))
+                continue
+            yT = out["y_periods"][-1]
+            r = np.concatenate([yT - u[:4], [out["climb_mps"]]])
+            res.append((r, out))
+        return res
+
+    def on_accept(out):
+        end = out["end"]
+        end.p_CG__G = p_start.copy()
+        end.tail_angle_deg = box["ride"].tail_angle_deg
+        box["ride"] = end
+        box["elastic"] = out["elastic_change"]
+
+    def accept(out):
+        return out["elastic_change"] <= o["tol_elastic"]
+
+    def logger(rec):
+        rec = dict(rec)
+        if "u" in rec:
+            u = rec["u"]
+            rec["tail_angle_deg"] = math.degrees(u[4])
+            rec["pitch_deg"] = math.degrees(u[3])
+        log.append(rec)
+        if progress:
+            print(f"  shooting {frequency_hz:g} Hz it {rec['iteration']}: |R|/tol = "
+                  f"{rec.get('residual_norm', float('nan')):.3g}, delta_e "
+                  f"{rec['tail_angle_deg']:.3f} deg, {rec['evaluations']} flights"
+                  f"{' (rejected)' if rec.get('rejected') else ''}"
+                  f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", flush=True)
+
+    try:
+        try:
+            sol = solve_shooting(evaluate, u0, fd, tol, max_step, u_scale=max_step,
+                                 lower=lower, upper=upper, max_iterations=o["max_iterations"],
+                                 on_accept=on_accept, accept=accept, log=logger)
+        except ShootingFailure as e:
+            ev.close()
+            return _failed(frequency_hz, str(e), o, launch, wall0, log), None, None
+        u = sol["u"]
+        # the ride-along state has moved to the end of the accepted base flight: the orbit
+        orbit = box["ride"].copy()
+        orbit.y = np.asarray(u[:4], float).copy()
+        orbit.tail_angle_deg = math.degrees(u[4])
+        floq = None
+        if sol["converged"]:
+            floq = _floquet(ev, spec, orbit, u, fd, o, T)
+    finally:
+        ev.close()
+    # the orbit flown without restarts, sensors every step: statistics and figure
+    fl = pm.run(orbit, y=u[:4], tail_angle_deg=math.degrees(u[4]),
+                periods=o["window_cycles"], record=True)
+    res = fl.get("result")
+    s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
+    s["versions"] = versions()
+    return s, res, (orbit if sol["converged"] else None)
+
+
+def _floquet(ev, spec, orbit, u, fd, o, T) -> dict:
+    K = o["floquet_periods"]
+    h = o["floquet_scale"] * fd
+    jobs = [(orbit, u, K)] + [(orbit, u + h[i] * np.eye(5)[i], K) for i in range(4)]
+    outs = ev.map(spec, jobs)
+    bad = [x["reason"] for x in outs if not x["ok"]]
+    if bad:
+        return {"error": f"a perturbed flight failed: {bad[0]}"}
+    Yb = outs[0]["y_periods"]
+    Yp = np.stack([x["y_periods"] for x in outs[1:]])
+    red = reduced_monodromy(Yb, Yp, first_period=1)
+    red2 = reduced_monodromy(Yb, Yp, first_period=2)
+    theta0, U0 = float(u[3]), float(math.hypot(u[0], u[1]))
+    modes = floquet_modes(red["M"], T, _labeler(theta0, U0, T))
+    other = floquet_modes(red2["M"], T)
+    first = floquet_modes(red["M_first"], T)
+    change = max(abs(complex(*a["multiplier"]) - complex(*b["multiplier"]))
+                 for a, b in zip(modes, other))
+    return {"modes": modes, "M": red["M"], "change_first_period_2": change,
+            "fit_residual": red["fit_residual"],
+            "first_period_multipliers": [m["multiplier"] for m in first], "periods": K}
+
+
+def _failed(f, reason, o, launch, wall0, log=None) -> dict:
+    return {"frequency_hz": float(f), "method": "shooting", "converged": False,
+            "reason": reason, "tail_angle_deg": float("nan"), "stable": None,
+            "floquet_multipliers": [], "floquet_modes": [], "newton_iterations": 0,
+            "residual_norm": None, "search": log or [], "options": o, "launch": launch,
+            "wall_time_s": time.perf_counter() - wall0, "window_cycles": o["window_cycles"]}
+
+
+def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict:
+    out = {"frequency_hz": float(f), "method": "shooting", "converged": bool(sol["converged"])}
+    reason = sol["reason"]
+    if sol["converged"] and floq is not None and "error" in floq:
+        reason += f"; Floquet multipliers not available ({floq['error']})"
+    out["reason"] = reason
+    out["tail_angle_deg"] = math.degrees(float(u[4]))
+    out["orbit_phase0"] = {"vx_mps": float(u[0]), "vz_mps": float(u[1]),
+                           "pitch_rate_deg_s": math.degrees(float(u[2])),
+                           "pitch_deg": math.degrees(float(u[3]))}
+    res = fl.get("result")
+    n = o["window_cycles"]
+    if res is not None:
+        for name, key in (("vx_mps", "speed_mps"), ("pitch_deg", "pitch_deg")):
+            s = res.stats(name, n)
+            out[f"mean_{key}"] = s["mean"]
+            if key == "pitch_deg":
+                out["rms_pitch_deg"] = s["rms"]
+                out["p2p_pitch_deg"] = s["p2p"]
+            else:
+                out["p2p_speed_mps"] = s["p2p"]
+        z = res["z_m"]
+        out["mean_climb_rate_mps"] = float((z[-1] - z[0]) / (res.t[-1] - res.t[0]))
+        out["p2p_tail_tip_m"] = res.stats("tail_tip_dz_m", n)["p2p"]
+        out["p2p_tail_angle_deg"] = res.stats("tail_elastic_angle_deg", n)["p2p"]
+        out["mean_tail_elastic_angle_deg"] = res.stats("tail_elastic_angle_deg", n)["mean"]
+        out["rms_pitch_rate_deg_s"] = res.stats("pitch_rate_deg_s", n)["rms"]
+        out["mean_flapping_power_W"] = res.stats("flapping_power_W", n)["mean"]
+        # drift of the per-cycle means over the flight on the orbit (continuous, no restarts)
+        from .trim import cycle_table
+
+        cyc = cycle_table(res.t, res["x_m"], res["z_m"], res["pitch_deg"], res.cycle_starts)
+        if len(cyc["t0"]) >= 2:
+            out["orbit_drift"] = {"speed_mps": float(cyc["speed"][-1] - cyc["speed"][0]),
+                                  "climb_mps": float(cyc["climb"][-1] - cyc["climb"][0]),
+                                  "pitch_deg": float(cyc["pitch"][-1] - cyc["pitch"][0]),
+                                  "cycles": int(len(cyc["t0"]))}
+    else:
+        out["reason"] += f"; the flight on the orbit stopped: {fl.get('reason')}"
+    out["newton_iterations"] = int(sol["iterations"])
+    out["flights"] = int(sol["evaluations"])
+    out["residual_norm"] = sol["residual_norm"]
+    out["residual"] = None if sol["r"] is None else [float(x) for x in sol["r"]]
+    out["elastic_periodicity"] = None if sol.get("aux") is None else float(
+        sol["aux"]["elastic_change"])
+    if floq is not None and "modes" in floq:
+        modes = floq["modes"]
+        out["floquet_multipliers"] = [m["multiplier"] for m in modes]
+        out["floquet_modes"] = [{"modulus": m["modulus"], "period_s": m["period_s"],
+                                 "damping_ratio": m["damping_ratio"], "label": m["label"],
+                                 "multiplier": m["multiplier"]} for m in modes]
+        out["stable"] = bool(max(m["modulus"] for m in modes) < 1.0)
+        out["floquet_convergence"] = {"periods": floq["periods"],
+                                      "fit_residual": floq["fit_residual"],
+                                      "change_if_fit_from_period_2":
+                                          floq["change_first_period_2"],
+                                      "first_period_multipliers":
+                                          floq["first_period_multipliers"]}
+        out["decay_time_5pct_s"] = time_to_decay(modes, 0.05)
+    else:
+        out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
+    out["cycles_simulated"] = int(sol["evaluations"] + (5 * o["floquet_periods"] if floq else 0)
+                                  + n)
+    out["simulated_time_s"] = out["cycles_simulated"] * T
+    out["wall_time_s"] = time.perf_counter() - wall0
+    out["window_cycles"] = n
+    out["start"] = warm
+    out["search"] = log
+    out["options"] = o
+    out["launch"] = launch
+    return out
