@@ -145,24 +145,42 @@ def _trim_options(args) -> dict:
 
 def _print_trim(s: dict) -> None:
     state = "converged" if s["converged"] else f"NOT converged ({s['reason']})"
-    print(f"trim at {s['frequency_hz']:g} Hz: {state}")
+    print(f"trim at {s['frequency_hz']:g} Hz ({s.get('method', 'time')}): {state}")
     for k in ("tail_angle_deg", "mean_speed_mps", "mean_pitch_deg", "rms_pitch_deg",
               "p2p_pitch_deg", "mean_climb_rate_mps", "p2p_tail_tip_m", "cycles_simulated",
               "wall_time_s"):
-        print(f"  {k:24s} {s[k]: .5g}")
+        if isinstance(s.get(k), (int, float)):
+            print(f"  {k:24s} {s[k]: .5g}")
+    if s.get("floquet_modes"):
+        print(f"  Floquet multipliers (stable: {s['stable']}):")
+        for m in s["floquet_modes"]:
+            re_, im_ = m["multiplier"]
+            print(f"    {re_:+.4f}{im_:+.4f}i  |mu| {m['modulus']:.4f}  period "
+                  f"{m['period_s']:.3g} s  damping {m['damping_ratio']:+.3f}  {m['label']}")
 
 
 def _trim(args) -> int:
     return _run_trim(args.frequency, _launch_args(args), _trim_options(args), args.initial_tail,
-                     args.out, args.json)
+                     args.out, args.json, method=args.method, workers=args.workers)
 
 
-def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool) -> int:
+def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool,
+              method: str = "time", workers: int = 2) -> int:
     from .trim import trim, write_trim
 
-    s, res = trim(f, launch=launch, options=options, initial_tail_deg=initial_tail,
-                  progress=not as_json)
-    if out:
+    if method == "shooting":
+        from .trim_shooting import shooting_trim
+
+        if options:
+            raise InputError("--max-time applies to the time-marching trim only",
+                             "--max-time")
+        s, res, _ = shooting_trim(f, launch=launch, initial_tail_deg=initial_tail,
+                                  workers=workers, progress=not as_json)
+    else:
+        s, res = trim(f, launch=launch, options=options, initial_tail_deg=initial_tail,
+                      progress=not as_json)
+        s["method"] = "time"
+    if out and res is not None:
         s["files"] = write_trim(out, s, res)
     if as_json:
         print(json.dumps({k: v for k, v in s.items() if k not in ("options",)}, indent=1,
@@ -184,8 +202,11 @@ def _sweep(args) -> int:
     out = args.out
     pts = []
     try:
+        if args.method == "shooting" and args.max_time is not None:
+            raise InputError("--max-time applies to the time-marching trim only",
+                             "--max-time")
         pts = sweep(freqs, workers=args.workers, out_dir=out, launch=_launch_args(args),
-                    options=_trim_options(args), progress=not args.json)
+                    options=_trim_options(args), progress=not args.json, method=args.method)
     finally:
         if out and pts:
             files = write_sweep(out, pts)
@@ -197,10 +218,15 @@ def _sweep(args) -> int:
                           for p in pts], indent=1, default=str))
     else:
         for p in pts:
+            if "mean_speed_mps" not in p:
+                print(f"  {p['frequency_hz']:6.2f} Hz  NO  {p['reason']}")
+                continue
+            st = p.get("stable")
             print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}"
                   f" delta_e {p['tail_angle_deg']:7.2f} deg  U {p['mean_speed_mps']:5.2f} m/s"
                   f"  pitch {p['mean_pitch_deg']:6.2f} deg  p2p {p['p2p_pitch_deg']:5.2f} deg"
-                  f"  climb {p['mean_climb_rate_mps']:+.4f} m/s")
+                  f"  climb {p['mean_climb_rate_mps']:+.4f} m/s"
+                  + ("" if st is None else f"  {'stable' if st else 'UNSTABLE'}"))
     bad = [p for p in pts if not p["converged"]]
     if bad:
         names = ", ".join(f"{p['frequency_hz']:g}" for p in bad)
@@ -265,14 +291,23 @@ def _parser() -> argparse.ArgumentParser:
     _add_launch_options(tr)
     tr.add_argument("--initial-tail", type=_num, default=None,
                     help="first guess of the tail angle delta_e (deg)")
-    tr.add_argument("--max-time", type=_num, default=None, help="simulated-time limit (s)")
+    tr.add_argument("--max-time", type=_num, default=None,
+                    help="simulated-time limit of the time-marching search (s)")
+    tr.add_argument("--method", choices=("shooting", "time"), default="shooting",
+                    help="shooting: periodic orbit by Newton + Floquet multipliers (default); "
+                    "time: in-flight secant search waiting for the cycle means to settle")
+    tr.add_argument("--workers", type=_positive_int, default=2,
+                    help="processes for the shooting Jacobian flights")
     tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
     sw = sub.add_parser("sweep", help="trims over a frequency range (Figs. 9-12)")
     sw.add_argument("--frequencies", required=True, help="start:stop:step or f1,f2,...")
     sw.add_argument("--workers", type=_positive_int, default=2, help="parallel processes")
     _add_launch_options(sw)
-    sw.add_argument("--max-time", type=_num, default=None, help="simulated-time limit per trim (s)")
+    sw.add_argument("--max-time", type=_num, default=None,
+                    help="simulated-time limit per time-marching trim (s)")
+    sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
+                    help="trim method of every point (see trim --help)")
     sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
                     "(a rerun resumes from the saved points)")
     sw.add_argument("--json", action="store_true", help="print the list of trim objects")

@@ -99,7 +99,7 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
-def sweep_key(launch: dict, vehicle: dict, options: dict) -> str:
+def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time") -> str:
     """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
     included), the designs' content hashes, the library versions and the source hash."""
     from .design import load_design
@@ -109,7 +109,13 @@ def sweep_key(launch: dict, vehicle: dict, options: dict) -> str:
 
     launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
     vehicle = check_settings(vehicle, VEHICLE_SETTINGS)
-    blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": trim_options(options),
+    if method == "shooting":
+        from .trim_shooting import shooting_options
+
+        opts = shooting_options(options)
+    else:
+        opts = trim_options(options)
+    blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": opts, "method": method,
                        "source": _source_hash(),
                        "designs": [load_design(n).content_hash() for n in
                                    ("main_wing", "tail_wing")],
@@ -195,14 +201,72 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
     return out
 
 
+def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options: dict,
+                       out_dir, key: str, workers: int, progress: bool = False) -> list[dict]:
+    """Shooting trims of the sorted frequencies in order, each from its neighbour's orbit
+    (continuation with a linear predictor from the last two orbits); the Jacobian flights of
+    every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
+    the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
+    from .trim_shooting import shooting_trim
+
+    out, orbits = [], []          # orbits: (f, OrbitState) of the last converged points
+    seed = None
+    for f in freqs:
+        got = load_point(out_dir, f, key) if out_dir else None
+        if got is None:
+            la, d0, st = dict(launch), None, None
+            if orbits:
+                st = orbits[-1][1].copy()
+                if len(orbits) >= 2:      # linear predictor in f of the slow states and delta_e
+                    (f1, a), (f2, b) = orbits[-2], orbits[-1]
+                    w = (f - f2) / (f2 - f1)
+                    st.y = b.y + w * (b.y - a.y)
+                    st.tail_angle_deg = b.tail_angle_deg + w * (b.tail_angle_deg
+                                                                - a.tail_angle_deg)
+            elif seed is not None:
+                la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
+                           "initial_pitch_deg": seed["mean_pitch_deg"]})
+                d0 = seed["tail_angle_deg"]
+            summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
+                                                options=options, initial_tail_deg=d0,
+                                                initial_state=st, workers=workers,
+                                                progress=progress)
+            summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
+                                               (seed["frequency_hz"] if seed else None))
+            if out_dir and res is not None:
+                _save_point(out_dir, f, key, summary, res)
+            got = summary
+            if orbit is not None:
+                orbits = (orbits + [(f, orbit)])[-2:]
+            else:
+                orbits = []
+            if progress:
+                print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}, "
+                      f"delta_e {got['tail_angle_deg']:.2f} deg, stable {got.get('stable')},"
+                      f" wall {got['wall_time_s']:.0f} s", flush=True)
+        out.append(got)
+        if got["converged"]:
+            seed = got
+    return out
+
+
 def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,
           out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
-          options: dict | None = None, progress: bool = False) -> list[dict]:
+          options: dict | None = None, progress: bool = False,
+          method: str = "time") -> list[dict]:
     """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
-    ``workers`` processes (``workers=1`` and no executor: in this process)."""
+    ``workers`` processes (``workers=1`` and no executor: in this process).
+
+    ``method='shooting'``: one continuation over all frequencies in order, each point's
+    Jacobian flights on ``workers`` processes (``run_shooting_sweep``); ``executor`` unused."""
     launch, vehicle, options = dict(launch or {}), dict(vehicle or {}), dict(options or {})
-    key = sweep_key(launch, vehicle, options)
+    if method not in ("time", "shooting"):
+        raise InputError(f"unknown trim method {method!r} (choose time or shooting)", "method")
+    key = sweep_key(launch, vehicle, options, method)
+    if method == "shooting":
+        return run_shooting_sweep(sorted(freqs), launch, vehicle, options, out_dir, key,
+                                  workers, progress)
     parts = chains(sorted(freqs), workers)
     if executor is None and workers <= 1:
         results = [run_chain(c, launch, vehicle, options, out_dir, key, None, progress)

@@ -87,6 +87,7 @@ def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monke
     calls = []
     monkeypatch.setattr(sw, "trim", _fake_trim(calls))
     rc = main(["sweep", "--frequencies", "8:10:1", "--workers", "1", "--json",
+               "--method", "time",
                "--out", str(tmp_path)])
     out, err = capsys.readouterr()
     assert rc == 2

@@ -19,7 +19,7 @@ KEYS = ("frequency_hz", "converged", "reason", "tail_angle_deg", "mean_speed_mps
 
 def test_cli_trim_that_does_not_settle_reports_not_converged():
     p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "trim", "--frequency", "12",
-                        "--max-time", "6", "--json"], capture_output=True, text=True)
+                        "--method", "time", "--max-time", "6", "--json"], capture_output=True, text=True)
     assert p.returncode == 2, p.stderr
     s = json.loads(p.stdout)          # the whole stdout is one JSON object
     for k in KEYS:
