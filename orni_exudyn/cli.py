@@ -152,7 +152,7 @@ def _print_trim(s: dict) -> None:
         if isinstance(s.get(k), (int, float)):
             print(f"  {k:24s} {s[k]: .5g}")
     if s.get("floquet_modes"):
-        print(f"  Floquet multipliers (stable: {s['stable']}):")
+        print(f"  Floquet multipliers (stable: {s['stable']}; {s.get('stability_verdict')}):")
         for m in s["floquet_modes"]:
             re_, im_ = m["multiplier"]
             print(f"    {re_:+.4f}{im_:+.4f}i  |mu| {m['modulus']:.4f}  period "

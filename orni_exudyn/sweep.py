@@ -201,53 +201,66 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
     return out
 
 
+#: the shooting sweep starts at the frequency nearest to this one (the paper's 12 Hz trim,
+#: where the cold-start guess of delta_e is calibrated) and continues down, then up from it
+SHOOTING_START_HZ = 12.0
+
+
 def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options: dict,
                        out_dir, key: str, workers: int, progress: bool = False) -> list[dict]:
-    """Shooting trims of the sorted frequencies in order, each from its neighbour's orbit
-    (continuation with a linear predictor from the last two orbits); the Jacobian flights of
+    """Shooting trims of the frequencies by continuation: from the frequency nearest
+    ``SHOOTING_START_HZ`` down to the lowest, then from it up to the highest, each point from its
+    neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
     every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
     the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
     from .trim_shooting import shooting_trim
 
-    out, orbits = [], []          # orbits: (f, OrbitState) of the last converged points
-    seed = None
-    for f in freqs:
-        got = load_point(out_dir, f, key) if out_dir else None
-        if got is None:
-            la, d0, st = dict(launch), None, None
-            if orbits:
-                st = orbits[-1][1].copy()
-                if len(orbits) >= 2:      # linear predictor in f of the slow states and delta_e
-                    (f1, a), (f2, b) = orbits[-2], orbits[-1]
-                    w = (f - f2) / (f2 - f1)
-                    st.y = b.y + w * (b.y - a.y)
-                    st.tail_angle_deg = b.tail_angle_deg + w * (b.tail_angle_deg
-                                                                - a.tail_angle_deg)
-            elif seed is not None:
-                la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
-                           "initial_pitch_deg": seed["mean_pitch_deg"]})
-                d0 = seed["tail_angle_deg"]
-            summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
-                                                options=options, initial_tail_deg=d0,
-                                                initial_state=st, workers=workers,
-                                                progress=progress)
-            summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
-                                               (seed["frequency_hz"] if seed else None))
-            if out_dir and res is not None:
-                _save_point(out_dir, f, key, summary, res)
-            got = summary
-            if orbit is not None:
-                orbits = (orbits + [(f, orbit)])[-2:]
-            else:
-                orbits = []
-            if progress:
-                print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}, "
-                      f"delta_e {got['tail_angle_deg']:.2f} deg, stable {got.get('stable')},"
-                      f" wall {got['wall_time_s']:.0f} s", flush=True)
-        out.append(got)
-        if got["converged"]:
-            seed = got
-    return out
+    fs = sorted(freqs)
+    c = min(range(len(fs)), key=lambda i: abs(fs[i] - SHOOTING_START_HZ))
+    branches = [fs[c::-1], fs[c + 1:]]
+    done: dict = {}
+    start_orbits: list = []
+    for b_i, branch in enumerate(branches):
+        orbits = list(start_orbits) if b_i else []
+        seed = done.get(fs[c]) if b_i else None
+        if seed is not None and not seed.get("converged"):
+            seed = None
+        for f in branch:
+            got = load_point(out_dir, f, key) if out_dir else None
+            if got is None:
+                la, d0, st = dict(launch), None, None
+                if orbits:
+                    st = orbits[-1][1].copy()
+                    if len(orbits) >= 2:   # linear predictor in f of the slow states, delta_e
+                        (f1, a), (f2, bb) = orbits[-2], orbits[-1]
+                        w = (f - f2) / (f2 - f1)
+                        st.y = bb.y + w * (bb.y - a.y)
+                        st.tail_angle_deg = bb.tail_angle_deg + w * (bb.tail_angle_deg
+                                                                     - a.tail_angle_deg)
+                elif seed is not None:
+                    la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
+                               "initial_pitch_deg": seed["mean_pitch_deg"]})
+                    d0 = seed["tail_angle_deg"]
+                summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
+                                                    options=options, initial_tail_deg=d0,
+                                                    initial_state=st, workers=workers,
+                                                    progress=progress)
+                summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
+                                                   (seed["frequency_hz"] if seed else None))
+                if out_dir and res is not None:
+                    _save_point(out_dir, f, key, summary, res)
+                got = summary
+                orbits = (orbits + [(f, orbit)])[-2:] if orbit is not None else []
+                if f == fs[c]:
+                    start_orbits = list(orbits)
+                if progress:
+                    print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}"
+                          f", delta_e {got['tail_angle_deg']:.2f} deg, stable "
+                          f"{got.get('stable')}, wall {got['wall_time_s']:.0f} s", flush=True)
+            done[f] = got
+            if got["converged"]:
+                seed = got
+    return [done[f] for f in fs]
 
 
 def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,

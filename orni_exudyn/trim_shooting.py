@@ -16,13 +16,23 @@ iteration settles them by that factor; the search stops only when they are perio
 n + 1 flights run in parallel on ``workers`` processes, chord steps while it converges fast,
 step limits and halving when a residual grows or a trial flight fails.
 
-Floquet stability: from the converged orbit, the base flight and four flights with one slow
-state perturbed run ``floquet_periods`` periods; the slow monodromy is
-``X_K X_{K-1}^{-1}`` (``shooting.reduced_monodromy``: the elastic states have settled on the
-slow manifold by then). Its eigenvalues are the multipliers reported, each with modulus, period,
-damping ratio and a label from its eigenvector in body axes (phugoid-like: speed change larger
-than incidence change; short-period-like: the reverse). ``stable`` = all |mu| < 1. An unstable
-orbit is a result, reported as such.
+Floquet stability: from the converged orbit, eight flights with one slow state perturbed by
++-h run ``floquet_periods`` periods; the central differences X_k of their slow states after k
+periods give the slow monodromy as the least-squares fit of ``X_{k+1} = M X_k`` over the
+periods after the first ``floquet_skip_periods`` (``shooting.reduced_monodromy``: by then the
+elastic states have settled on the slow manifold). Central, not forward, differences: at
+perturbations above the flights' noise floor (~1e-3 m/s per period: the strips' hard
+attached/separated switch moves by whole time steps) the forward difference is biased by the
+nonlinearity. Measured at 12 Hz on the default vehicle, phugoid |mu| per period: forward
+0.978-0.991; central 1.000-1.020 at perturbations 0.1 m/s, 10 deg/s, 0.4 deg and 1.006-1.026
+at twice that, with the fit window 8-24 periods. The moduli differ by up to ~0.01-0.02 with
+the window, so each trim reports ``modulus_resolution`` (the change when the fit uses only the
+first half of the window) and a ``stability_verdict``: stable / unstable when |mu| is farther
+from 1 than that, else "neutral within the resolution". The eigenvalues of M are the
+multipliers, each with modulus, period, damping ratio and a label from its eigenvector in body
+axes (phugoid-like: speed change larger than incidence change; short-period-like: the
+reverse). ``stable`` = all |mu| < 1 (best estimate). An unstable orbit is a result, reported as
+such.
 
 Finally the orbit is flown ``window_cycles`` periods without restarts (sensors every step) for
 the trim's cycle statistics, time series and figure (the same keys as the time-marching trim).
@@ -62,9 +72,11 @@ SHOOTING_SETTINGS = {
     "max_step_tail_deg": (4.0, lambda v: v > 0, "deg", "largest Newton step of delta_e"),
     "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
     "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
-    "floquet_periods": (24, lambda v: 2 <= v <= 60 and v == int(v), "periods",
+    "floquet_periods": (16, lambda v: 2 <= v <= 60 and v == int(v), "periods",
                         "length of the perturbed flights for the monodromy"),
-    "floquet_scale": (4.0, lambda v: v > 0, "1", "perturbations of the Floquet flights in "
+    "floquet_skip_periods": (2, lambda v: 0 <= v <= 20 and v == int(v), "periods",
+                             "periods skipped before the monodromy fit (elastic settling)"),
+    "floquet_scale": (2.0, lambda v: v > 0, "1", "perturbations of the Floquet flights in "
                       "units of the finite-difference steps (above the flights' noise floor)"),
     "window_cycles": (10, lambda v: v >= 1 and v == int(v), "cycles",
                       "periods flown on the orbit for the cycle statistics (paper: 10)"),
@@ -75,10 +87,13 @@ SHOOTING_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}
 
 def shooting_options(values: dict | None = None) -> dict:
     o = check_settings(values or {}, SHOOTING_SETTINGS)
-    for k in ("max_iterations", "floquet_periods", "window_cycles"):
+    for k in ("max_iterations", "floquet_periods", "floquet_skip_periods", "window_cycles"):
         o[k] = int(o[k])
     if o["tail_min_deg"] >= o["tail_max_deg"]:
         raise InputError("tail_min_deg must be below tail_max_deg", "tail_min_deg")
+    if o["floquet_skip_periods"] > o["floquet_periods"] - 2:
+        raise InputError("must leave at least 2 periods for the fit (floquet_periods)",
+                         "floquet_skip_periods")
     return o
 
 
@@ -298,24 +313,32 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
 
 
 def _floquet(ev, spec, orbit, u, fd, o, T) -> dict:
+    """Slow monodromy by central differences: 8 flights of ``floquet_periods`` periods with
+    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step). Central
+    differences remove the first-order nonlinearity, which at these amplitudes biases the
+    phugoid multiplier by ~0.02 (measured at 12 Hz: forward 0.986-0.991, central 1.006-1.011)."""
     K = o["floquet_periods"]
     h = o["floquet_scale"] * fd
-    jobs = [(orbit, u, K)] + [(orbit, u + h[i] * np.eye(5)[i], K) for i in range(4)]
+    jobs = [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
     outs = ev.map(spec, jobs)
     bad = [x["reason"] for x in outs if not x["ok"]]
     if bad:
         return {"error": f"a perturbed flight failed: {bad[0]}"}
-    Yb = outs[0]["y_periods"]
-    Yp = np.stack([x["y_periods"] for x in outs[1:]])
-    red = reduced_monodromy(Yb, Yp, first_period=1)
-    red2 = reduced_monodromy(Yb, Yp, first_period=2)
+    Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
+                   for i in range(4)])
+    Yb = np.zeros_like(Yp[0])
+    k0 = o["floquet_skip_periods"]
+    red = reduced_monodromy(Yb, Yp, first_period=k0)
+    # resolution: the same fit on the first half of the window only
+    K2 = max(k0 + 2, (K + k0) // 2)
+    half = reduced_monodromy(Yb[:K2 + 1], Yp[:, :K2 + 1], first_period=k0)
     theta0, U0 = float(u[3]), float(math.hypot(u[0], u[1]))
     modes = floquet_modes(red["M"], T, _labeler(theta0, U0, T))
-    other = floquet_modes(red2["M"], T)
+    other = floquet_modes(half["M"], T)
     first = floquet_modes(red["M_first"], T)
-    change = max(abs(complex(*a["multiplier"]) - complex(*b["multiplier"]))
-                 for a, b in zip(modes, other))
-    return {"modes": modes, "M": red["M"], "change_first_period_2": change,
+    res_mod = max(abs(a["modulus"] - b["modulus"]) for a, b in zip(modes, other))
+    return {"modes": modes, "M": red["M"], "modulus_resolution": res_mod,
+            "half_window_moduli": [m["modulus"] for m in other],
             "fit_residual": red["fit_residual"],
             "first_period_multipliers": [m["multiplier"] for m in first], "periods": K}
 
@@ -379,17 +402,23 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
         out["floquet_modes"] = [{"modulus": m["modulus"], "period_s": m["period_s"],
                                  "damping_ratio": m["damping_ratio"], "label": m["label"],
                                  "multiplier": m["multiplier"]} for m in modes]
-        out["stable"] = bool(max(m["modulus"] for m in modes) < 1.0)
+        mx = max(m["modulus"] for m in modes)
+        out["stable"] = bool(mx < 1.0)
+        res_ = floq["modulus_resolution"]
+        out["stability_margin"] = 1.0 - mx
+        out["stability_verdict"] = ("stable" if mx + res_ < 1.0 else "unstable"
+                                    if mx - res_ > 1.0 else
+                                    f"neutral within the resolution (|mu| {mx:.4f} +- {res_:.4f})")
         out["floquet_convergence"] = {"periods": floq["periods"],
                                       "fit_residual": floq["fit_residual"],
-                                      "change_if_fit_from_period_2":
-                                          floq["change_first_period_2"],
+                                      "modulus_resolution": res_,
+                                      "half_window_moduli": floq["half_window_moduli"],
                                       "first_period_multipliers":
                                           floq["first_period_multipliers"]}
         out["decay_time_5pct_s"] = time_to_decay(modes, 0.05)
     else:
         out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
-    out["cycles_simulated"] = int(sol["evaluations"] + (5 * o["floquet_periods"] if floq else 0)
+    out["cycles_simulated"] = int(sol["evaluations"] + (8 * o["floquet_periods"] if floq else 0)
                                   + n)
     out["simulated_time_s"] = out["cycles_simulated"] * T
     out["wall_time_s"] = time.perf_counter() - wall0

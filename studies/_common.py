@@ -10,6 +10,8 @@ def sweep_args(description: str) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--frequencies", default=PAPER_SWEEP, help="start:stop:step or f1,f2,...")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--method", choices=("shooting", "time"), default="shooting",
+                    help="trim method of every point (orni-exudyn trim --help)")
     ap.add_argument("--sweep-dir", default=SWEEP_DIR,
                     help="saved trim points (shared by Figs. 8-12; a rerun resumes)")
     return ap.parse_args()
@@ -20,7 +22,7 @@ def run_sweep(a):
     from orni_exudyn.sweep import parse_frequencies, sweep, write_sweep
 
     pts = sweep(parse_frequencies(a.frequencies), workers=a.workers, out_dir=a.sweep_dir,
-                progress=True)
+                progress=True, method=getattr(a, "method", "shooting"))
     files = write_sweep(a.sweep_dir, pts, figures=False)
     return pts, files, Path(a.sweep_dir)
 

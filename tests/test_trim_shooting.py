@@ -1,0 +1,35 @@
+"""The shooting trim of issue #11 on the coupled vehicle at 12 Hz (default vehicle, cold start).
+
+One CLI run (~1 min on 2 workers): the periodic orbit must be found, be level and periodic when
+flown without restarts, carry its Floquet multipliers and stability, and have the magnitudes
+of an 80 g ornithopter. The tolerances are the time-marching trim's own criteria (Eq. 15:
+0.02 m/s, 0.2 deg; level: 0.01 m/s), which the orbit must meet over its 10 cycles."""
+import json
+import math
+import subprocess
+import sys
+
+
+def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers():
+    p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "trim", "--frequency", "12",
+                        "--method", "shooting", "--json"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads(p.stdout)
+    assert s["method"] == "shooting" and s["converged"] is True
+    assert s["residual_norm"] <= 1.0
+    assert abs(s["mean_climb_rate_mps"]) <= 0.01
+    d = s["orbit_drift"]
+    assert abs(d["speed_mps"]) <= 0.02 and abs(d["pitch_deg"]) <= 0.2
+    assert abs(d["climb_mps"]) <= 0.01
+    mu = s["floquet_multipliers"]
+    assert len(mu) == 4 and all(len(m) == 2 for m in mu)
+    assert s["stable"] == all(math.hypot(*m) < 1.0 for m in mu)
+    for m in s["floquet_modes"]:
+        assert m["label"] and m["modulus"] >= 0
+    # complex multipliers come in conjugate pairs
+    assert sorted(round(m[1], 9) for m in mu) == sorted(round(-m[1], 9) for m in mu)
+    # magnitudes: a few m/s, a few watts, a tail angle inside its range
+    assert 2.0 < s["mean_speed_mps"] < 12.0
+    assert 0.5 < s["mean_flapping_power_W"] < 30.0
+    assert -45.0 < s["tail_angle_deg"] < 45.0
+    assert "Traceback" not in p.stderr
