@@ -1,10 +1,13 @@
-"""Benchmark: wall time of one trim at 12 Hz (cold start from the default hand launch) and of a
-5-point sweep on 2 workers (fresh output folder, so nothing is resumed). Prints one JSON object.
+"""Benchmark: wall time of the frequency sweep of trims on 2 workers (fresh output folder, so
+nothing is resumed), and of one 12 Hz trim. Prints one JSON object.
 
-    python benchmarks/bench_sweep.py [--frequencies 10.5:12.5:0.5] [--workers 2] [--skip-single]
+    python benchmarks/bench_sweep.py [--frequencies 6.5:16:0.5] [--workers 2]
+                                     [--method shooting|time] [--skip-single]
 
-Goal (issue #5): the full 20-point 6.5-16 Hz sweep <= 15 min on this 2-core machine
-(ultimately <= 5 min); `projected_full_sweep_min` scales the 5-point time to 20 points.
+Goal (issue #11): the full 20-point 6.5-16 Hz sweep with ``--method shooting`` <= 5 min on this
+2-core machine. With ``--method time`` the 5-point default of issue #5 (10.5:12.5:0.5) is the
+sensible size (each point may fly its 60 s limit); ``projected_full_sweep_min`` scales the
+measured time to 20 points.
 """
 import argparse
 import json
@@ -15,34 +18,53 @@ import time
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--frequencies", default="10.5:12.5:0.5")
+    ap.add_argument("--frequencies", default=None,
+                    help="default: 6.5:16:0.5 (shooting), 10.5:12.5:0.5 (time)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--method", choices=("shooting", "time"), default="shooting")
     ap.add_argument("--skip-single", action="store_true")
+    ap.add_argument("--out", default=None, help="sweep folder (default: a fresh temporary one;"
+                    " an existing folder resumes and the time is then not a benchmark)")
     a = ap.parse_args()
     os.environ.setdefault("ORNI_EXUDYN_CACHE_DIR", tempfile.mkdtemp())
     from orni_exudyn import reduce_wing
     from orni_exudyn.sweep import parse_frequencies, sweep
-    from orni_exudyn.trim import trim
     from orni_exudyn.wingmodel import versions
 
     reduce_wing("main_wing"), reduce_wing("tail_wing")   # fill the cache, not timed
-    out = {"benchmark": "trim_sweep"}
+    out = {"benchmark": "trim_sweep", "method": a.method}
     if not a.skip_single:
         t0 = time.perf_counter()
-        s, _ = trim(12.0)
+        if a.method == "shooting":
+            from orni_exudyn.trim_shooting import shooting_trim
+
+            s, _, _ = shooting_trim(12.0, workers=a.workers)
+        else:
+            from orni_exudyn.trim import trim
+
+            s, _ = trim(12.0)
         out["single_trim_12hz"] = {"wall_s": time.perf_counter() - t0,
                                    "converged": s["converged"],
                                    "simulated_s": s["simulated_time_s"],
                                    "tail_angle_deg": s["tail_angle_deg"]}
-    freqs = parse_frequencies(a.frequencies)
+    spec = a.frequencies or ("6.5:16:0.5" if a.method == "shooting" else "10.5:12.5:0.5")
+    freqs = parse_frequencies(spec)
     t0 = time.perf_counter()
-    pts = sweep(freqs, workers=a.workers, out_dir=tempfile.mkdtemp())
+    pts = sweep(freqs, workers=a.workers, out_dir=a.out or tempfile.mkdtemp(), method=a.method,
+                progress=True)
+    if a.out:
+        from orni_exudyn.sweep import write_sweep
+
+        write_sweep(a.out, pts)
     wall = time.perf_counter() - t0
     out["sweep"] = {"frequencies_hz": freqs, "workers": a.workers, "wall_s": wall,
                     "converged": [p["converged"] for p in pts],
-                    "simulated_s": [p["simulated_time_s"] for p in pts]}
+                    "stable": [p.get("stable") for p in pts],
+                    "wall_per_point_s": [p.get("wall_time_s") for p in pts],
+                    "simulated_s": [p.get("simulated_time_s") for p in pts]}
+    out["full_sweep_min"] = wall / 60 if len(freqs) == 20 else None
     out["projected_full_sweep_min"] = wall * 20 / len(freqs) / 60
-    out["goal_full_sweep_min"] = 15.0
+    out["goal_full_sweep_min"] = 5.0
     out["cpu_count"] = os.cpu_count()
     out["versions"] = versions()
     print(json.dumps(out, indent=1))
