@@ -314,7 +314,9 @@ def _parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="main job: trimmed 12 Hz flight and the wing modes")
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     r.add_argument("--max-time", type=_num, default=None,
-                   help="simulated-time limit of the 12 Hz trim search (s; default 60)")
+                   help="simulated-time limit of the time-marching 12 Hz trim search (s)")
+    r.add_argument("--method", choices=("shooting", "time"), default="shooting",
+                   help="trim method of the 12 Hz flight (see trim --help)")
     sub.add_parser("designs", help="list the built-in designs")
     return p
 
@@ -391,7 +393,7 @@ def main(argv=None) -> int:
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
             return _run_trim(12.0, {}, _trim_options(args), None,
-                             str(Path(args.out) / "trim_12Hz"), False)
+                             str(Path(args.out) / "trim_12Hz"), False, method=args.method)
         return 0
     except OrniError as e:
         print(f"orni-exudyn: error: {e}", file=sys.stderr)

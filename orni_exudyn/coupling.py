@@ -409,8 +409,8 @@ class AeroCoupling:
 
 
 def resample_memory(mem: dict, n_new: int) -> dict:
-    """The coupling memory of another frequency or step (running-mean history of n_old samples over one
-    period) resampled to n_new samples over one period (continuation over a sweep)."""
+    """The coupling memory of another frequency or step (running-mean history of n_old samples
+    over one period) resampled to n_new samples over one period (continuation over a sweep)."""
     hist = np.asarray(mem["theta_hist"], float)
     n_old = hist.shape[0]
     if n_old == n_new:

@@ -234,7 +234,8 @@ class PeriodMap:
 
         Returns ``ok``, ``reason``, ``y_periods`` (periods+1, 4: the slow states at the start
         and after every period), ``y_means`` (periods, 4: their means over each period, from
-        the states at the start of every step), ``climb_mps`` (mean climb rate over all periods), ``end``
+        the states at the start of every step), ``climb_mps`` (mean climb rate over all
+        periods), ``end``
         (OrbitState after the last period) and, with ``record``, ``result`` (a FlightResult of
         the whole flight, sensors every step)."""
         m = self.model

@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import sys
 from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 
@@ -213,8 +214,18 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
     neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
     every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
     the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
-    from .trim_shooting import shooting_trim
+    from .trim_shooting import Evaluator, shooting_trim
 
+    ev = Evaluator(workers)    # one pool for the whole sweep: workers keep their models
+    try:
+        return _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
+                                  shooting_trim)
+    finally:
+        ev.close()
+
+
+def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
+                       shooting_trim) -> list[dict]:
     fs = sorted(freqs)
     c = min(range(len(fs)), key=lambda i: abs(fs[i] - SHOOTING_START_HZ))
     branches = [fs[c::-1], fs[c + 1:]]
@@ -243,8 +254,8 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
                     d0 = seed["tail_angle_deg"]
                 summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
                                                     options=options, initial_tail_deg=d0,
-                                                    initial_state=st, workers=workers,
-                                                    progress=progress)
+                                                    initial_state=st, progress=progress,
+                                                    evaluator=ev)
                 summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
                                                    (seed["frequency_hz"] if seed else None))
                 if out_dir and res is not None:
@@ -256,7 +267,8 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
                 if progress:
                     print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}"
                           f", delta_e {got['tail_angle_deg']:.2f} deg, stable "
-                          f"{got.get('stable')}, wall {got['wall_time_s']:.0f} s", flush=True)
+                          f"{got.get('stable')}, wall {got['wall_time_s']:.0f} s", file=sys.stderr,
+                          flush=True)
             done[f] = got
             if got["converged"]:
                 seed = got

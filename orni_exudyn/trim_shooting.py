@@ -26,8 +26,8 @@ attached/separated switch moves by whole time steps) the forward difference is b
 nonlinearity. Measured at 12 Hz on the default vehicle, phugoid |mu| per period: forward
 0.978-0.991; central 1.000-1.020 at perturbations 0.1 m/s, 10 deg/s, 0.4 deg and 1.006-1.026
 at twice that, with the fit window 8-24 periods. The moduli differ by up to ~0.01-0.02 with
-the window, so each trim reports ``modulus_resolution`` (the change when the fit uses only the
-first half of the window) and a ``stability_verdict``: stable / unstable when |mu| is farther
+the window, so each trim reports ``modulus_resolution`` (the change of the largest |mu| when
+the fit uses only the first half of the window) and a ``stability_verdict``: stable / unstable when |mu| is farther
 from 1 than that, else "neutral within the resolution". The eigenvalues of M are the
 multipliers, each with modulus, period, damping ratio and a label from its eigenvector in body
 axes (phugoid-like: speed change larger than incidence change; short-period-like: the
@@ -40,6 +40,7 @@ the trim's cycle statistics, time series and figure (the same keys as the time-m
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
@@ -132,7 +133,7 @@ def _elastic_change(a: OrbitState, b: OrbitState) -> float:
     return worst
 
 
-class _Evaluator:
+class Evaluator:
     """Runs batches of flights in this process or on a process pool of ``workers``."""
 
     def __init__(self, workers: int):
@@ -158,10 +159,10 @@ class _Evaluator:
             self.pool = None
 
 
-def _run_task_local(spec, state, u, periods):
+def _run_task_local(spec, state, u, periods, record=False):
     pm = _period_map(spec)
     out = pm.run(state, y=np.asarray(u[:4], float), tail_angle_deg=math.degrees(u[4]),
-                 periods=periods)
+                 periods=periods, record=record)
     if not out["ok"] and str(out["reason"]).startswith("interrupted by the user"):
         raise KeyboardInterrupt
     if out["ok"]:
@@ -191,13 +192,16 @@ def _labeler(theta0: float, U0: float, T: float):
 def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None = None,
                   options: dict | None = None, initial_tail_deg: float | None = None,
                   initial_state: OrbitState | None = None, workers: int = 2,
-                  progress: bool = False, config_overrides: dict | None = None):
+                  progress: bool = False, config_overrides: dict | None = None,
+                  evaluator: "Evaluator | None" = None):
     """Periodic-orbit trim at one frequency. Returns (trim dict, FlightResult or None,
     OrbitState or None: the orbit at flap phase 0, for continuation).
 
     ``initial_state``: an orbit of a neighbouring frequency (sweep continuation; its slow states
     and delta_e are the first iterate); otherwise a warm-up flight of ``warmup_s`` from the hand
-    launch at ``initial_tail_deg`` (default ``trim.default_initial_tail``)."""
+    launch at ``initial_tail_deg`` (default ``trim.default_initial_tail``).
+    ``evaluator``: an :class:`Evaluator` to reuse (a sweep keeps its worker processes and
+    their models); by default one with ``workers`` processes is made and closed here."""
     from .trim import TRIM_FREQ_RANGE, default_initial_tail
     from .wingmodel import versions
 
@@ -245,7 +249,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                          d2r(o["max_step_tail_deg"])])
     lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
     upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
-    ev = _Evaluator(workers)
+    own = evaluator is None
+    ev = Evaluator(workers) if own else evaluator
     box = {"ride": ride}
     log = []
 
@@ -283,7 +288,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                   f"{rec.get('residual_norm', float('nan')):.3g}, delta_e "
                   f"{rec['tail_angle_deg']:.3f} deg, {rec['evaluations']} flights"
                   f"{' (rejected)' if rec.get('rejected') else ''}"
-                  f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", flush=True)
+                  f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", file=sys.stderr,
+                  flush=True)
 
     try:
         try:
@@ -291,7 +297,6 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                                  lower=lower, upper=upper, max_iterations=o["max_iterations"],
                                  on_accept=on_accept, accept=accept, log=logger)
         except ShootingFailure as e:
-            ev.close()
             return _failed(frequency_hz, str(e), o, launch, wall0, log), None, None
         u = sol["u"]
         # the ride-along state has moved to the end of the accepted base flight: the orbit
@@ -299,28 +304,37 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         orbit.y = np.asarray(u[:4], float).copy()
         orbit.tail_angle_deg = math.degrees(u[4])
         floq = None
+        # the orbit flown without restarts, sensors every step (statistics and figure),
+        # together with the Floquet flights
+        rec_job = (orbit, u, o["window_cycles"], True)
         if sol["converged"]:
-            floq = _floquet(ev, spec, orbit, u, fd, o, T)
+            jobs = _floquet_jobs(orbit, u, fd, o)
+            outs = ev.map(spec, jobs + [rec_job])
+            fl = outs[-1]
+            floq = _floquet(outs[:-1], u, o, T)
+        else:
+            fl = ev.map(spec, [rec_job])[0]
     finally:
-        ev.close()
-    # the orbit flown without restarts, sensors every step: statistics and figure
-    fl = pm.run(orbit, y=u[:4], tail_angle_deg=math.degrees(u[4]),
-                periods=o["window_cycles"], record=True)
+        if own:
+            ev.close()
     res = fl.get("result")
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
 
 
-def _floquet(ev, spec, orbit, u, fd, o, T) -> dict:
-    """Slow monodromy by central differences: 8 flights of ``floquet_periods`` periods with
-    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step). Central
-    differences remove the first-order nonlinearity, which at these amplitudes biases the
-    phugoid multiplier by ~0.02 (measured at 12 Hz: forward 0.986-0.991, central 1.006-1.011)."""
+def _floquet_jobs(orbit, u, fd, o) -> list:
+    """The 8 flights of ``floquet_periods`` periods with each slow state perturbed by +-h
+    (h = floquet_scale x the finite-difference step)."""
     K = o["floquet_periods"]
     h = o["floquet_scale"] * fd
-    jobs = [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
-    outs = ev.map(spec, jobs)
+    return [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
+
+
+def _floquet(outs, u, o, T) -> dict:
+    """Slow monodromy by central differences from the flights of :func:`_floquet_jobs`
+    (central differences remove the first-order nonlinearity; module docstring)."""
+    K = o["floquet_periods"]
     bad = [x["reason"] for x in outs if not x["ok"]]
     if bad:
         return {"error": f"a perturbed flight failed: {bad[0]}"}
@@ -336,7 +350,9 @@ def _floquet(ev, spec, orbit, u, fd, o, T) -> dict:
     modes = floquet_modes(red["M"], T, _labeler(theta0, U0, T))
     other = floquet_modes(half["M"], T)
     first = floquet_modes(red["M_first"], T)
-    res_mod = max(abs(a["modulus"] - b["modulus"]) for a, b in zip(modes, other))
+    # resolution of the verdict: the change of the largest modulus (the one that decides
+    # stability; weaker modes are resolved less well, shooting.reduced_monodromy)
+    res_mod = abs(modes[0]["modulus"] - other[0]["modulus"])
     return {"modes": modes, "M": red["M"], "modulus_resolution": res_mod,
             "half_window_moduli": [m["modulus"] for m in other],
             "fit_residual": red["fit_residual"],
@@ -351,9 +367,42 @@ def _failed(f, reason, o, launch, wall0, log=None) -> dict:
             "wall_time_s": time.perf_counter() - wall0, "window_cycles": o["window_cycles"]}
 
 
+def stability_verdict(max_modulus: float, resolution: float) -> str:
+    """stable / unstable when the largest |mu| is farther from 1 than its resolution, else
+    neutral within the resolution."""
+    if max_modulus + resolution < 1.0:
+        return "stable"
+    if max_modulus - resolution > 1.0:
+        return "unstable"
+    return f"neutral within the resolution (|mu| {max_modulus:.4f} +- {resolution:.4f})"
+
+
+def _repeat_period(hist: list, max_p: int = 6) -> int | None:
+    """Smallest p such that the last accepted residual vectors repeat every p iterations (a
+    ride-along state on a p-period cycle), or None."""
+    rs = [np.asarray(h["r"]) for h in hist if h.get("accepted") and "r" in h]
+    for p in range(2, max_p + 1):
+        if len(rs) >= 3 * p:
+            a, b, c = rs[-p:], rs[-2 * p:-p], rs[-3 * p:-2 * p]
+            scale = max(float(np.abs(np.concatenate(a)).max()), 1e-300)
+            if all(np.abs(x - y).max() <= 0.1 * scale and np.abs(y - z).max() <= 0.1 * scale
+                   for x, y, z in zip(a, b, c)):
+                return p
+    return None
+
+
 def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict:
     out = {"frequency_hz": float(f), "method": "shooting", "converged": bool(sol["converged"])}
     reason = sol["reason"]
+    if not sol["converged"] and sol.get("aux") is not None and sol["residual_norm"] <= 1.0:
+        el = float(sol["aux"]["elastic_change"])
+        reason += (f": the slow states are periodic (residual {sol['residual_norm']:.2f} of the"
+                   f" tolerance) but the elastic states are not (periodicity {el:.3f} >"
+                   f" {o['tol_elastic']:g}), so there is no T-periodic orbit here")
+        p = _repeat_period(sol["history"])
+        if p:
+            reason += (f"; the iterates repeat every {p} periods: a {p}T-periodic (subharmonic)"
+                       " elastic response")
     if sol["converged"] and floq is not None and "error" in floq:
         reason += f"; Floquet multipliers not available ({floq['error']})"
     out["reason"] = reason
@@ -406,9 +455,7 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
         out["stable"] = bool(mx < 1.0)
         res_ = floq["modulus_resolution"]
         out["stability_margin"] = 1.0 - mx
-        out["stability_verdict"] = ("stable" if mx + res_ < 1.0 else "unstable"
-                                    if mx - res_ > 1.0 else
-                                    f"neutral within the resolution (|mu| {mx:.4f} +- {res_:.4f})")
+        out["stability_verdict"] = stability_verdict(mx, res_)
         out["floquet_convergence"] = {"periods": floq["periods"],
                                       "fit_residual": floq["fit_residual"],
                                       "modulus_resolution": res_,

@@ -56,10 +56,44 @@ def _sweep(a):
     fig.savefig(out, dpi=120)
     for f in files + [str(out)]:
         print(f"wrote {f}")
+    print(markdown_table(pts))
+
+
+def markdown_table(pts) -> str:
+    """The README's sweep table (one row per frequency)."""
+    rows = ["| f [Hz] | orbit | δe [°] | U [m/s] | θ mean / p2p [°] | climb [m/s] | "
+            "phugoid-like |μ|, period | other |μ| | stability | tail tip p2p [mm] | "
+            "drive power [W] | Newton it. / wall [s] |",
+            "|" + "---|" * 12]
     for p in pts:
-        mods = ", ".join(f"{m['modulus']:.4f} ({m['label']})" for m in p.get("floquet_modes", []))
-        print(f"{p['frequency_hz']:6.2f} Hz  orbit {p['converged']}  stable {p.get('stable')}  "
-              f"|mu|: {mods or p['reason']}")
+        if not p.get("converged") and "mean_speed_mps" not in p:
+            rows.append(f"| {p['frequency_hz']:g} | no: {p['reason']} |" + " |" * 10)
+            continue
+        modes = p.get("floquet_modes", [])
+        ph = [m for m in modes if "phugoid" in m["label"] or "speed" in m["label"]]
+        ot = [m for m in modes if m not in ph]
+        phs = (f"{ph[0]['modulus']:.3f}, {ph[0]['period_s']:.2f} s" if ph else "—")
+        ots = ", ".join(f"{m['modulus']:.2f}" for m in ot[::2] if m) or "—"
+        half = (p.get("floquet_convergence") or {}).get("half_window_moduli")
+        if modes and half:   # the verdict from the largest modulus and its resolution
+            from orni_exudyn.trim_shooting import stability_verdict
+
+            res_ = abs(modes[0]["modulus"] - half[0])
+            verdict = stability_verdict(modes[0]["modulus"], res_)
+            if verdict.startswith("neutral"):
+                verdict = f"neutral (±{res_:.3f})"
+            else:
+                verdict += f" (±{res_:.3f})"
+        else:
+            verdict = "—"
+        rows.append(
+            f"| {p['frequency_hz']:g} | {'yes' if p['converged'] else 'no'} | "
+            f"{p['tail_angle_deg']:.2f} | {p['mean_speed_mps']:.2f} | "
+            f"{p['mean_pitch_deg']:.2f} / {p['p2p_pitch_deg']:.2f} | "
+            f"{p['mean_climb_rate_mps']:+.4f} | {phs} | {ots} | {verdict} | "
+            f"{1e3 * p['p2p_tail_tip_m']:.1f} | {p['mean_flapping_power_W']:.1f} | "
+            f"{p['newton_iterations']} / {p['wall_time_s']:.0f} |")
+    return "\n".join(rows)
 
 
 def _crosscheck(a):

@@ -39,9 +39,10 @@ def test_modes_design_path(capsys, tmp_path):
 
 
 def test_run_main_job(capsys, tmp_path):
-    """The README's first command with a short trim search (the full one runs 60 s of flight
-    and, with the default vehicle, finds no flapping-locked trim: exit 2 after writing)."""
-    assert main(["run", "--out", str(tmp_path), "--max-time", "3"]) == 2
+    """The README's first command, with the time-marching trim search cut short (its full
+    60 s of flight finds no flapping-locked trim with the default vehicle: exit 2 after
+    writing); the default method, shooting, is what test_trim_shooting.py runs."""
+    assert main(["run", "--out", str(tmp_path), "--method", "time", "--max-time", "3"]) == 2
     s = json.loads((tmp_path / "modes_summary.json").read_text())
     assert set(s) == {"main_wing", "tail_wing"}
     assert len(s["main_wing"]["elastic_axis_x_over_c"]) == 27

@@ -100,3 +100,36 @@ def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monke
         assert (tmp_path / f).exists(), f
     rows = (tmp_path / "sweep.csv").read_text().splitlines()
     assert rows[0].startswith("# ") and len(rows) == 2 + 3
+
+
+def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predictor(monkeypatch):
+    """Order 12, 11, 10, then 13, 14; each point after the first starts from its neighbour's
+    orbit, extrapolated linearly in f from the last two (exact for a linear branch); the
+    method is part of the resume key."""
+    import numpy as np
+
+    import orni_exudyn.trim_shooting as ts
+    from orni_exudyn.orbit import OrbitState
+
+    calls = []
+
+    def fake(f, launch=None, vehicle=None, options=None, initial_tail_deg=None,
+             initial_state=None, progress=False, evaluator=None, **kw):
+        calls.append((f, None if initial_state is None else
+                      (initial_state.y.copy(), initial_state.tail_angle_deg)))
+        y = np.array([5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
+        st = OrbitState(np.zeros(3), y, {}, tail_angle_deg=1.3 * f)
+        return ({"frequency_hz": f, "converged": True, "tail_angle_deg": 1.3 * f,
+                 "mean_speed_mps": 5.0, "mean_pitch_deg": 10.0, "wall_time_s": 0.0,
+                 "stable": True, "reason": "periodic orbit found"}, None, st)
+
+    monkeypatch.setattr(ts, "shooting_trim", fake)
+    pts = sw.sweep([10.0, 11.0, 12.0, 13.0, 14.0], workers=1, method="shooting")
+    assert [c[0] for c in calls] == [12.0, 11.0, 10.0, 13.0, 14.0]
+    assert calls[0][1] is None                                   # cold start at 12 Hz
+    for f, (y, de) in calls[1:]:
+        if f in (10.0, 14.0):                                    # predictor from two orbits
+            assert np.allclose(y, [5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
+            assert abs(de - 1.3 * f) < 1e-12
+    assert [p["frequency_hz"] for p in pts] == [10.0, 11.0, 12.0, 13.0, 14.0]
+    assert sw.sweep_key({}, {}, {}, "shooting") != sw.sweep_key({}, {}, {}, "time")
