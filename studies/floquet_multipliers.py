@@ -2,6 +2,7 @@
 time marching (issue #11).
 
     python studies/floquet_multipliers.py sweep [--frequencies 6.5:16:0.5] [--workers 2]
+                                                [--sweep-dir DIR] [--saved]
     python studies/floquet_multipliers.py crosscheck [--frequency 12] [--eta-s 0] [--duration 8]
 
 ``sweep`` runs/resumes the shooting sweep (results/studies/sweep, shared with Figs. 9-12) and
@@ -28,7 +29,11 @@ def _sweep(a):
     from _common import run_sweep
 
     a.method = "shooting"
-    pts, files, d = run_sweep(a)
+    if a.saved:   # the sweep.json of an earlier sweep, as it is (no resume check, no run)
+        d = Path(a.sweep_dir)
+        pts, files = json.loads((d / "sweep.json").read_text()), []
+    else:
+        pts, files, d = run_sweep(a)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.6))
     th = np.linspace(0, 2 * np.pi, 400)
     ax1.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
@@ -141,6 +146,8 @@ def main():
     sw.add_argument("--frequencies", default="6.5:16:0.5")
     sw.add_argument("--workers", type=int, default=2)
     sw.add_argument("--sweep-dir", default="results/studies/sweep")
+    sw.add_argument("--saved", action="store_true",
+                    help="draw and tabulate SWEEP_DIR/sweep.json as saved (no run, no resume)")
     cc = sub.add_parser("crosscheck")
     cc.add_argument("--frequency", type=float, default=12.0)
     cc.add_argument("--eta-s", type=float, default=None,
