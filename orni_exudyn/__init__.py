@@ -10,6 +10,15 @@ Public API (flat):
 """
 __version__ = "0.1.0"
 
+import os as _os
+
+# numpy's BLAS threads only wait on the small per-step arrays of a flight and take 9-15 % of a
+# core each (issue #10; measured 2.77 vs 3.39 ms per step with one vs two threads): one thread
+# unless the user chose otherwise. Effective when orni_exudyn is imported before numpy (the
+# CLI, the sweep's and the shooting trim's worker processes).
+for _v in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    _os.environ.setdefault(_v, "1")
+
 from .design import Design, builtin_designs, load_design  # noqa: E402
 from .errors import DesignError, InputError, OrniError  # noqa: E402
 from .fem.model import build_fe_model, mass_properties  # noqa: E402

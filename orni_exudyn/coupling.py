@@ -32,7 +32,8 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 
 from .aero.mst import MSTParams
-from .aero.strips import build_strips, section_angle, section_loads, strip_kinematics
+from .aero.strips import (build_strips, cross_rows, section_angle, section_loads,
+                          strip_kinematics)
 from .aero.tail import TailParams, tail_loads
 from .errors import OrniError
 
@@ -43,14 +44,7 @@ class AeroDivergence(OrniError):
     pass
 
 
-def _cross(a, b):
-    """Row-wise cross product of (n,3) arrays (or (3,) with (n,3)); np.cross is ~10x slower
-    for these small arrays and runs every time step."""
-    a = np.asarray(a)
-    b = np.asarray(b)
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
+_cross = cross_rows   # row-wise cross product (aero/strips.py)
 
 
 class _BodyLoads:

@@ -123,6 +123,20 @@ def build_strips(rw, n_strips: int | None = None) -> StripSet:
                     ea_x_over_c=np.asarray(xoc))
 
 
+def cross_rows(a, b) -> np.ndarray:
+    """Row-wise cross product of (n,3) arrays (or (3,) with (n,3)): np.cross's result, without
+    its axis handling (~5x faster for these small arrays; it runs several times per step)."""
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = ay * bz - az * by
+    out[..., 1] = az * bx - ax * bz
+    out[..., 2] = ax * by - ay * bx
+    return out
+
+
 def section_angle(d, ddot, A_w, om_w, A_b, om_b):
     """Signed pitch (rad) of the vectors d (n,3) after undoing the flapping rotation (Eq. 5,
     see the module docstring), and its time derivative from ddot (n,3) (None: no rate).
@@ -138,8 +152,8 @@ def section_angle(d, ddot, A_w, om_w, A_b, om_b):
     if ddot is None:
         return th, None
     om_w = np.broadcast_to(np.asarray(om_w, float), (n, 3))
-    dWd = np.einsum("nji,nj->ni", A_w, np.asarray(ddot, float) - np.cross(om_w, d))
-    ed = np.cross(np.asarray(om_b, float), e) + dWd @ A_b.T
+    dWd = np.einsum("nji,nj->ni", A_w, np.asarray(ddot, float) - cross_rows(om_w, d))
+    ed = cross_rows(om_b, e) + dWd @ A_b.T
     return th, (e[:, 0] * ed[:, 2] - e[:, 2] * ed[:, 0]) / (e[:, 0] ** 2 + e[:, 2] ** 2)
 
 
