@@ -323,6 +323,8 @@ class PeriodMap:
             exu.SetWriteToConsole(True)
             exu.config.suppressWarnings = False
         if m.stop_reason is not None:
+            if m.stop_reason.startswith("interrupted by the user"):
+                raise KeyboardInterrupt   # never a result (sweep resume rules)
             raise RuntimeError(f"warm-up flight stopped: {m.stop_reason}")
         return self.read_state()
 
