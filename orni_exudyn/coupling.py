@@ -46,12 +46,40 @@ class AeroDivergence(OrniError):
 
 _cross = cross_rows   # row-wise cross product (aero/strips.py)
 
+#: loose-coupling schemes (FlightConfig.coupling_order)
+COUPLING_ORDERS = {
+    1: "loads of the state at the start of a step held during the step; strip accelerations "
+       "by a backward difference of the rates (both lag by about dt/2)",
+    2: "loads extrapolated to the step midpoint, 1.5 L_n - 0.5 L_n-1; strip accelerations by "
+       "the second-order backward difference (3 r_n - 4 r_n-1 + r_n-2) / (2 dt)",
+}
+
+
+def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
+    """Loads to apply during the step from the loads of the current state ``raw`` and of the
+    previous one ``prev`` (lists of arrays): order 1 the current ones, order 2 the linear
+    extrapolation to the step midpoint 1.5 raw - 0.5 prev (the first step: raw)."""
+    if order == 1 or prev is None:
+        return raw
+    return [1.5 * a - 0.5 * b for a, b in zip(raw, prev)]
+
+
+def backward_acceleration(rates, prev, prev2, dt: float, order: int) -> np.ndarray:
+    """Strip accelerations from the rates of the current and previous states: order 1 the
+    first-order backward difference, order 2 the second-order one (BDF2) once two previous
+    rates exist."""
+    if order == 2 and prev2 is not None:
+        return (3.0 * rates - 4.0 * prev + prev2) / (2.0 * dt)
+    return (rates - prev) / dt
+
 
 class _BodyLoads:
     """Loads of one FFRF body: fast path (reference force/torque + modal) or per node."""
 
-    def __init__(self, mbs, wb, nodes: np.ndarray, path: str):
+    def __init__(self, mbs, wb, nodes: np.ndarray, path: str, order: int = 1):
         self.wb, self.path, self.nodes = wb, path, np.asarray(nodes)
+        self.order = int(order)
+        self.prev_raw = None    # the loads of the previous state (order 2: extrapolation)
         rw = wb.rw
         N = rw.n_nodes
         self.x = rw.mesh.nodes[self.nodes]                                   # (k, 3)
@@ -99,9 +127,11 @@ class _BodyLoads:
             F, T = FT if FT is not None else self.resultant(f, p, r)
             if Q is None:
                 Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
-            self.last = (F.tolist(), T.tolist(), Q.tolist())
+            raw = [np.asarray(F, float), np.asarray(T, float), np.asarray(Q, float)]
         else:
-            self.last = [fi.tolist() for fi in f]
+            raw = [np.asarray(fi, float) for fi in f]
+        self.last = [x.tolist() for x in extrapolate_midpoint(raw, self.prev_raw, self.order)]
+        self.prev_raw = raw
         self.reapply(mbs)
 
     def reapply(self, mbs) -> None:
@@ -120,10 +150,11 @@ class _BodyLoads:
                 mbs.SetLoadParameter(l, "loadVector", fi)
 
     def get_last(self):
-        return getattr(self, "last", None)
+        last = getattr(self, "last", None)
+        return None if last is None else (last, self.prev_raw)
 
     def set_last(self, mbs, last) -> None:
-        self.last = last
+        self.last, self.prev_raw = last
         self.reapply(mbs)
 
 
@@ -136,6 +167,7 @@ class AeroCoupling:
         self.tail_p = tail or TailParams()
         self.apply_loads = apply_loads
         self.record_nodal_forces = record_nodal_forces
+        self.order = int(getattr(model.cfg, "coupling_order", 1))
         self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
         self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
@@ -157,7 +189,8 @@ class AeroCoupling:
             nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
             idx = inv.reshape(5, -1)   # rows p2, p3, p4, ea, pair -> positions in `nodes`
             self.wings[key] = {"strips": s, "idx": idx, "loads": _BodyLoads(mbs, wb, nodes,
-                                                                            load_path)}
+                                                                            load_path,
+                                                                            self.order)}
         # tail: lift/drag distributed over the tail nodes with area weights shifted so that the
         # resultant acts at the quarter-chord point of the mean aerodynamic chord
         wt = model.wings["tail"]
@@ -170,7 +203,7 @@ class AeroCoupling:
         beta = (x_cp - xm) / vx
         self.tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
         self.tail_nodes = np.arange(len(Xt))
-        self.tail_loads = _BodyLoads(mbs, wt, self.tail_nodes, load_path)
+        self.tail_loads = _BodyLoads(mbs, wt, self.tail_nodes, load_path, self.order)
         # nodal forces w_i F: resultant point and modal participation are fixed combinations
         self.tail_x_cp = self.tail_w @ Xt                                       # (3,)
         self.tail_psi_cp = np.einsum("k,kim->im", self.tail_w, self.tail_loads.psi)  # (3, m)
@@ -181,8 +214,10 @@ class AeroCoupling:
         n = self.wings["left"]["strips"].n
         self._theta_hist = None
         self._prev = None
-        self._last_acc = None
-        self._restart_acc = None   # set by set_memory: rebuild _prev from it at the next step
+        self._prev2 = None
+        self._diffs = None         # (r_n - r_n-1, r_n-1 - r_n-2) of the last step
+        self._restart_diffs = None  # set by set_memory: rebuild _prev, _prev2 at the next step
+        self._fd_prev = None
         self.records: dict[str, list] = {k: [] for k in (
             "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
             "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N")}
@@ -200,9 +235,11 @@ class AeroCoupling:
             return None
         loads = {k: W["loads"].get_last() for k, W in self.wings.items()}
         loads["tail"] = self.tail_loads.get_last()
-        loads["fuselage_drag"] = getattr(self, "_fd_last", None)
+        fd = getattr(self, "_fd_last", None)
+        loads["fuselage_drag"] = None if fd is None else (fd, self._fd_prev)
+        d1, d2 = self._diffs
         return {"theta_hist": self._theta_hist.copy(), "hist_i": int(self._hist_i),
-                "acc": self._last_acc.copy(), "loads": loads}
+                "rate_diffs": (d1.copy(), None if d2 is None else d2.copy()), "loads": loads}
 
     def set_memory(self, mem: dict, n_hist: int, theta_shift: float = 0.0) -> None:
         """Restore a memory from :meth:`get_memory` (resampled to ``n_hist`` samples per period
@@ -214,8 +251,10 @@ class AeroCoupling:
         self._theta_hist = np.asarray(mem["theta_hist"], float) + theta_shift
         self._hist_sum = self._theta_hist.sum(0)
         self._hist_i = int(mem["hist_i"])
-        self._restart_acc = np.asarray(mem["acc"], float).copy()
-        self._last_acc = self._restart_acc.copy()
+        d1, d2 = mem["rate_diffs"]
+        self._restart_diffs = (np.asarray(d1, float).copy(),
+                               None if d2 is None else np.asarray(d2, float).copy())
+        self._diffs = self._restart_diffs
         # the loads acting during the last step before the stored state: Exudyn computes the
         # initial accelerations of the restarted solve with them, as in an uninterrupted run
         loads = mem.get("loads") or {}
@@ -226,7 +265,7 @@ class AeroCoupling:
         if loads.get("tail") is not None:
             self.tail_loads.set_last(mbs, loads["tail"])
         if loads.get("fuselage_drag") is not None:
-            self._fd_last = loads["fuselage_drag"]
+            self._fd_last, self._fd_prev = loads["fuselage_drag"]
             mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
 
     def clear_records(self) -> None:
@@ -316,17 +355,20 @@ class AeroCoupling:
             self._hist_sum = self._theta_hist.sum(0)
             self._hist_i = 0
             self._prev = rates.copy()
-        if self._restart_acc is not None:   # restarted from a stored state (orbit.py)
-            self._prev = rates - self._restart_acc * dt
-            self._restart_acc = None
+        if self._restart_diffs is not None:   # restarted from a stored state (orbit.py)
+            d1, d2 = self._restart_diffs
+            self._prev = rates - d1
+            self._prev2 = None if d2 is None else self._prev - d2
+            self._restart_diffs = None
         j = self._hist_i % n_hist
         self._hist_sum += th - self._theta_hist[j]
         self._theta_hist[j] = th
         self._hist_i += 1
         theta_bar = self._hist_sum / n_hist
-        acc = (rates - self._prev) / dt
-        self._prev = rates
-        self._last_acc = acc
+        acc = backward_acceleration(rates, self._prev, self._prev2, dt, self.order)
+        self._diffs = (rates - self._prev,
+                       None if self._prev2 is None else self._prev - self._prev2)
+        self._prev2, self._prev = self._prev, rates
         s0 = self.wings["left"]["strips"]
         if not hasattr(self, "_chord2"):
             self._chord2, self._width2 = np.tile(s0.chord, 2), np.tile(s0.width, 2)
@@ -383,7 +425,10 @@ class AeroCoupling:
         # fuselage parasite drag at the CG, against the CG velocity (no moment about the CG)
         Fd = -0.5 * self.tail_p.rho * self.fus_drag_area * float(np.linalg.norm(vB)) * vB
         if self.apply_loads and self.fus_drag_area > 0:
-            self._fd_last = [float(c) for c in Fd]
+            raw = [np.asarray(Fd, float)]
+            self._fd_last = [float(c) for c in
+                             extrapolate_midpoint(raw, self._fd_prev, self.order)[0]]
+            self._fd_prev = raw
             mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
         # records (state time t)
         rc = self.records

@@ -71,6 +71,10 @@ class FlightConfig:
     record_nodal_forces: bool = False  # keep every step's nodal air forces (Fig. 5; memory)
     strip_couple: bool = True  # apply each strip's pitching moment about the elastic axis
     #                            (paper Sec. II.C.1); False: the strip force alone, at the EA
+    coupling_order: int = 2    # loose-coupling scheme (coupling.COUPLING_ORDERS): 2 = loads at
+    #                            the step midpoint, BDF2 accelerations (default: the time-step
+    #                            study, README "Time step"); 1 = the first release's loads of the
+    #                            step's start state and first-order accelerations
 
     def validated(self) -> "FlightConfig":
         def num(name, lo, hi, lo_open=False):
@@ -85,6 +89,9 @@ class FlightConfig:
         num("dt", 0.0, 0.05, lo_open=True)
         if self.dt > self.duration:
             raise InputError("the time step is longer than the duration", "dt")
+        if self.coupling_order not in (1, 2) or isinstance(self.coupling_order, bool):
+            raise InputError(f"unknown coupling order {self.coupling_order!r} (choose 1 or 2)",
+                             "coupling_order")
         if self.load_path not in ("fast", "nodal"):
             raise InputError(f"unknown load path {self.load_path!r}", "load_path")
         if self.dof not in DOF_MODES:

@@ -1,6 +1,16 @@
-"""Time-step convergence study at 12 Hz (structure only until the aerodynamics land).
+"""Time-step convergence studies.
 
     python studies/timestep_convergence.py [--frequency 12] [--duration 1.5] [--out DIR]
+    python studies/timestep_convergence.py --aero
+    python studies/timestep_convergence.py --coupled [--workers 2]   (issue #10)
+
+``--coupled``: the coupled vehicle (air loads on) at 6.5, 12 and 16 Hz, tethered at the
+shooting orbit's mean pitch and speed with its delta_e, and in free flight from the hand
+launch with that delta_e (2 s), for dt = 2, 1, 0.5 ms with the loose-coupling schemes 1 and 2
+(``FlightConfig.coupling_order``) against a 0.25 ms reference of scheme 1: the change of the
+cycle means (lift, x-force, drive power; pitch, speed) and of the tip P1 amplitude over the
+last 10 cycles, in % (forces in % of the weight, pitch in % of max(|pitch|, 1 deg)). Writes
+timestep_convergence_coupled.csv.
 
 Two cases per step size:
 - tethered: fuselage held at 3.21 deg pitch (wind-tunnel mount), vacuum, gravity on;
@@ -49,13 +59,100 @@ def run(dt, f, T):
     }
 
 
+#: (f, mean pitch deg, mean speed m/s, delta_e deg) of the default vehicle's shooting orbits
+ORBITS = ((6.5, 10.83, 6.17, 8.62), (12.0, 13.60, 5.36, 16.48), (16.0, 15.50, 4.62, 20.61))
+WEIGHT_N = 0.784
+
+
+def run_coupled(args):
+    f, pitch, U, de, mode, dt, order = args
+    common = dict(frequency_hz=f, dt=dt, coupling_order=order,
+                  vehicle={"tail_angle_deg": de})
+    if mode == "tethered":
+        cfg = FlightConfig(duration=1.5, dof="tethered", tether_pitch_deg=pitch,
+                           tether_speed=U, **common)
+    else:
+        cfg = FlightConfig(duration=2.0, launch={"launch_speed": U, "initial_pitch_deg": pitch,
+                                                 "launch_force": 0.0,
+                                                 "initial_altitude": 100.0}, **common)
+    r = FlightModel(cfg).run()
+    out = {"frequency_hz": f, "mode": mode, "dt_s": dt, "coupling_order": order,
+           "ok": r.status["ok"], "wall_s": r.wall_time_s}
+    if not r.status["ok"]:
+        out["reason"] = r.status["reason"]
+        return out
+    out["tip_p2p_m"] = r.stats("tip_P1_left_dz_m")["p2p"]
+    out["mean_power_W"] = r.stats("flapping_power_W")["mean"]
+    if mode == "tethered":
+        out["mean_lift_N"] = r.stats("aero_lift_N")["mean"]
+        out["mean_xforce_N"] = r.stats("aero_thrust_N")["mean"]
+    else:
+        out["mean_pitch_deg"] = r.stats("pitch_deg")["mean"]
+        out["mean_speed_mps"] = r.stats("vx_mps")["mean"]
+    return out
+
+
+def _change(row, ref) -> dict:
+    ch = {}
+    for k, v in row.items():
+        if k not in ref or not k.startswith(("mean_", "tip_")):
+            continue
+        if k.endswith("_N"):
+            scale = WEIGHT_N
+        elif k == "mean_pitch_deg":
+            scale = max(abs(ref[k]), 1.0)
+        else:
+            scale = abs(ref[k])
+        ch[k] = 100.0 * abs(v - ref[k]) / scale
+    return ch
+
+
+def coupled(a):
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing as mp
+
+    jobs = [(f, p, U, de, mode, dt, order) for (f, p, U, de) in ORBITS
+            for mode in ("tethered", "free")
+            for dt, order in [(2.5e-4, 1), (2.5e-4, 2), (5e-4, 1), (5e-4, 2), (1e-3, 1),
+                              (1e-3, 2), (2e-3, 1), (2e-3, 2)]]
+    with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as ex:
+        rows = list(ex.map(run_coupled, jobs))
+    refs = {(r["frequency_hz"], r["mode"]): r for r in rows
+            if r["dt_s"] == 2.5e-4 and r["coupling_order"] == 1}
+    for r in rows:
+        ref = refs[(r["frequency_hz"], r["mode"])]
+        if r["ok"] and ref["ok"] and r is not ref:
+            ch = _change(r, ref)
+            r["max_change_pct"] = max(ch.values())
+            r.update({f"change_{k}_pct": v for k, v in ch.items()})
+        print(json.dumps({k: (round(v, 4) if isinstance(v, float) else v)
+                          for k, v in r.items()}), flush=True)
+    print("\nlargest change vs the 0.25 ms reference (scheme 1), % (6.5 / 12 / 16 Hz):")
+    for order in (1, 2):
+        for dt in (2.5e-4, 5e-4, 1e-3, 2e-3):
+            for mode in ("tethered", "free"):
+                vals = [r.get("max_change_pct") for r in rows if r["coupling_order"] == order
+                        and r["dt_s"] == dt and r["mode"] == mode]
+                txt = " / ".join("ref" if v is None and dt == 2.5e-4 and order == 1 else
+                                 ("fail" if v is None else f"{v:.2f}") for v in vals)
+                print(f"  scheme {order}, dt {dt * 1e3:4.2f} ms, {mode:8s}: {txt}")
+    p = write_rows_csv(Path(a.out) / "timestep_convergence_coupled.csv", rows,
+                       "orni-exudyn coupled time-step study (issue #10)")
+    print(f"wrote {p}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--duration", type=float, default=1.5)
     ap.add_argument("--out", default="results/studies")
     ap.add_argument("--aero", action="store_true", help="tethered with air loads (FSI on)")
+    ap.add_argument("--coupled", action="store_true",
+                    help="6.5/12/16 Hz tethered and free, schemes 1 and 2 (issue #10)")
+    ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
+    if a.coupled:
+        return coupled(a)
     rows = []
     for dt in DTS:
         rows.append((run_aero if a.aero else run)(dt, a.frequency, a.duration))
