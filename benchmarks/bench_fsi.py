@@ -3,7 +3,8 @@ FSI (aerodynamics on) and structure only (aero off), measured in the same run. P
 
     python benchmarks/bench_fsi.py [--duration 1.0]
 
-Goals on one core: ratio <= 1.25 (ultimately 1.10), real-time factor 1/wall_per_sim_s_fsi >= 0.5.
+Goals (issue #10): ratio <= 1.25 (beyond: 1.10), real-time factor 1/wall_per_sim_s_fsi >= 1.5
+(beyond: 2).
 """
 import argparse
 import json
@@ -30,8 +31,10 @@ def main():
     print(json.dumps({
         "benchmark": "bench_fsi", "dt_s": DEFAULT_DT, "simulated_s": res[True][2],
         "wall_per_sim_s_fsi": res[True][0], "wall_per_sim_s_structure": res[False][0],
-        "ratio": res[True][0] / res[False][0], "real_time_factor_fsi": 1.0 / res[True][0],
-        "status_fsi": res[True][1], "goal_ratio": 1.25, "goal_real_time_factor": 0.5,
+        "ratio": res[True][0] / res[False][0], "real_time_factor": 1.0 / res[True][0],
+        "real_time_factor_fsi": 1.0 / res[True][0],
+        "coupling_order": FlightConfig().coupling_order,
+        "status_fsi": res[True][1], "goal_ratio": 1.25, "goal_real_time_factor": 1.5,
         "versions": versions()}, indent=1))
 
 

@@ -18,8 +18,13 @@ is that of the start) the hook
    sum f_i, one torque sum (r_i - p) x f_i, and m modal loads Q = Psi^T A^T f (exudyn-facts §4),
    held constant during the step.
 
-So the loads of state j act during step j+1: a one-step lag (O(dt)); the study in the README
-shows the results converge as dt shrinks. ``load_path='nodal'`` applies the same nodal forces as
+With ``coupling_order`` 1 the loads of state j act during step j+1 (a lag of about dt/2 against
+the step midpoint) and the strip accelerations are first-order backward differences (also
+dt/2 behind): O(dt). With ``coupling_order`` 2 (the default) the loads are extrapolated to the
+step midpoint, 1.5 L_j - 0.5 L_j-1, and the accelerations are second-order backward differences
+(BDF2): at 0.5 ms the cycle means and tip amplitudes are within 0.15-0.72 % of the 0.25 ms
+solution at 6.5, 12 and 16 Hz, tethered and free, where scheme 1 is within 0.69-2.73 %
+(README "Time step", ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'`` applies the same nodal forces as
 one Exudyn load per node instead (slower; used by the test that the two paths agree).
 """
 from __future__ import annotations

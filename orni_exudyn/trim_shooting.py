@@ -23,9 +23,9 @@ periods after the first ``floquet_skip_periods`` (``shooting.reduced_monodromy``
 elastic states have settled on the slow manifold). Central, not forward, differences: at
 perturbations above the flights' noise floor (~1e-3 m/s per period: the strips' hard
 attached/separated switch moves by whole time steps) the forward difference is biased by the
-nonlinearity. Measured at 12 Hz on the default vehicle, phugoid |mu| per period: forward
-0.978-0.991; central 1.000-1.020 at perturbations 0.1 m/s, 10 deg/s, 0.4 deg and 1.006-1.026
-at twice that, with the fit window 8-24 periods. The moduli differ by up to ~0.01-0.02 with
+nonlinearity. Measured at 12 Hz on the default vehicle (coupling scheme 1), phugoid |mu| per
+period: forward 0.978-0.991; central 1.000-1.020 at perturbations 0.1 m/s, 10 deg/s, 0.4 deg
+and 1.006-1.026 at twice that, with the fit window 8-24 periods. The moduli differ by up to ~0.01-0.02 with
 the window, so each trim reports ``modulus_resolution`` (the change of the largest |mu| when
 the fit uses only the first half of the window) and a ``stability_verdict``: stable / unstable when |mu| is farther
 from 1 than that, else "neutral within the resolution". The eigenvalues of M are the

@@ -36,3 +36,40 @@ def test_unknown_coupling_order_is_refused(bad):
 
     with pytest.raises(InputError, match="coupling_order"):
         FlightConfig(coupling_order=bad).validated()
+
+
+@pytest.mark.parametrize("mode", ["tethered", "free"])
+def test_halving_the_default_step_changes_the_12hz_cycle_means_by_less_than_1_percent(mode):
+    """Issue #10 on a short case (the full study: studies/timestep_convergence.py --coupled):
+    the coupled vehicle at 12 Hz near its orbit (13.3 deg, 5.38 m/s, delta_e 16.2 deg), the
+    default scheme and step against half the step. Forces in % of the weight, pitch of
+    max(|pitch|, 1 deg); the study measured 0.24 % (tethered) and 0.37 % (free) at 1.5-2 s."""
+    from orni_exudyn.flight import DEFAULT_DT, FlightConfig, FlightModel
+
+    def fly(dt):
+        common = dict(frequency_hz=12.0, dt=dt, vehicle={"tail_angle_deg": 16.2})
+        if mode == "tethered":
+            cfg = FlightConfig(duration=0.6, dof="tethered", tether_pitch_deg=13.3,
+                               tether_speed=5.38, **common)
+        else:
+            cfg = FlightConfig(duration=0.8, launch={"launch_speed": 5.38, "launch_force": 0.0,
+                                                     "initial_pitch_deg": 13.3,
+                                                     "initial_altitude": 100.0}, **common)
+        r = FlightModel(cfg).run()
+        assert r.status["ok"], r.status
+        out = {"tip": (r.stats("tip_P1_left_dz_m")["p2p"], None),
+               "power": (r.stats("flapping_power_W")["mean"], None)}
+        if mode == "tethered":
+            out["lift"] = (r.stats("aero_lift_N")["mean"], 0.784)
+            out["xforce"] = (r.stats("aero_thrust_N")["mean"], 0.784)
+        else:
+            p = r.stats("pitch_deg")["mean"]
+            out["pitch"] = (p, max(abs(p), 1.0))
+            out["speed"] = (r.stats("vx_mps")["mean"], None)
+        return out
+
+    a, b = fly(DEFAULT_DT), fly(0.5 * DEFAULT_DT)
+    for k, (va, scale) in a.items():
+        vb = b[k][0]
+        change = abs(va - vb) / (scale if scale is not None else abs(vb))
+        assert change < 0.01, (k, va, vb, change)
