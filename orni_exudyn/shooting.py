@@ -14,7 +14,9 @@ climb rate, one per parameter). :func:`solve_shooting` finds it with Newton's me
   accepted point, up to ``max_halvings`` times (a damped Newton line search; below
   ``accept_norm`` the residual is at the evaluations' noise floor and any step is taken);
 - a chord iteration (the last Jacobian reused, one evaluation) is taken while the residual falls
-  at least by the factor ``chord_ratio`` per iteration; otherwise the Jacobian is rebuilt;
+  at least by the factor ``chord_ratio`` per iteration, and while the residual is within
+  tolerance but ``accept`` still refuses (only the ride-along states are left to settle);
+  otherwise the Jacobian is rebuilt;
 - converged when every scaled residual ``|R_i| / tol_i <= 1`` and the caller's ``accept``
   (e.g. the ride-along states have settled) agrees.
 
@@ -176,8 +178,9 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
         du = _limit(du, max_step)
         du_last = du
         u = np.clip(u + du, lo, hi)
-        # a chord step next when the last iteration contracted well
-        use_chord = ratio <= chord_ratio and norm < 10.0
+        # a chord step next when the last iteration contracted well, or when only the ride-along
+        # states are left to settle (the residual is within tolerance: Picard steps, one flight)
+        use_chord = (ratio <= chord_ratio and norm < 10.0) or norm <= 1.0
     return {"converged": False, "u": u_acc if u_acc is not None else u, "r": r_acc,
             "residual_norm": norm_prev, "jacobian": J, "iterations": it,
             "evaluations": n_eval, "history": hist, "reason": reason, "aux": aux_acc}
