@@ -211,8 +211,7 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
                        out_dir, key: str, workers: int, progress: bool = False) -> list[dict]:
     """Shooting trims of the frequencies by continuation: from the frequency nearest
     ``SHOOTING_START_HZ`` down to the lowest, then from it up to the highest, each point from its
-    neighbour's orbit with a linear predictor from the last two orbits (a point whose elastic
-    states do not settle from there is retried from a warm-up flight); the Jacobian flights of
+    neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
     every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
     the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
     from .trim_shooting import Evaluator, shooting_trim
@@ -259,23 +258,6 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
                                                     evaluator=ev)
                 summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
                                                    (seed["frequency_hz"] if seed else None))
-                if (st is not None and not summary["converged"]
-                        and "elastic states are not" in summary["reason"]):
-                    # the neighbour's elastic state can lie on another elastic response than
-                    # the T-periodic one (measured at 10 Hz: continued from 10.5 Hz the elastic
-                    # states never repeat, from a hand launch they do): retry from a warm-up
-                    # flight with the predicted delta_e, speed and pitch
-                    la2 = dict(launch, launch_force=0.0, launch_speed=float(st.y[0]),
-                               initial_pitch_deg=float(np.degrees(st.y[3])))
-                    first = summary
-                    summary, res, orbit = shooting_trim(f, launch=la2, vehicle=vehicle,
-                                                        options=options,
-                                                        initial_tail_deg=st.tail_angle_deg,
-                                                        progress=progress, evaluator=ev)
-                    summary["continuation_from_hz"] = first["continuation_from_hz"]
-                    summary["first_attempt"] = {k: first.get(k) for k in (
-                        "reason", "tail_angle_deg", "newton_iterations", "wall_time_s")}
-                    summary["wall_time_s"] += first["wall_time_s"]
                 if out_dir and res is not None:
                     _save_point(out_dir, f, key, summary, res)
                 got = summary
