@@ -75,10 +75,16 @@ def markdown_table(pts) -> str:
             rows.append(f"| {p['frequency_hz']:g} | no: {p['reason']} |" + " |" * 10)
             continue
         modes = p.get("floquet_modes", [])
-        ph = [m for m in modes if "phugoid" in m["label"] or "speed" in m["label"]]
+        ph = [m for m in modes if "phugoid" in m["label"]]
         ot = [m for m in modes if m not in ph]
         phs = (f"{ph[0]['modulus']:.3f}, {ph[0]['period_s']:.2f} s" if ph else "—")
-        ots = ", ".join(f"{m['modulus']:.2f}" for m in ot[::2] if m) or "—"
+        seen, uniq = set(), []          # one entry per conjugate pair, every real multiplier
+        for m in ot:
+            key = (round(m["multiplier"][0], 9), round(abs(m["multiplier"][1]), 9))
+            if key not in seen:
+                seen.add(key)
+                uniq.append(m)
+        ots = ", ".join(f"{m['modulus']:.2f}" for m in uniq) or "—"
         half = (p.get("floquet_convergence") or {}).get("half_window_moduli")
         if modes and half:   # the verdict from the largest modulus and its resolution
             from orni_exudyn.trim_shooting import stability_verdict
