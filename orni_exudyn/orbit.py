@@ -233,8 +233,7 @@ class PeriodMap:
         """Integrate ``periods`` flapping periods from state s (slow states y, tail angle).
 
         Returns ``ok``, ``reason``, ``y_periods`` (periods+1, 4: the slow states at the start
-        and after every period), ``y_means`` (periods, 4: their means over each period, from
-        the states at the start of every step), ``climb_mps`` (mean climb rate over all
+        and after every period), ``climb_mps`` (mean climb rate over all
         periods), ``end``
         (OrbitState after the last period) and, with ``record``, ``result`` (a FlightResult of
         the whole flight, sensors every step)."""
@@ -249,8 +248,6 @@ class PeriodMap:
         out = {"ok": True, "reason": None}
         import time as _time
         wall0 = _time.perf_counter()
-        acc = _PeriodMeans(self.steps_per_period)
-        m.load_hooks.append(acc)
         if record:
             self._solve(self.t0, periods * self.steps_per_period, True)
             if m.stop_reason is None:
@@ -272,13 +269,11 @@ class PeriodMap:
                 if m.stop_reason is not None:
                     break
                 ys.append(self.read_state().y)
-        m.load_hooks.remove(acc)
         if m.stop_reason is not None:
             out.update(ok=False, reason=m.stop_reason)
             return out
         end = self.read_state()
         out["y_periods"] = np.asarray(ys)
-        out["y_means"] = np.asarray(acc.means[:periods])
         out["climb_mps"] = (float(end.p_CG__G[2]) - z0) / (periods * self.T)
         out["speed_mps"] = (float(end.p_CG__G[0]) - float(s.p_CG__G[0])) / (periods * self.T)
         end.p_CG__G = end.p_CG__G.copy()
@@ -329,24 +324,3 @@ class PeriodMap:
         return self.read_state()
 
 
-
-class _PeriodMeans:
-    """Load hook: means of the slow states over each flapping period (step-start states)."""
-
-    def __init__(self, steps_per_period: int):
-        self.N = steps_per_period
-        self.sum = np.zeros(4)
-        self.k = 0
-        self.means: list = []
-
-    def __call__(self, model, t: float) -> None:
-        mbs = model.mbs
-        _, A = model.fus_pose
-        v = mbs.GetNodeOutput(model.nFus, OVT.Velocity)
-        om = np.asarray(mbs.GetNodeOutput(model.nFus, OVT.AngularVelocity))
-        self.sum += slow_from_fuselage(A, v, om)
-        self.k += 1
-        if self.k == self.N:
-            self.means.append(self.sum / self.N)
-            self.sum = np.zeros(4)
-            self.k = 0

@@ -297,6 +297,20 @@ class TrimSearch:
 
 
 # ---------------------------------------------------------------------------- one frequency
+def check_trim_inputs(frequency_hz, vehicle: dict | None) -> dict:
+    """The checks every trim method makes: the frequency inside ``TRIM_FREQ_RANGE`` and no
+    tail angle among the vehicle settings (it is the trim unknown). Returns a copy of vehicle."""
+    if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
+            TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
+        raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
+                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+    vehicle = dict(vehicle or {})
+    if "tail_angle_deg" in vehicle:
+        raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
+                         "tail_angle_deg")
+    return vehicle
+
+
 TRIM_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}
 
 
@@ -311,15 +325,8 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     room; the floor is 0 m."""
     from .flight import FlightConfig, FlightModel
 
-    if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
-            TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
-        raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
-                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+    vehicle = check_trim_inputs(frequency_hz, vehicle)
     opts = trim_options(options)
-    vehicle = dict(vehicle or {})
-    if "tail_angle_deg" in vehicle:
-        raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
-                         "tail_angle_deg")
     d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
     if not (opts["tail_min_deg"] <= d0 <= opts["tail_max_deg"]):
         raise InputError(f"{d0!r} deg is outside [{opts['tail_min_deg']:g}, "

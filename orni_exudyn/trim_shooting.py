@@ -202,18 +202,11 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     launch at ``initial_tail_deg`` (default ``trim.default_initial_tail``).
     ``evaluator``: an :class:`Evaluator` to reuse (a sweep keeps its worker processes and
     their models); by default one with ``workers`` processes is made and closed here."""
-    from .trim import TRIM_FREQ_RANGE, default_initial_tail
+    from .trim import check_trim_inputs, default_initial_tail
     from .wingmodel import versions
 
-    if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
-            TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
-        raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
-                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+    vehicle = check_trim_inputs(frequency_hz, vehicle)
     o = shooting_options(options)
-    vehicle = dict(vehicle or {})
-    if "tail_angle_deg" in vehicle:
-        raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
-                         "tail_angle_deg")
     launch = {**SHOOTING_LAUNCH_DEFAULTS, **(launch or {})}
     over = dict(config_overrides or {})
     wall0 = time.perf_counter()
