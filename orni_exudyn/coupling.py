@@ -36,11 +36,13 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
+from .aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,
+                                   backward_acceleration, build_geometry, coupling_step)
 from .aero.mst import MSTParams
-from .aero.strips import (build_strips, cross_rows, section_angle, section_loads,
-                          strip_kinematics)
-from .aero.tail import TailParams, tail_loads
+from .aero.strips import build_strips, cross_rows
+from .aero.tail import TailParams
 from .errors import OrniError
+from .rotations import ep_angular_velocities, ep_rotation_matrices
 
 OVT = exu.OutputVariableType
 
@@ -69,101 +71,40 @@ def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
     return [1.5 * a - 0.5 * b for a, b in zip(raw, prev)]
 
 
-def backward_acceleration(rates, prev, prev2, dt: float, order: int) -> np.ndarray:
-    """Strip accelerations from the rates of the current and previous states: order 1 the
-    first-order backward difference, order 2 the second-order one (BDF2) once two previous
-    rates exist."""
-    if order == 2 and prev2 is not None:
-        return (3.0 * rates - 4.0 * prev + prev2) / (2.0 * dt)
-    return (rates - prev) / dt
+class _StateReader:
+    """The kernel's state from one bulk read of Exudyn's coordinates (``GetODE2Coordinates``
+    and ``_t``; the rigid nodes are Euler-parameter nodes, ``rotations.py``)."""
 
+    def __init__(self, model):
+        mbs = model.mbs
+        sd = mbs.systemData
+        self.sd = sd
+        rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in ("left", "right",
+                                                                             "tail")]
+        for nr in rigid:
+            if "EP" not in str(mbs.GetNode(nr)["nodeType"]):
+                raise TypeError(f"node {nr}: the coupling reads Euler-parameter rigid nodes")
+        self.i_rigid = np.array([sd.GetNodeLTGODE2(n) for n in rigid], int)      # (4, 7)
+        self.ref_rigid = np.array([mbs.GetNodeParameter(n, "referenceCoordinates")
+                                   for n in rigid], float)
+        self.i_modal = {k: np.asarray(sd.GetNodeLTGODE2(model.wings[k].body["nGenericODE2"]),
+                                      int) for k in ("left", "right", "tail")}
+        self.i_wing_modal = np.stack([self.i_modal["left"], self.i_modal["right"]])
 
-class _BodyLoads:
-    """Loads of one FFRF body: fast path (reference force/torque + modal) or per node."""
-
-    def __init__(self, mbs, wb, nodes: np.ndarray, path: str, order: int = 1):
-        self.wb, self.path, self.nodes = wb, path, np.asarray(nodes)
-        self.order = int(order)
-        self.prev_raw = None    # the loads of the previous state (order 2: extrapolation)
-        rw = wb.rw
-        N = rw.n_nodes
-        self.x = rw.mesh.nodes[self.nodes]                                   # (k, 3)
-        self.psi = rw.phi.reshape(N, 6, -1)[self.nodes, :3, :]                # (k, 3, m)
-        nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
-        self.nR, self.nG = nR, nG
-        if path == "fast":
-            mR = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nR))
-            self.lF = mbs.AddLoad(eii.LoadForceVector(markerNumber=mR, loadVector=[0, 0, 0]))
-            self.lT = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mR, loadVector=[0, 0, 0]))
-            self.lQ = [mbs.AddLoad(eii.LoadCoordinate(
-                markerNumber=mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=j)),
-                load=0.0)) for j in range(rw.n_modes)]
-        else:
-            o = wb.body["oFFRFreducedOrder"]
-            self.lN = [mbs.AddLoad(eii.LoadForceVector(
-                markerNumber=mbs.AddMarker(eii.MarkerSuperElementPosition(
-                    bodyNumber=o, meshNodeNumbers=[int(i)], weightingFactors=[1.0])),
-                loadVector=[0, 0, 0])) for i in self.nodes]
-
-    def state(self, mbs, rigid_too: bool = False):
-        p = np.asarray(mbs.GetNodeOutput(self.nR, OVT.Position))
-        A = np.asarray(mbs.GetNodeOutput(self.nR, OVT.RotationMatrix)).reshape(3, 3)
-        v = np.asarray(mbs.GetNodeOutput(self.nR, OVT.Velocity))
-        om = np.asarray(mbs.GetNodeOutput(self.nR, OVT.AngularVelocity))
-        q = np.asarray(mbs.GetNodeOutput(self.nG, OVT.Coordinates))
-        qd = np.asarray(mbs.GetNodeOutput(self.nG, OVT.Coordinates_t))
-        xa = (self.x + self.psi @ q) @ A.T
-        r = p + xa
-        vel = v + _cross(om, xa) + (self.psi @ qd) @ A.T
-        if not rigid_too:
-            return p, A, r, vel
-        x0 = self.x @ A.T  # the undeformed wing carried by its floating frame
-        return p, A, r, vel, p + x0, v + _cross(om, x0), om
-
-    def resultant(self, f: np.ndarray, p: np.ndarray, r: np.ndarray):
-        """Sum of the nodal forces f (k,3) and their torque about the frame origin p."""
-        return f.sum(0), _cross(r - p, f).sum(0)
-
-    def apply(self, mbs, f: np.ndarray, p: np.ndarray, A: np.ndarray, r: np.ndarray,
-              Q: np.ndarray | None = None, FT=None) -> None:
-        """f: (k, 3) global nodal forces on self.nodes (at positions r). ``Q`` (modal loads)
-        and ``FT`` (force, torque about p) may be given when already known."""
-        if self.path == "fast":
-            F, T = FT if FT is not None else self.resultant(f, p, r)
-            if Q is None:
-                Q = np.einsum("kim,ki->m", self.psi, f @ A)   # Psi^T (A^T f)
-            raw = [np.asarray(F, float), np.asarray(T, float), np.asarray(Q, float)]
-        else:
-            raw = [np.asarray(fi, float) for fi in f]
-        self.last = [x.tolist() for x in extrapolate_midpoint(raw, self.prev_raw, self.order)]
-        self.prev_raw = raw
-        self.reapply(mbs)
-
-    def reapply(self, mbs) -> None:
-        """Set the loads of the last ``apply`` again (after a restart from a stored state)."""
-        last = getattr(self, "last", None)
-        if last is None:
-            return
-        if self.path == "fast":
-            F, T, Q = last
-            mbs.SetLoadParameter(self.lF, "loadVector", F)
-            mbs.SetLoadParameter(self.lT, "loadVector", T)
-            for l, qj in zip(self.lQ, Q):
-                mbs.SetLoadParameter(l, "load", qj)
-        else:
-            for l, fi in zip(self.lN, last):
-                mbs.SetLoadParameter(l, "loadVector", fi)
-
-    def get_last(self):
-        last = getattr(self, "last", None)
-        return None if last is None else (last, self.prev_raw)
-
-    def set_last(self, mbs, last) -> None:
-        self.last, self.prev_raw = last
-        self.reapply(mbs)
+    def read(self):
+        u = self.sd.GetODE2Coordinates()
+        ut = self.sd.GetODE2Coordinates_t()
+        c = self.ref_rigid + u[self.i_rigid]                   # (4, 7) position, EP
+        ct = ut[self.i_rigid]
+        A = ep_rotation_matrices(c[:, 3:])
+        om = ep_angular_velocities(c[:, 3:], ct[:, 3:])
+        return c[:, :3], A, ct[:, :3], om, u, ut
 
 
 class AeroCoupling:
+    """The Exudyn shell of the coupling kernel (``aero/coupling_kernel.py``): reads the state,
+    calls the kernel, applies the predicted loads, records."""
+
     def __init__(self, model, mst: MSTParams | None = None, tail: TailParams | None = None,
                  load_path: str = "fast", apply_loads: bool = True,
                  record_nodal_forces: bool = False):
@@ -173,8 +114,6 @@ class AeroCoupling:
         self.apply_loads = apply_loads
         self.record_nodal_forces = record_nodal_forces
         self.order = int(getattr(model.cfg, "coupling_order", 1))
-        self.acceleration_source = "rigid"   # "rigid" | "elastic" (see step())
-        self.max_elastic = 0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max())
         self.use_camber = True
         self.use_moment = model.cfg.strip_couple
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
@@ -183,19 +122,17 @@ class AeroCoupling:
         # torsional stiffness and damping explicitly; measured (first release): it diverges
         # within 20 ms at 12 m/s (P2/P3) or even at 5 m/s (P2/P4).
         mbs = model.mbs
-        # parasite drag of the fuselage at the CG (vehicle setting fuselage_drag_area_m2)
-        self.fus_drag_area = float(model.cfg.vehicle["fuselage_drag_area_m2"])
-        self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=model.mFusNode,
-                                                        loadVector=[0, 0, 0]))
+        self.load_path = load_path
         self.wings = {}
+        strips, xs, psis = [], [], []
         for key in ("left", "right"):
-            wb = model.wings[key]
-            s = build_strips(wb.rw)
+            rw = model.wings[key].rw
+            s = build_strips(rw)
             nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
-            idx = inv.reshape(5, -1)   # rows p2, p3, p4, ea, pair -> positions in `nodes`
-            self.wings[key] = {"strips": s, "idx": idx, "loads": _BodyLoads(mbs, wb, nodes,
-                                                                            load_path,
-                                                                            self.order)}
+            self.wings[key] = {"strips": s, "nodes": nodes, "idx": inv.reshape(5, -1)}
+            strips.append(s)
+            xs.append(rw.mesh.nodes)
+            psis.append(rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :])
         # tail: lift/drag distributed over the tail nodes with area weights shifted so that the
         # resultant acts at the quarter-chord point of the mean aerodynamic chord
         wt = model.wings["tail"]
@@ -207,44 +144,70 @@ class AeroCoupling:
         vx = ((w * (Xt[:, 0] - xm) ** 2).sum()) / w.sum()
         beta = (x_cp - xm) / vx
         self.tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
-        self.tail_nodes = np.arange(len(Xt))
-        self.tail_loads = _BodyLoads(mbs, wt, self.tail_nodes, load_path, self.order)
-        # nodal forces w_i F: resultant point and modal participation are fixed combinations
-        self.tail_x_cp = self.tail_w @ Xt                                       # (3,)
-        self.tail_psi_cp = np.einsum("k,kim->im", self.tail_w, self.tail_loads.psi)  # (3, m)
-        self.tail_path = load_path
+        psi_t = wt.rw.phi.reshape(wt.rw.n_nodes, 6, -1)[:, :3, :]
         J3 = np.asarray(model.cfg.vehicle["J3"])
-        self.tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
-                                       else 0.0))
-        n = self.wings["left"]["strips"].n
-        self._theta_hist = None
-        self._prev = None
-        self._prev2 = None
-        self._diffs = None         # (r_n - r_n-1, r_n-1 - r_n-2) of the last step
-        self._restart_diffs = None  # set by set_memory: rebuild _prev, _prev2 at the next step
-        self._fd_prev = None
+        tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
+                                  else 0.0))
+        self.geom = build_geometry(
+            tuple(strips), tuple(xs), tuple(psis), tail_x_cp__T=self.tail_w @ Xt,
+            tail_psi_cp=np.einsum("k,kim->im", self.tail_w, psi_t), tail_lx=tail_lx,
+            fuselage_drag_area=float(model.cfg.vehicle["fuselage_drag_area_m2"]),
+            max_elastic=0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max()))
+        self.tail_lx = tail_lx
+        self.mem = KernelMemory()
+        self._last = None       # the loads applied during the last step (flat vector)
+        self._prev_raw = None   # the loads of the previous state (order 2: extrapolation)
+        self._add_loads(mbs)
+        self._reader = None
         self.records: dict[str, list] = {k: [] for k in (
             "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
             "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N")}
-        self._n = n
+        self._n = self.geom.n
         self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
         self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
         model.load_hooks.append(self.step)
 
+    def _add_loads(self, mbs) -> None:
+        """The Exudyn loads the kernel's loads are written to. Fast path: per body a force and
+        a torque on the reference node and the modal loads as the force vector of one
+        ``ObjectGenericODE2`` on the modal node (one write for all modes; it has no mass,
+        stiffness or damping). Nodal path: one force per loaded node."""
+        m = self.m
+        self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=m.mFusNode,
+                                                        loadVector=[0, 0, 0]))
+        self._targets = {}
+        for key in ("left", "right", "tail"):
+            wb = m.wings[key]
+            nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
+            if self.load_path == "fast":
+                mR = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nR))
+                self._targets[key] = (
+                    mbs.AddLoad(eii.LoadForceVector(markerNumber=mR, loadVector=[0, 0, 0])),
+                    mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mR, loadVector=[0, 0, 0])),
+                    mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[nG],
+                                                        forceVector=[0.0] * wb.rw.n_modes)))
+            else:
+                nodes = self.wings[key]["nodes"] if key != "tail" else np.arange(wb.rw.n_nodes)
+                o = wb.body["oFFRFreducedOrder"]
+                self._targets[key] = [mbs.AddLoad(eii.LoadForceVector(
+                    markerNumber=mbs.AddMarker(eii.MarkerSuperElementPosition(
+                        bodyNumber=o, meshNodeNumbers=[int(i)], weightingFactors=[1.0])),
+                    loadVector=[0, 0, 0])) for i in nodes]
+
     # ------------------------------------------------------------------ memory (restarts)
     def get_memory(self) -> dict | None:
         """The coupling's memory at the current state: the running-mean pitch history (one
-        flapping period of strip angles, a ring buffer) and the last strip accelerations. With
-        :meth:`set_memory` a run restarted from a stored state continues as if uninterrupted."""
-        if self._theta_hist is None:
+        flapping period of strip angles, a ring buffer), the last strip rate differences and
+        the loads of the last step. With :meth:`set_memory` a run restarted from a stored
+        state continues as if uninterrupted."""
+        mem = self.mem
+        if mem.theta_hist is None:
             return None
-        loads = {k: W["loads"].get_last() for k, W in self.wings.items()}
-        loads["tail"] = self.tail_loads.get_last()
-        fd = getattr(self, "_fd_last", None)
-        loads["fuselage_drag"] = None if fd is None else (fd, self._fd_prev)
-        d1, d2 = self._diffs
-        return {"theta_hist": self._theta_hist.copy(), "hist_i": int(self._hist_i),
-                "rate_diffs": (d1.copy(), None if d2 is None else d2.copy()), "loads": loads}
+        d1, d2 = mem.diffs
+        return {"theta_hist": mem.theta_hist.copy(), "hist_i": int(mem.hist_i),
+                "rate_diffs": (d1.copy(), None if d2 is None else d2.copy()),
+                "loads": (None if self._last is None else self._last.copy(),
+                          None if self._prev_raw is None else self._prev_raw.copy())}
 
     def set_memory(self, mem: dict, n_hist: int, theta_shift: float = 0.0) -> None:
         """Restore a memory from :meth:`get_memory` (resampled to ``n_hist`` samples per period
@@ -253,25 +216,21 @@ class AeroCoupling:
         accelerations continue from the stored ones: the first step after the restart sets the
         previous rates to ``rates - acc dt`` (no spurious acceleration from a changed rate)."""
         mem = resample_memory(mem, n_hist)
-        self._theta_hist = np.asarray(mem["theta_hist"], float) + theta_shift
-        self._hist_sum = self._theta_hist.sum(0)
-        self._hist_i = int(mem["hist_i"])
+        k = self.mem
+        k.theta_hist = np.asarray(mem["theta_hist"], float) + theta_shift
+        k.hist_sum = k.theta_hist.sum(0)
+        k.hist_i = int(mem["hist_i"])
         d1, d2 = mem["rate_diffs"]
-        self._restart_diffs = (np.asarray(d1, float).copy(),
-                               None if d2 is None else np.asarray(d2, float).copy())
-        self._diffs = self._restart_diffs
+        k.restart_diffs = (np.asarray(d1, float).copy(),
+                           None if d2 is None else np.asarray(d2, float).copy())
+        k.diffs = k.restart_diffs
         # the loads acting during the last step before the stored state: Exudyn computes the
         # initial accelerations of the restarted solve with them, as in an uninterrupted run
-        loads = mem.get("loads") or {}
-        mbs = self.m.mbs
-        for k, W in self.wings.items():
-            if loads.get(k) is not None:
-                W["loads"].set_last(mbs, loads[k])
-        if loads.get("tail") is not None:
-            self.tail_loads.set_last(mbs, loads["tail"])
-        if loads.get("fuselage_drag") is not None:
-            self._fd_last, self._fd_prev = loads["fuselage_drag"]
-            mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
+        last, prev = mem.get("loads") or (None, None)
+        if last is not None:
+            self._last = np.asarray(last, float).copy()
+            self._prev_raw = None if prev is None else np.asarray(prev, float).copy()
+            self._write(self._last)
 
     def clear_records(self) -> None:
         for v in self.records.values():
@@ -286,170 +245,85 @@ class AeroCoupling:
         return Planform.from_design(model.main.design).aspect_ratio()
 
     # ------------------------------------------------------------------ the hook
-    def _scatter(self):
-        """Per wing: 0/1 matrices that scatter strip quantities onto the loaded nodes."""
-        if getattr(self, "_S", None) is None:
-            self._S = {}
-            for key, W in self.wings.items():
-                k = len(W["loads"].nodes)
-                i2, i3, _, iea, ipr = W["idx"]
-                S = {}
-                for name, idx in (("pair", ipr), ("ea", iea)):
-                    M = np.zeros((k, len(idx)))
-                    M[idx, np.arange(len(idx))] = 1.0
-                    S[name] = M
-                self._S[key] = S
-        return self._S
+    def nodal_forces(self, key: str, F: np.ndarray, fp: np.ndarray) -> np.ndarray:
+        """Forces (k, 3) on the loaded nodes ``wings[key]["nodes"]`` of one wing from its strip
+        forces F (n, 3) at EA and the couple's pair fp (n, 3): -fp on EA, +fp on PAIR."""
+        W = self.wings[key]
+        i2, i3, i4, iea, ipr = W["idx"]
+        f = np.zeros((len(W["nodes"]), 3))
+        np.add.at(f, iea, F - fp)
+        np.add.at(f, ipr, fp)
+        return f
 
-    def step(self, model, t_end: float) -> None:
-        mbs, cfg = model.mbs, model.cfg
-        dt = cfg.dt
-        t = t_end - dt
-        nF = model.nFus
-        pB, AB = model.fus_pose  # read once per step by FlightModel._pre_step
-        vB = np.asarray(mbs.GetNodeOutput(nF, OVT.Velocity))
-        omB = np.asarray(mbs.GetNodeOutput(nF, OVT.AngularVelocity))
-        theta_b = math.atan2(AB[2, 0], AB[0, 0])
-        q_rate = -(AB.T @ omB)[1]
-        U = float(vB[0])
-        if not (U > 0.05):
-            raise AeroDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
-                                 f"(U must stay > 0.05 m/s)")
-        w_B = -float(vB[2])
-        keys = ("left", "right")
-        n = self._n
-        S = self._scatter()
-        states, rows = {}, {"r2": [], "r3": [], "r4": [], "v2": [], "v3": [], "rea": [], "rpr": [],
-                            "q2": [], "q3": [], "w2": [], "w3": [], "Aw": [], "ow": []}
-        for key in keys:
-            W = self.wings[key]
-            p, A, r, v, r0, v0, om = W["loads"].state(mbs, rigid_too=True)
-            el = float(np.abs(r - r0).max())
-            if el > self.max_elastic:
-                raise AeroDivergence(
-                    f"elastic displacement {el:.3g} m of the {key} wing exceeds half its span: "
-                    "the coupled solution diverged (time step too large for the loose coupling?)")
-            i2, i3, i4, iea, ipr = W["idx"]
-            states[key] = (p, A, r)
-            for name, arr, idx in (("r2", r, i2), ("r3", r, i3), ("r4", r, i4), ("v2", v, i2),
-                                   ("v3", v, i3), ("rea", r, iea), ("rpr", r, ipr),
-                                   ("q2", r0, i2),
-                                   ("q3", r0, i3), ("w2", v0, i2), ("w3", v0, i3)):
-                rows[name].append(arr[idx])
-            # the wing's floating frame per strip (Eq. 5 undoes the flapping rotation)
-            rows["Aw"].append(np.broadcast_to(A, (n, 3, 3)))
-            rows["ow"].append(np.broadcast_to(om, (n, 3)))
-        R = {k_: np.concatenate(v_) for k_, v_ in rows.items()}          # (2n, 3) each
-        kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b,
-                               R["Aw"], R["ow"], AB, omB)
-        th = kin["theta"]
-        # accelerations (apparent-mass terms) from the floating-frame (rigid) motion only: the
-        # apparent mass of a strip is as large as the membrane wing's own mass there, and a
-        # lagged (explicit) apparent-mass load of that size on the elastic modes is unstable
-        if self.acceleration_source == "rigid":
-            _, thd0 = section_angle(R["q2"] - R["q3"], R["w2"] - R["w3"], R["Aw"], R["ow"], AB,
-                                    omB)
-            rates = np.concatenate([-R["w2"][:, 2], thd0])
+    def _write(self, L: np.ndarray) -> None:
+        """Set the Exudyn loads to the flat load vector L (fast: the kernel's layout; nodal:
+        the nodal forces of the three bodies, then the drag)."""
+        mbs = self.m.mbs
+        lay = self.geom.layout
+        if self.load_path == "fast":
+            for key, (lF, lT, oQ) in self._targets.items():
+                sF, sT, sQ = lay.slices(key)
+                mbs.SetLoadParameter(lF, "loadVector", L[sF])
+                mbs.SetLoadParameter(lT, "loadVector", L[sT])
+                mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
         else:
-            rates = np.concatenate([kin["hdot"], kin["theta_dot"]])
-        # running mean pitch over the last flapping period, backward-difference accelerations
-        f = cfg.frequency_hz
-        n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
-        if self._theta_hist is None or self._theta_hist.shape[0] != n_hist:
-            self._theta_hist = np.repeat(th[None, :], n_hist, axis=0)
-            self._hist_sum = self._theta_hist.sum(0)
-            self._hist_i = 0
-            self._prev = rates.copy()
-        if self._restart_diffs is not None:   # restarted from a stored state (orbit.py)
-            d1, d2 = self._restart_diffs
-            self._prev = rates - d1
-            self._prev2 = None if d2 is None else self._prev - d2
-            self._restart_diffs = None
-        j = self._hist_i % n_hist
-        self._hist_sum += th - self._theta_hist[j]
-        self._theta_hist[j] = th
-        self._hist_i += 1
-        theta_bar = self._hist_sum / n_hist
-        acc = backward_acceleration(rates, self._prev, self._prev2, dt, self.order)
-        self._diffs = (rates - self._prev,
-                       None if self._prev2 is None else self._prev - self._prev2)
-        self._prev2, self._prev = self._prev, rates
-        s0 = self.wings["left"]["strips"]
-        if not hasattr(self, "_chord2"):
-            self._chord2, self._width2 = np.tile(s0.chord, 2), np.tile(s0.width, 2)
-        out = section_loads(kin, self._chord2, self._width2, U, acc[:2 * n], acc[2 * n:],
-                            theta_bar, theta_b, 2 * math.pi * f, self.mst, self.use_camber)
-        N, Fx = out["N"], out["Fx"]
-        if not (np.all(np.isfinite(N)) and np.all(np.isfinite(Fx))):
-            raise AeroDivergence("the strip aerodynamics produced NaN")
-        ct, st_ = np.cos(th), np.sin(th)
-        F = np.zeros((2 * n, 3))
-        F[:, 0] = Fx * ct - N * st_
-        F[:, 2] = Fx * st_ + N * ct
-        # strip couple about the elastic axis: the leading-edge moment plus the transfer of F
-        C = _cross(R["r2"] - R["rea"], F)
-        C[:, 1] -= out["M_le"]           # nose-up about -y_G
-        if not self.use_moment:
-            C[:] = 0.0
-        # ... applied as a force pair on the PAIR node (+fp) and the EA node (-fp): both on
-        # stiffeners (aero/strips.py); the component of C along the pair arm is dropped
-        dpair = R["rpr"] - R["rea"]
-        d2 = (dpair * dpair).sum(1)
-        fp = _cross(C, dpair) / np.where(d2 > 0.0, d2, 1.0)[:, None]   # no pair: fp = 0
-        mom = np.zeros(3)
-        forces_all = {}
-        for w_i, key in enumerate(keys):
-            sl = slice(w_i * n, (w_i + 1) * n)
-            Sw = S[key]
-            fn = Sw["ea"] @ (F[sl] - fp[sl]) + Sw["pair"] @ fp[sl]
-            forces_all[key] = fn
-            p, A, r = states[key]
-            W = self.wings[key]
-            FT = W["loads"].resultant(fn, p, r)
-            mom += FT[1] + _cross(p - pB, FT[0])
-            if self.apply_loads:
-                W["loads"].apply(mbs, fn, p, A, r, FT=FT)
-        # tail
+            o = 0
+            for key, loads in self._targets.items():
+                for lN in loads:
+                    mbs.SetLoadParameter(lN, "loadVector", L[o:o + 3])
+                    o += 3
+        if self.geom.fuselage_drag_area > 0:
+            mbs.SetLoadParameter(self.lFusDrag, "loadVector", L[-3:])
+
+    def kernel_state(self, model, t: float) -> KernelState:
+        """The kernel's input at the current (start-of-step) configuration; t the state time."""
+        if self._reader is None:
+            self._reader = _StateReader(model)
+        R = self._reader
+        p, A, v, om, u, ut = R.read()
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
-        tl = tail_loads(U, w_B, q_rate, theta_b, de, de_dot, self.tail_lx, self.tail_p)
-        TL = self.tail_loads
-        pt = np.asarray(mbs.GetNodeOutput(TL.nR, OVT.Position))
-        At = np.asarray(mbs.GetNodeOutput(TL.nR, OVT.RotationMatrix)).reshape(3, 3)
-        qt = np.asarray(mbs.GetNodeOutput(TL.nG, OVT.Coordinates))
-        r_cp = pt + At @ (self.tail_x_cp + self.tail_psi_cp @ qt)
-        Ft = np.zeros(3)
-        Ft[0], Ft[2] = tl["F_xz"]
-        mom += _cross(r_cp - pB, Ft)
+        return KernelState(p_B=p[0], A_GB=A[0], v_B=v[0], om_B=om[0], p_W=p[1:3], A_GW=A[1:3],
+                           v_W=v[1:3], om_W=om[1:3], q_W=u[R.i_wing_modal],
+                           qd_W=ut[R.i_wing_modal], p_T=p[3], A_GT=A[3],
+                           q_T=u[R.i_modal["tail"]], tail_angle=de, tail_angle_rate=de_dot)
+
+    def step(self, model, t_end: float) -> None:
+        cfg = model.cfg
+        dt = cfg.dt
+        t = t_end - dt
+        st = self.kernel_state(model, t)
+        nodal = self.load_path == "nodal"
+        try:
+            out = coupling_step(self.geom, st, self.mem, dt, cfg.frequency_hz, self.mst,
+                                self.tail_p, self.order, self.use_camber, self.use_moment,
+                                strip_forces=nodal or self.record_nodal_forces)
+        except KernelDivergence as e:
+            raise AeroDivergence(str(e)) from None
+        n = self._n
+        if self.record_nodal_forces:  # ~2.4 kB per step: only when asked (Fig. 5)
+            self.strip_F_left.append(self.nodal_forces("left", out["F"][:n], out["fp"][:n]))
         if self.apply_loads:
-            if self.tail_path == "fast":
-                TL.apply(mbs, None, pt, At, None, Q=self.tail_psi_cp.T @ (At.T @ Ft),
-                         FT=(Ft, _cross(r_cp - pt, Ft)))
-            else:
-                TL.apply(mbs, self.tail_w[:, None] * Ft[None, :], pt, At, None)
-        # fuselage parasite drag at the CG, against the CG velocity (no moment about the CG)
-        Fd = -0.5 * self.tail_p.rho * self.fus_drag_area * float(np.linalg.norm(vB)) * vB
-        if self.apply_loads and self.fus_drag_area > 0:
-            raw = [np.asarray(Fd, float)]
-            self._fd_last = [float(c) for c in
-                             extrapolate_midpoint(raw, self._fd_prev, self.order)[0]]
-            self._fd_prev = raw
-            mbs.SetLoadParameter(self.lFusDrag, "loadVector", self._fd_last)
+            raw = out["loads"]
+            if nodal:
+                lay = self.geom.layout
+                Ft = raw[lay.slices("tail")[0]]
+                raw = np.concatenate([
+                    self.nodal_forces("left", out["F"][:n], out["fp"][:n]).ravel(),
+                    self.nodal_forces("right", out["F"][n:], out["fp"][n:]).ravel(),
+                    (self.tail_w[:, None] * Ft[None, :]).ravel(), raw[lay.drag]])
+            self._last = extrapolate_midpoint([raw], [self._prev_raw]
+                                              if self._prev_raw is not None else None,
+                                              self.order)[0]
+            self._prev_raw = raw
+            self._write(self._last)
         # records (state time t)
         rc = self.records
-        rc["fuselage_drag_N"].append(float(-Fd[0]))
         rc["t"].append(t)
-        rc["lift_N"].append(float(F[:, 2].sum()) + Ft[2] + float(Fd[2]))
-        rc["thrust_N"].append(float(F[:, 0].sum()) + Ft[0] + float(Fd[0]))
-        rc["moment_cg_Nm"].append(-float(mom[1]))  # nose-up positive
-        rc["tail_lift_N"].append(tl["L"])
-        rc["tail_drag_N"].append(tl["D"])
-        rc["aero_power_W"].append(float(out["P"].sum()))
-        rc["separated_strips"].append(int(np.count_nonzero(out["regime"] == 2)))
-        rc["twist_max_deg"].append(math.degrees(float(np.abs(th - theta_b).max())))
-        self.strip_twist_left.append(th[:n] - theta_b)
-        if self.record_nodal_forces:  # ~2.4 kB per step: only when asked (Fig. 5)
-            self.strip_F_left.append(forces_all["left"])
+        for k in ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
+                  "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N"):
+            rc[k].append(out[k])
+        self.strip_twist_left.append(out["twist_left"])
 
 
 def resample_memory(mem: dict, n_new: int) -> dict:

@@ -65,9 +65,9 @@ def test_rigid_wings_have_no_elastic_motion():
 
 
 def test_aero_nan_stops_with_cause(monkeypatch):
-    import orni_exudyn.coupling as cp
+    import orni_exudyn.aero.coupling_kernel as cp
 
-    real = cp.section_loads
+    real = cp.strip_loads
 
     def bad(*a, **k):
         out = real(*a, **k)
@@ -77,7 +77,7 @@ def test_aero_nan_stops_with_cause(monkeypatch):
         return out
 
     bad.n = 0
-    monkeypatch.setattr(cp, "section_loads", bad)
+    monkeypatch.setattr(cp, "strip_loads", bad)
     m, r = tethered(frequency_hz=12.0, duration=0.1)
     assert not r.status["ok"]
     assert "NaN" in r.status["reason"] and "t =" in r.status["reason"]

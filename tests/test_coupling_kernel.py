@@ -1,0 +1,185 @@
+"""The per-step coupling kernel (aero/coupling_kernel.py) against the first release's hook.
+
+The reference below is the first release's preStep hook, kept here unchanged in its
+mathematics: every strip node rebuilt in the GLOBAL frame from ``GetNodeOutput`` reads
+(r = p + A (x + Psi q), v = v_p + omega x A(x + Psi q) + A Psi q_dot), the strip kinematics of
+``aero/strips.py`` (``strip_kinematics``, ``section_angle`` on global vectors, one wing frame
+per strip), ``section_loads``, nodal forces scattered onto the loaded nodes and summed per body.
+The kernel works in the wing frames from one bulk state read and sums over strips instead:
+the same equations by another route, so equal loads on the same recorded states are a check
+of both (and of the Euler-parameter kinematics in ``rotations.py`` against Exudyn's own)."""
+import math
+
+import numpy as np
+import pytest
+
+import exudyn as exu
+
+from orni_exudyn.aero.strips import section_angle, section_loads, strip_kinematics
+from orni_exudyn.aero.tail import tail_loads
+from orni_exudyn.coupling import backward_acceleration
+from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.rotations import ep_angular_velocities, ep_rotation_matrices
+
+OVT = exu.OutputVariableType
+
+
+class ReferenceHook:
+    """The first release's load computation (global frame, per node), loads of each state."""
+
+    def __init__(self, aero):
+        self.a = aero
+        self.theta_hist = None
+        self.prev = self.prev2 = None
+        self.loads = []
+        self.near_regime_boundary = []
+
+    def body_state(self, mbs, key):
+        wb = self.a.m.wings[key]
+        nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
+        g = lambda n, o: np.asarray(mbs.GetNodeOutput(n, o))  # noqa: E731
+        return (g(nR, OVT.Position), g(nR, OVT.RotationMatrix).reshape(3, 3),
+                g(nR, OVT.Velocity), g(nR, OVT.AngularVelocity), g(nG, OVT.Coordinates),
+                g(nG, OVT.Coordinates_t))
+
+    def __call__(self, model, t_end):
+        a, mbs, cfg = self.a, model.mbs, model.cfg
+        dt = cfg.dt
+        t = t_end - dt
+        nF = model.nFus
+        g = lambda o: np.asarray(mbs.GetNodeOutput(nF, o))  # noqa: E731
+        pB, AB = g(OVT.Position), g(OVT.RotationMatrix).reshape(3, 3)
+        vB, omB = g(OVT.Velocity), g(OVT.AngularVelocity)
+        theta_b = math.atan2(AB[2, 0], AB[0, 0])
+        U, n = float(vB[0]), a._n
+        rows = {k: [] for k in ("r2", "r3", "r4", "v2", "v3", "rea", "rpr", "q2", "q3", "w2",
+                                "w3", "Aw", "ow")}
+        states = {}
+        for key in ("left", "right"):
+            W = a.wings[key]
+            rw = model.wings[key].rw
+            nodes = W["nodes"]
+            x = rw.mesh.nodes[nodes]
+            psi = rw.phi.reshape(rw.n_nodes, 6, -1)[nodes, :3, :]
+            p, A, v, om, q, qd = self.body_state(mbs, key)
+            xa = (x + psi @ q) @ A.T
+            r, vel = p + xa, v + np.cross(om, xa) + (psi @ qd) @ A.T
+            x0 = x @ A.T
+            r0, v0 = p + x0, v + np.cross(om, x0)
+            i2, i3, i4, iea, ipr = W["idx"]
+            states[key] = (p, A, r, psi)
+            for name, arr, idx in (("r2", r, i2), ("r3", r, i3), ("r4", r, i4), ("v2", vel, i2),
+                                   ("v3", vel, i3), ("rea", r, iea), ("rpr", r, ipr),
+                                   ("q2", r0, i2), ("q3", r0, i3), ("w2", v0, i2),
+                                   ("w3", v0, i3)):
+                rows[name].append(arr[idx])
+            rows["Aw"].append(np.broadcast_to(A, (n, 3, 3)))
+            rows["ow"].append(np.broadcast_to(om, (n, 3)))
+        R = {k: np.concatenate(v) for k, v in rows.items()}
+        kin = strip_kinematics(R["r2"], R["r3"], R["r4"], R["v2"], R["v3"], theta_b, R["Aw"],
+                               R["ow"], AB, omB)
+        th = kin["theta"]
+        _, thd0 = section_angle(R["q2"] - R["q3"], R["w2"] - R["w3"], R["Aw"], R["ow"], AB, omB)
+        rates = np.concatenate([-R["w2"][:, 2], thd0])
+        f = cfg.frequency_hz
+        n_hist = max(int(round(1.0 / (f * dt))), 1)
+        if self.theta_hist is None:
+            self.theta_hist = np.repeat(th[None, :], n_hist, axis=0)
+            self.i = 0
+            self.prev = rates.copy()
+        self.theta_hist[self.i % n_hist] = th
+        self.i += 1
+        theta_bar = self.theta_hist.mean(0)
+        acc = backward_acceleration(rates, self.prev, self.prev2, dt, a.order)
+        self.prev2, self.prev = self.prev, rates
+        chord = np.tile(a.wings["left"]["strips"].chord, 2)
+        width = np.tile(a.wings["left"]["strips"].width, 2)
+        out = section_loads(kin, chord, width, U, acc[:2 * n], acc[2 * n:], theta_bar, theta_b,
+                            2 * math.pi * f, a.mst, True)
+        N, Fx = out["N"], out["Fx"]
+        # the MST-improved flow regime is a discontinuous switch (aero/mst.py): a strip within
+        # rounding of a switching surface may fall on either side in two implementations
+        P = a.mst
+        ale = np.abs(out["alpha_le"])
+        gap = min(np.abs(ale - P.alpha_stall).min(), np.abs(ale - P.ds_factor * P.alpha_stall).min(),
+                  (np.abs(out["V_res"] - P.ds_ratio * np.abs(kin["hdot"])) / out["V_res"]).min())
+        self.near_regime_boundary.append(bool(gap < 1e-9))
+        ct, st = np.cos(th), np.sin(th)
+        F = np.zeros((2 * n, 3))
+        F[:, 0] = Fx * ct - N * st
+        F[:, 2] = Fx * st + N * ct
+        C = np.cross(R["r2"] - R["rea"], F)
+        C[:, 1] -= out["M_le"]
+        dpair = R["rpr"] - R["rea"]
+        d2 = (dpair * dpair).sum(1)
+        fp = np.cross(C, dpair) / np.where(d2 > 0.0, d2, 1.0)[:, None]
+        loads = []
+        for w_i, key in enumerate(("left", "right")):
+            sl = slice(w_i * n, (w_i + 1) * n)
+            W = a.wings[key]
+            _, _, _, iea, ipr = W["idx"]
+            fn = np.zeros((len(W["nodes"]), 3))
+            np.add.at(fn, iea, F[sl] - fp[sl])
+            np.add.at(fn, ipr, fp[sl])
+            p, A, r, psi = states[key]
+            loads += [fn.sum(0), np.cross(r - p, fn).sum(0),
+                      np.einsum("kim,ki->m", psi, fn @ A)]
+        # tail and fuselage drag
+        de = model.tail_angle(t)
+        tl = tail_loads(U, -float(vB[2]), -(AB.T @ omB)[1], theta_b, de, 0.0, a.tail_lx,
+                        a.tail_p)
+        pt, At, _, _, qt, _ = self.body_state(mbs, "tail")
+        r_cp = pt + At @ (a.geom.tail_x_cp__T + a.geom.tail_psi_cp @ qt)
+        Ft = np.array([tl["F_xz"][0], 0.0, tl["F_xz"][1]])
+        loads += [Ft, np.cross(r_cp - pt, Ft), a.geom.tail_psi_cp.T @ (At.T @ Ft)]
+        loads.append(-0.5 * a.tail_p.rho * a.geom.fuselage_drag_area * np.linalg.norm(vB) * vB)
+        self.loads.append(np.concatenate(loads))
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    """20 ms of 12 Hz free flight after a 0.1 s start (flapping, elastic wings, launch)."""
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.14, dt=5e-4,
+                                 vehicle={"tail_angle_deg": 18.0}))
+    ref = ReferenceHook(m.aero)
+    kernel = []
+    m.load_hooks.append(ref)
+    m.load_hooks.append(lambda model, t: kernel.append(m.aero._prev_raw.copy()))
+    r = m.run()
+    assert r.status["ok"]
+    return m, np.array(ref.loads), np.array(kernel), np.array(ref.near_regime_boundary)
+
+
+def test_kernel_loads_equal_the_first_release_hook_on_recorded_states(recorded):
+    """Equal to 1e-9 of each load's scale on every state where no strip lies within 1e-9 of
+    a flow-regime switching surface (there the load is discontinuous in the state, and
+    rounding decides the side: measured, 1 of 280 steps here, one right-wing strip)."""
+    m, ref, ker, near = recorded
+    assert ref.shape == ker.shape and len(ref) > 250
+    assert near.sum() <= 0.02 * len(near)
+    ref, ker = ref[~near], ker[~near]
+    scale = np.abs(ref).max(0)
+    assert scale[:3].max() > 0.1            # a real load, not zeros
+    lay = m.aero.geom.layout
+    for body in ("left", "right", "tail"):
+        for sl in lay.slices(body):
+            err = np.abs(ker[:, sl] - ref[:, sl]).max()
+            assert err < 1e-9 * max(np.abs(ref[:, sl]).max(), 1e-3), (body, sl, err)
+    assert np.abs(ker[:, lay.drag] - ref[:, lay.drag]).max() < 1e-12
+
+
+def test_euler_parameter_kinematics_equal_exudyn_node_outputs(recorded):
+    """Exudyn's own rotation matrices and angular velocities, at the end of the recorded run
+    (|ep| differs from 1 by ~1e-12 there: the diagonal form matters, rotations.py)."""
+    m = recorded[0]
+    mbs = m.mbs
+    for n in (m.nFus, m.wings["left"].body["nRigidBody"], m.wings["tail"].body["nRigidBody"]):
+        idx = mbs.systemData.GetNodeLTGODE2(n)
+        ref = np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"))
+        ep = (ref + mbs.systemData.GetODE2Coordinates()[idx])[None, 3:]
+        ep_t = mbs.systemData.GetODE2Coordinates_t()[idx][None, 3:]
+        A = np.asarray(mbs.GetNodeOutput(n, OVT.RotationMatrix)).reshape(3, 3)
+        om = np.asarray(mbs.GetNodeOutput(n, OVT.AngularVelocity))
+        assert np.abs(ep_rotation_matrices(ep)[0] - A).max() < 1e-14
+        assert np.abs(ep_angular_velocities(ep, ep_t)[0] - om).max() < 1e-12 * max(
+            1.0, np.abs(om).max())
