@@ -36,8 +36,8 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from .aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,
-                                   backward_acceleration, build_geometry, coupling_step)
+from .aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,  # noqa: F401
+                                   backward_acceleration, build_geometry)
 from .aero.mst import MSTParams
 from .aero.strips import build_strips, cross_rows
 from .aero.tail import TailParams
@@ -75,8 +75,13 @@ class _StateReader:
     """The kernel's state from one bulk read of Exudyn's coordinates (``GetODE2Coordinates``
     and ``_t``; the rigid nodes are Euler-parameter nodes, ``rotations.py``)."""
 
-    def __init__(self, model):
+    def __init__(self, model, compiled: bool = False):
         mbs = model.mbs
+        self._compiled = None
+        if compiled:
+            from .aero.coupling_kernel_numba import rigid_states
+
+            self._compiled = rigid_states
         sd = mbs.systemData
         self.sd = sd
         rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in ("left", "right",
@@ -94,6 +99,8 @@ class _StateReader:
     def read(self):
         u = self.sd.GetODE2Coordinates()
         ut = self.sd.GetODE2Coordinates_t()
+        if self._compiled is not None:
+            return (*self._compiled(u, ut, self.i_rigid, self.ref_rigid), u, ut)
         c = self.ref_rigid + u[self.i_rigid]                   # (4, 7) position, EP
         ct = ut[self.i_rigid]
         A = ep_rotation_matrices(c[:, 3:])
@@ -114,6 +121,10 @@ class AeroCoupling:
         self.apply_loads = apply_loads
         self.record_nodal_forces = record_nodal_forces
         self.order = int(getattr(model.cfg, "coupling_order", 1))
+        from .aero import coupling_kernel_function
+
+        self._kernel, self.kernel_name = coupling_kernel_function(
+            getattr(model.cfg, "coupling_kernel", "numpy"))
         self.use_camber = True
         self.use_moment = model.cfg.strip_couple
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
@@ -278,7 +289,7 @@ class AeroCoupling:
     def kernel_state(self, model, t: float) -> KernelState:
         """The kernel's input at the current (start-of-step) configuration; t the state time."""
         if self._reader is None:
-            self._reader = _StateReader(model)
+            self._reader = _StateReader(model, compiled=self.kernel_name == "numba")
         R = self._reader
         p, A, v, om, u, ut = R.read()
         de = model.tail_angle(t)
@@ -295,9 +306,9 @@ class AeroCoupling:
         st = self.kernel_state(model, t)
         nodal = self.load_path == "nodal"
         try:
-            out = coupling_step(self.geom, st, self.mem, dt, cfg.frequency_hz, self.mst,
-                                self.tail_p, self.order, self.use_camber, self.use_moment,
-                                strip_forces=nodal or self.record_nodal_forces)
+            out = self._kernel(self.geom, st, self.mem, dt, cfg.frequency_hz, self.mst,
+                               self.tail_p, self.order, self.use_camber, self.use_moment,
+                               strip_forces=nodal or self.record_nodal_forces)
         except KernelDivergence as e:
             raise AeroDivergence(str(e)) from None
         n = self._n

@@ -75,6 +75,9 @@ class FlightConfig:
     #                            the step midpoint, BDF2 accelerations (default: the time-step
     #                            study, README "Time step"); 1 = the first release's loads of the
     #                            step's start state and first-order accelerations
+    coupling_kernel: str = "auto"  # per-step coupling kernel: "numpy" (the reference,
+    #                            aero/coupling_kernel.py), "numba" (compiled, the optional extra
+    #                            orni-exudyn[fast]; same loads to 1e-10), "auto": numba if installed
 
     def validated(self) -> "FlightConfig":
         def num(name, lo, hi, lo_open=False):
@@ -92,6 +95,15 @@ class FlightConfig:
         if self.coupling_order not in (1, 2) or isinstance(self.coupling_order, bool):
             raise InputError(f"unknown coupling order {self.coupling_order!r} (choose 1 or 2)",
                              "coupling_order")
+        if self.coupling_kernel not in ("auto", "numpy", "numba"):
+            raise InputError(f"unknown coupling kernel {self.coupling_kernel!r} (choose auto, "
+                             "numpy or numba)", "coupling_kernel")
+        if self.coupling_kernel == "numba":
+            from .aero import numba_available
+
+            if not numba_available():
+                raise InputError("numba is not installed (pip install 'orni-exudyn[fast]', or "
+                                 "choose the numpy kernel)", "coupling_kernel")
         if self.load_path not in ("fast", "nodal"):
             raise InputError(f"unknown load path {self.load_path!r}", "load_path")
         if self.dof not in DOF_MODES:

@@ -64,21 +64,27 @@ def test_rigid_wings_have_no_elastic_motion():
     assert np.abs(r["tip_P1_left_dz_m"]).max() < 1e-10
 
 
-def test_aero_nan_stops_with_cause(monkeypatch):
-    import orni_exudyn.aero.coupling_kernel as cp
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_aero_nan_stops_with_cause(monkeypatch, kernel):
+    """A NaN reaching the strip loads (here: in the modal rates from step 21 on) stops the run
+    with that cause and the time, with either kernel."""
+    import orni_exudyn.coupling as cp
+    from orni_exudyn.aero import numba_available
 
-    real = cp.strip_loads
+    if kernel == "numba" and not numba_available():
+        pytest.skip("numba (extra [fast]) not installed")
+    real = cp.AeroCoupling.kernel_state
 
-    def bad(*a, **k):
-        out = real(*a, **k)
+    def bad(self, model, t):
+        s = real(self, model, t)
         if bad.n > 20:
-            out["N"] = out["N"] * np.nan
+            s.qd_W = s.qd_W * np.nan
         bad.n += 1
-        return out
+        return s
 
     bad.n = 0
-    monkeypatch.setattr(cp, "strip_loads", bad)
-    m, r = tethered(frequency_hz=12.0, duration=0.1)
+    monkeypatch.setattr(cp.AeroCoupling, "kernel_state", bad)
+    m, r = tethered(frequency_hz=12.0, duration=0.1, coupling_kernel=kernel)
     assert not r.status["ok"]
     assert "NaN" in r.status["reason"] and "t =" in r.status["reason"]
     assert len(r.t) < 30

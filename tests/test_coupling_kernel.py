@@ -15,6 +15,7 @@ import pytest
 
 import exudyn as exu
 
+from orni_exudyn.aero import numba_available
 from orni_exudyn.aero.strips import section_angle, section_loads, strip_kinematics
 from orni_exudyn.aero.tail import tail_loads
 from orni_exudyn.coupling import backward_acceleration
@@ -136,11 +137,17 @@ class ReferenceHook:
         self.loads.append(np.concatenate(loads))
 
 
-@pytest.fixture(scope="module")
-def recorded():
-    """20 ms of 12 Hz free flight after a 0.1 s start (flapping, elastic wings, launch)."""
+KERNELS = ["numpy"] + (["numba"] if numba_available() else [])
+
+
+@pytest.fixture(scope="module", params=KERNELS)
+def recorded(request):
+    """0.14 s of 12 Hz free flight from the start (flapping ramp, elastic wings, launch), with
+    the numpy kernel (the reference) and the compiled one (optional extra, when installed)."""
     m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.14, dt=5e-4,
-                                 vehicle={"tail_angle_deg": 18.0}))
+                                 vehicle={"tail_angle_deg": 18.0},
+                                 coupling_kernel=request.param))
+    assert m.aero.kernel_name == request.param
     ref = ReferenceHook(m.aero)
     kernel = []
     m.load_hooks.append(ref)
@@ -183,3 +190,36 @@ def test_euler_parameter_kinematics_equal_exudyn_node_outputs(recorded):
         assert np.abs(ep_rotation_matrices(ep)[0] - A).max() < 1e-14
         assert np.abs(ep_angular_velocities(ep, ep_t)[0] - om).max() < 1e-12 * max(
             1.0, np.abs(om).max())
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba (extra [fast]) not installed")
+def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
+    """The compiled kernel against the numpy one on identical inputs and memories, every
+    output, for the states of a recorded flight (the strip loop sums in another order than
+    numpy's pairwise sums: differences of rounding only)."""
+    import copy
+
+    from orni_exudyn.aero.coupling_kernel import KernelMemory, coupling_step
+    from orni_exudyn.aero.coupling_kernel_numba import coupling_step_numba
+
+    m = recorded[0]
+    a = m.aero
+    st = a.kernel_state(m, float(m.cfg.duration))
+    mem_a, mem_b = KernelMemory(), KernelMemory()
+    rng = np.random.default_rng(1)
+    regimes = set()
+    for i in range(30):   # the same state, varied: q, rates and body angle perturbed
+        s = copy.deepcopy(st)
+        s.q_W = s.q_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape))
+        s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.qd_W.shape))
+        s.om_B = s.om_B + 0.5 * rng.standard_normal(3)
+        s.v_B = s.v_B * (1.0 + 0.2 * i)      # up to 6.8x the speed: from stalled to attached
+        oa = coupling_step(a.geom, s, mem_a, 5e-4, 12.0, a.mst, a.tail_p, 2, strip_forces=True)
+        regimes.add(oa["separated_strips"] > 0)
+        ob = coupling_step_numba(a.geom, s, mem_b, 5e-4, 12.0, a.mst, a.tail_p, 2,
+                                 strip_forces=True)
+        for k, va in oa.items():
+            va, vb = np.asarray(va, float), np.asarray(ob[k], float)
+            assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (i, k)
+    assert np.abs(mem_a.theta_hist - mem_b.theta_hist).max() < 1e-12
+    assert regimes == {True, False}      # separated strips in some states, none in others

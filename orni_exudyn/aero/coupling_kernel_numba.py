@@ -1,0 +1,422 @@
+r"""The per-step coupling kernel compiled with numba (optional extra ``orni-exudyn[fast]``).
+
+The same equations as ``coupling_kernel.py`` (the reference; read its docstring and the MST
+equations in ``mst.py`` and the tail's in ``tail.py``), written as one loop over the strips so
+that numba compiles it to machine code: the numpy kernel spends most of its time in the fixed
+cost of ~100 small array operations per step, not in arithmetic. ``coupling_step_numba`` has
+the signature and the result of ``coupling_kernel.coupling_step``; ``tests/
+test_coupling_kernel.py`` checks that both give the same loads to 1e-10 on recorded states.
+
+Used when ``FlightConfig.coupling_kernel`` is "numba" (or "auto" with numba installed).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
+                              KernelMemory, KernelState)
+from .mst import MSTParams, jones_coefficients
+from .strips import CAMBER_FACTOR
+from .tail import TailParams
+
+_TWO_PI = 2.0 * math.pi
+
+
+# 3-vectors are tuples here (values on the stack: a small array per operation would be a heap
+# allocation, which costs more than the arithmetic)
+@njit(cache=True)
+def _mv(A, x):
+    """A x"""
+    return (A[0, 0] * x[0] + A[0, 1] * x[1] + A[0, 2] * x[2],
+            A[1, 0] * x[0] + A[1, 1] * x[1] + A[1, 2] * x[2],
+            A[2, 0] * x[0] + A[2, 1] * x[1] + A[2, 2] * x[2])
+
+
+@njit(cache=True)
+def _mtv(A, x):
+    """A^T x"""
+    return (A[0, 0] * x[0] + A[1, 0] * x[1] + A[2, 0] * x[2],
+            A[0, 1] * x[0] + A[1, 1] * x[1] + A[2, 1] * x[2],
+            A[0, 2] * x[0] + A[1, 2] * x[1] + A[2, 2] * x[2])
+
+
+@njit(cache=True)
+def _cr(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(cache=True)
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(cache=True)
+def _node(x_W, u, w, r, k, n):
+    """(deformed position in the wing frame, |elastic displacement|) of role r, strip k;
+    u = Psi q of wing w (all roles)"""
+    o = (r * n + k) * 3
+    u0, u1, u2 = u[o], u[o + 1], u[o + 2]
+    return ((x_W[w, r, k, 0] + u0, x_W[w, r, k, 1] + u1, x_W[w, r, k, 2] + u2),
+            math.sqrt(u0 * u0 + u1 * u1 + u2 * u2))
+
+
+@njit(cache=True, error_model="numpy")
+def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B, A_GW, v_W, om_W, q_W, qd_W):
+    """Per strip: theta, theta_dot, alpha0 / CAMBER_FACTOR (camber), hdot, rigid rates (4n),
+    global offsets of p2, ea, pair (2n, 3, 3) and the largest elastic displacement."""
+    n = x_W.shape[2]
+    n2 = 2 * n
+    th = np.empty(n2)
+    thd = np.empty(n2)
+    a0 = np.empty(n2)
+    hdot = np.empty(n2)
+    rates = np.empty(2 * n2)
+    xa = np.empty((n2, 3, 3))
+    el = 0.0
+    omB = (om_B[0], om_B[1], om_B[2])
+    for w in range(2):
+        A = A_GW[w]
+        u = np.dot(psi[w], np.ascontiguousarray(q_W[w]))          # Psi q, all roles (BLAS)
+        ud = np.dot(psi_rate[w], np.ascontiguousarray(qd_W[w]))   # Psi_p2 q_dot, Psi_d q_dot
+        o0, o1 = om_W[w, 0], om_W[w, 1]
+        for k in range(n):
+            i = w * n + k
+            X2, e2 = _node(x_W, u, w, P2, k, n)
+            X3, e3 = _node(x_W, u, w, P3, k, n)
+            X4, e4 = _node(x_W, u, w, P4, k, n)
+            Xe, e5 = _node(x_W, u, w, EA, k, n)
+            Xp, e6 = _node(x_W, u, w, PAIR, k, n)
+            el = max(el, e2, e3, e4, e5, e6)
+            ud2 = (ud[3 * k], ud[3 * k + 1], ud[3 * k + 2])
+            od = 3 * (n + k)
+            udd = (ud[od], ud[od + 1], ud[od + 2])
+            e = _mv(A_GB, _sub(X2, X3))
+            ed = _add(_cr(omB, e), _mv(A_GB, udd))
+            th[i] = math.atan2(e[2], e[0])
+            thd[i] = (e[0] * ed[2] - e[2] * ed[0]) / (e[0] * e[0] + e[2] * e[2])
+            ec = _mv(A_GB, _sub(X3, X4))
+            a0[i] = math.atan2(ec[2], ec[0]) - th[i]
+            x2 = _mv(A, X2)
+            xe = _mv(A, Xe)
+            xp = _mv(A, Xp)
+            for c in range(3):
+                xa[i, 0, c] = x2[c]
+                xa[i, 1, c] = xe[c]
+                xa[i, 2, c] = xp[c]
+            hdot[i] = -(v_W[w, 2] + (o0 * x2[1] - o1 * x2[0]) + _mv(A, ud2)[2])
+            e0 = _mv(A_GB, (d0_W[i, 0], d0_W[i, 1], d0_W[i, 2]))
+            ed0 = _cr(omB, e0)
+            x0 = _mv(A, (x_W[w, P2, k, 0], x_W[w, P2, k, 1], x_W[w, P2, k, 2]))
+            rates[i] = -(v_W[w, 2] + (o0 * x0[1] - o1 * x0[0]))
+            rates[n2 + i] = (e0[0] * ed0[2] - e0[2] * ed0[0]) / (e0[0] * e0[0] + e0[2] * e0[2])
+    return th, thd, a0, hdot, rates, xa, el
+
+
+@njit(cache=True, error_model="numpy")
+def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
+               a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, turbulent,
+               dynamic_stall, ds_ratio, ds_factor, ds_suction, separation):
+    """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
+    inv_U = 1.0 / U
+    phi = theta - theta_a
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    hn = hdot * cphi
+    ctd = c * theta_dot
+    alpha = (hn + 0.75 * ctd + U * (theta - theta_bar)) * inv_U
+    alpha_dot = (hddot * cphi - hdot * theta_dot * sphi + 0.75 * c * theta_ddot
+                 + U * theta_dot) * inv_U
+    k = (0.5 * omega) * c * inv_U
+    den = 1.0 / (k * k + C2 * C2)
+    Fp = 1.0 - C1 * (k * k) * den
+    Gk = (-C1 * C2) * den
+    sb = a0 + theta_bar
+    alpha_eff = arf * (Fp * alpha + (0.5 * c * inv_U) * Gk * alpha_dot) - w0f * sb
+    a_qc = alpha_eff + theta_bar
+    cth = math.cos(theta)
+    sth = math.sin(theta)
+    Vx = U * cth - hdot * sphi
+    Vz = U * a_qc - 0.5 * ctd
+    V = math.sqrt(Vx * Vx + Vz * Vz)
+    qcd = (0.5 * rho) * c * dy
+    qUV = qcd * U * V
+    Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
+    Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
+    ts_ang = a_qc - 0.25 * ctd * inv_U
+    Ts = (eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV
+    Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
+    if turbulent:
+        Re = max(U * c / nu, 10.0)
+        Cdf = 0.89 / math.log10(Re) ** 2.58
+        Fx = Fx - Cdf * qcd * (Vx * Vx)
+    N = Nc + Na
+    Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
+    if cmac != 0.0:
+        Ma = Ma + cmac * qUV * c
+    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
+    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
+    regime = 0
+    if separation:
+        alpha_le = a_qc - 0.75 * ctd * inv_U
+        Vn = hn + 0.5 * ctd + U * sth
+        V_res = math.sqrt(Vx * Vx + Vn * Vn)
+        ale = abs(alpha_le)
+        if dynamic_stall:
+            lim = ds_factor * alpha_stall if V_res < ds_ratio * abs(hdot) else alpha_stall
+            regime = (1 if ale > alpha_stall else 0) + (1 if ale > lim else 0)
+        else:
+            regime = 2 if ale > alpha_stall else 0
+        if regime == 1 and not ds_suction:
+            Fx = Fx - Ts
+            P = P - Ts * hdot * sphi
+        if regime == 2:
+            N = cd_cf * qcd * V_res * Vn + 0.5 * Na
+            Fx = 0.0
+            M_le = -0.5 * c * N
+            P = N * (hn + 0.5 * ctd)
+    return N, Fx, M_le, P, regime
+
+
+@njit(cache=True, error_model="numpy")
+def _tail(U, w_B, q, theta, delta_e, delta_e_dot, l_x, rho, area, ar, c, oswald, cd0):
+    """tail.tail_loads: (L, D, Fx__G, Fz__G)."""
+    g = theta - delta_e
+    cd = math.cos(delta_e)
+    Vt = U * math.cos(g) - w_B * math.sin(g)
+    Vn = (U * math.sin(g) + w_B * math.cos(g) + q * (l_x + 0.25 * c * cd) * cd
+          - 0.25 * c * delta_e_dot)
+    a_star = (math.sin(g) + (w_B / U) * math.cos(g) + q * (l_x + 0.75 * c * cd) * cd / U
+              - 0.75 * c * delta_e_dot / U)
+    V = math.hypot(Vt, Vn)
+    a_hat = math.atan2(Vn, Vt)
+    eAR = oswald * ar
+    CL = 2 * math.pi * eAR / (2 + eAR) * a_star
+    L = 0.5 * rho * U * V * area * CL
+    qV = 0.5 * rho * V * V * area
+    D = qV * cd0 + (L * L / (qV * math.pi * eAR) if qV > 0 else 0.0)
+    sa, ca = math.sin(a_hat), math.cos(a_hat)
+    fx_t, fz_t = L * sa - D * ca, L * ca + D * sa
+    cg, sg = math.cos(g), math.sin(g)
+    return L, D, fx_t * cg - fz_t * sg, fx_t * sg + fz_t * cg
+
+
+@njit(cache=True, error_model="numpy")
+def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, p_B, A_GB, v_B, om_B, p_W,
+           A_GW, p_T, A_GT, q_T, U, theta_b, hdot, acc, th, thd, a0, theta_bar, xa, omega,
+           mst_f, mst_b, use_camber, use_moment, tail_f, tail_angle, tail_angle_rate,
+           fus_drag_area, out_L, F, fp):
+    """Strip loads, body loads (written to out_L: the LoadLayout), records."""
+    n2 = chord.shape[0]
+    n = n2 // 2
+    m = psi.shape[2]
+    mt = tail_psi_cp.shape[1]
+    (C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
+     p_alpha0) = mst_f
+    turbulent, dynamic_stall, ds_suction, separation = mst_b
+    P_sum = 0.0
+    n_sep = 0
+    finite = True
+    mom = np.zeros(3)
+    for w in range(2):
+        A = A_GW[w]
+        Fw = np.zeros(3)
+        Tw = np.zeros(3)
+        Q = np.zeros(m)
+        for k in range(n):
+            i = w * n + k
+            a0i = a0[i] if use_camber else p_alpha0
+            N, Fx, M_le, P, regime = _strip_mst(
+                chord[i], width[i], U, hdot[i], acc[i], th[i], thd[i], acc[n2 + i],
+                theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
+                alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction,
+                separation)
+            if not (math.isfinite(N) and math.isfinite(Fx)):
+                finite = False
+            P_sum += P
+            if regime == 2:
+                n_sep += 1
+            ct, st = math.cos(th[i]), math.sin(th[i])
+            Fi = (Fx * ct - N * st, 0.0, Fx * st + N * ct)
+            xe = (xa[i, 1, 0], xa[i, 1, 1], xa[i, 1, 2])
+            xp = (xa[i, 2, 0], xa[i, 2, 1], xa[i, 2, 2])
+            fpi = (0.0, 0.0, 0.0)
+            if use_moment and has_pair[i]:
+                C = _cr(_sub((xa[i, 0, 0], xa[i, 0, 1], xa[i, 0, 2]), xe), Fi)
+                C = (C[0], C[1] - M_le, C[2])
+                dp = _sub(xp, xe)
+                d2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
+                cp = _cr(C, dp)
+                fpi = (cp[0] / d2, cp[1] / d2, cp[2] / d2)
+            fea = _sub(Fi, fpi)
+            t = _add(_cr(xe, fea), _cr(xp, fpi))
+            for c in range(3):
+                F[i, c] = Fi[c]
+                fp[i, c] = fpi[c]
+                Fw[c] += Fi[c]
+                Tw[c] += t[c]
+            la = _mtv(A, fea)
+            lp = _mtv(A, fpi)
+            re, rp = (EA * n + k) * 3, (PAIR * n + k) * 3
+            for j in range(m):
+                Q[j] += (psi[w, re, j] * la[0] + psi[w, re + 1, j] * la[1]
+                         + psi[w, re + 2, j] * la[2] + psi[w, rp, j] * lp[0]
+                         + psi[w, rp + 1, j] * lp[1] + psi[w, rp + 2, j] * lp[2])
+        o = w * (6 + m)
+        out_L[o:o + 3] = Fw
+        out_L[o + 3:o + 6] = Tw
+        out_L[o + 6:o + 6 + m] = Q
+        t = _cr(_sub((p_W[w, 0], p_W[w, 1], p_W[w, 2]), (p_B[0], p_B[1], p_B[2])),
+                (Fw[0], Fw[1], Fw[2]))
+        for c in range(3):
+            mom[c] += Tw[c] + t[c]
+    # tail
+    Rb = _mtv(A_GB, om_B)
+    tL, tD, ftx, ftz = _tail(U, -v_B[2], -Rb[1], theta_b, tail_angle, tail_angle_rate,
+                             tail_f[0], tail_f[1], tail_f[2], tail_f[3], tail_f[4], tail_f[5],
+                             tail_f[6])
+    Ft = (ftx, 0.0, ftz)
+    xt = tail_x_cp.copy()
+    for c in range(3):
+        for j in range(mt):
+            xt[c] += tail_psi_cp[c, j] * q_T[j]
+    x_cp = _mv(A_GT, xt)
+    o = 12 + 2 * m
+    tq = _cr(x_cp, Ft)
+    for c in range(3):
+        out_L[o + c] = Ft[c]
+        out_L[o + 3 + c] = tq[c]
+    ft = _mtv(A_GT, Ft)
+    for j in range(mt):
+        out_L[o + 6 + j] = tail_psi_cp[0, j] * ft[0] + tail_psi_cp[1, j] * ft[1] \
+            + tail_psi_cp[2, j] * ft[2]
+    t = _cr(_sub(_add((p_T[0], p_T[1], p_T[2]), x_cp), (p_B[0], p_B[1], p_B[2])), Ft)
+    for c in range(3):
+        mom[c] += t[c]
+    vn = math.sqrt(v_B[0] * v_B[0] + v_B[1] * v_B[1] + v_B[2] * v_B[2])
+    Fd = -0.5 * tail_f[1] * fus_drag_area * vn * v_B
+    out_L[o + 6 + mt:o + 9 + mt] = Fd
+    lift = F[:, 2].sum() + Ft[2] + Fd[2]
+    thrust = F[:, 0].sum() + Ft[0] + Fd[0]
+    tw = 0.0
+    for i in range(n2):
+        tw = max(tw, abs(th[i] - theta_b))
+    return lift, thrust, -mom[1], tL, tD, -Fd[0], P_sum, n_sep, tw, finite
+
+
+def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
+                        frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
+                        use_camber: bool = True, use_moment: bool = True,
+                        strip_forces: bool = False) -> dict:
+    """``coupling_kernel.coupling_step``, compiled (same arguments, same result)."""
+    n = g.n
+    A_GB = np.ascontiguousarray(s.A_GB, float)
+    U = float(s.v_B[0])
+    if not (U > 0.05):
+        raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
+                               f"(U must stay > 0.05 m/s)")
+    theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
+    th, thd, a0, hdot, rates, xa, el = _kinematics(
+        g.x__W, g.psi.reshape(2, 15 * n, -1), g.psi_rate, g.d0__W, A_GB, s.om_B, s.A_GW,
+        s.v_W, s.om_W, s.q_W, s.qd_W)
+    if el > g.max_elastic:
+        raise KernelDivergence(
+            f"elastic displacement {el:.3g} m of a main wing exceeds half its span: "
+            "the coupled solution diverged")
+    a0 *= CAMBER_FACTOR
+    # running mean and accelerations: the reference's own lines (coupling_kernel.py)
+    f = frequency_hz
+    n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
+    if mem.theta_hist is None or mem.theta_hist.shape[0] != n_hist:
+        mem.theta_hist = np.repeat(th[None, :], n_hist, axis=0)
+        mem.hist_sum = mem.theta_hist.sum(0)
+        mem.hist_i = 0
+        mem.prev = rates.copy()
+    if mem.restart_diffs is not None:
+        d1, d2 = mem.restart_diffs
+        mem.prev = rates - d1
+        mem.prev2 = None if d2 is None else mem.prev - d2
+        mem.restart_diffs = None
+    j = mem.hist_i % n_hist
+    mem.hist_sum += th - mem.theta_hist[j]
+    mem.theta_hist[j] = th
+    mem.hist_i += 1
+    theta_bar = mem.hist_sum / n_hist
+    if order == 2 and mem.prev2 is not None:
+        acc = (3.0 * rates - 4.0 * mem.prev + mem.prev2) / (2.0 * dt)
+    else:
+        acc = (rates - mem.prev) / dt
+    mem.diffs = (rates - mem.prev, None if mem.prev2 is None else mem.prev - mem.prev2)
+    mem.prev2, mem.prev = mem.prev, rates
+    AR = float(mst.aspect_ratio)
+    C1, C2 = jones_coefficients(AR)
+    arf, w0f = (1.0, 0.0) if math.isinf(AR) else (AR / (2.0 + AR), 2.0 / (2.0 + AR))
+    mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s, mst.cmac,
+                                     mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
+                                     mst.alpha0))
+    mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
+             bool(mst.separation))
+    tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,
+                       tail.oswald, tail.cd0])
+    L = np.zeros(g.layout.size)
+    F = np.empty((2 * n, 3))
+    fp = np.empty((2 * n, 3))
+    (lift, thrust, moment, tL, tD, fd, P, n_sep, tw, finite) = _loads(
+        g.psi.reshape(2, 15 * n, -1), g.chord, g.width, g.has_pair, g.tail_x_cp__T,
+        g.tail_psi_cp, np.asarray(s.p_B, float), A_GB, np.asarray(s.v_B, float),
+        np.asarray(s.om_B, float), s.p_W, s.A_GW, np.asarray(s.p_T, float),
+        np.ascontiguousarray(s.A_GT, float), np.asarray(s.q_T, float), U, theta_b, hdot, acc,
+        th, thd, a0, theta_bar, xa, 2.0 * math.pi * f, mst_f, mst_b, bool(use_camber),
+        bool(use_moment), tail_f, float(s.tail_angle), float(s.tail_angle_rate),
+        g.fuselage_drag_area, L, F, fp)
+    if not finite:
+        raise KernelDivergence("the strip aerodynamics produced NaN")
+    res = {"loads": L, "lift_N": lift, "thrust_N": thrust, "moment_cg_Nm": moment,
+           "tail_lift_N": tL, "tail_drag_N": tD, "fuselage_drag_N": fd, "aero_power_W": P,
+           "separated_strips": int(n_sep), "twist_max_deg": math.degrees(tw),
+           "twist_left": th[:n] - theta_b}
+    if strip_forces:
+        res["F"], res["fp"] = F, fp
+    return res
+
+
+@njit(cache=True)
+def rigid_states(u, ut, i_rigid, ref):
+    """``rotations.py`` compiled: positions, rotation matrices, velocities and global angular
+    velocities of Euler-parameter nodes from the ODE2 coordinates u, ut, the nodes' coordinate
+    indices i_rigid (k, 7) and reference coordinates ref (k, 7)."""
+    k = i_rigid.shape[0]
+    p = np.empty((k, 3))
+    A = np.empty((k, 3, 3))
+    v = np.empty((k, 3))
+    om = np.empty((k, 3))
+    for j in range(k):
+        idx = i_rigid[j]
+        for c in range(3):
+            p[j, c] = ref[j, c] + u[idx[c]]
+            v[j, c] = ut[idx[c]]
+        e0 = ref[j, 3] + u[idx[3]]
+        e1 = ref[j, 4] + u[idx[4]]
+        e2 = ref[j, 5] + u[idx[5]]
+        e3 = ref[j, 6] + u[idx[6]]
+        d0, d1, d2, d3 = ut[idx[3]], ut[idx[4]], ut[idx[5]], ut[idx[6]]
+        A[j, 0, 0] = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+        A[j, 0, 1] = 2.0 * (e1 * e2 - e0 * e3)
+        A[j, 0, 2] = 2.0 * (e1 * e3 + e0 * e2)
+        A[j, 1, 0] = 2.0 * (e1 * e2 + e0 * e3)
+        A[j, 1, 1] = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+        A[j, 1, 2] = 2.0 * (e2 * e3 - e0 * e1)
+        A[j, 2, 0] = 2.0 * (e1 * e3 - e0 * e2)
+        A[j, 2, 1] = 2.0 * (e2 * e3 + e0 * e1)
+        A[j, 2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+        om[j, 0] = 2.0 * (-e1 * d0 + e0 * d1 - e3 * d2 + e2 * d3)
+        om[j, 1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
+        om[j, 2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
+    return p, A, v, om
