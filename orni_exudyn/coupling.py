@@ -1,22 +1,19 @@
-r"""Loose fluid-structure coupling (paper Sec. II.D): the preStep hook.
+r"""Loose fluid-structure coupling (paper Sec. II.D): the Exudyn shell of the per-step kernel.
 
 At the start of step j+1 (Exudyn's preStep; its ``t`` is already the END of the step, the state
 is that of the start) the hook
 
-1. reads each wing's floating frame (p, A, v, omega) and modal coordinates (q, q_dot) and
-   reconstructs only the strip nodes: r = p + A (x + Psi q), v = v_p + omega x A(x + Psi q)
-   + A Psi q_dot (exact, ~50 us);
-2. forms the strip kinematics (Eqs. 5-8, ``aero/strips.py``), the running mean pitch theta_bar
-   (mean over the last flapping period), accelerations by a backward difference of the rates;
-3. evaluates the MST strip loads (``aero/mst.py``) and the tail loads (``aero/tail.py``);
-4. turns every strip's normal and chordwise force into a global force at its elastic-axis node
-   (normal force along the aerodynamic-surface normal, which is the paper's split into N cos(kappa)
-   on the structural surface and N sin(kappa) along the span) and its pitching moment, moved from
-   the leading edge to the elastic axis, into a force pair on the strip's leading-edge node P2
-   and its elastic-axis node (both on stiffeners);
-5. applies the nodal forces through the fast path: per body one reference-node force
-   sum f_i, one torque sum (r_i - p) x f_i, and m modal loads Q = Psi^T A^T f (exudyn-facts §4),
-   held constant during the step.
+1. reads the whole state in one bulk call (``systemData.GetODE2Coordinates`` and ``_t``) and
+   turns the Euler-parameter rigid nodes into poses (``rotations.py``): a ``KernelState``;
+2. calls the pure per-step kernel (``aero/coupling_kernel.py``, or its compiled twin
+   ``coupling_kernel_numba.py``, ``FlightConfig.coupling_kernel``): strip kinematics (Eqs.
+   5-8), running mean pitch, accelerations, MST strip loads, tail loads, and per body the
+   force, torque and modal loads of the nodal forces (strip force at the elastic-axis node,
+   strip couple as a force pair on two stiffener nodes; ``aero/strips.py``);
+3. applies the loads, held constant during the step: per body one reference-node force, one
+   torque and the m modal loads Q = Psi^T A^T f as the force vector of one massless
+   ``ObjectGenericODE2`` on the modal node (exudyn-facts §4; one write for all modes), and
+   the fuselage parasite drag at the CG.
 
 With ``coupling_order`` 1 the loads of state j act during step j+1 (a lag of about dt/2 against
 the step midpoint) and the strip accelerations are first-order backward differences (also
@@ -24,8 +21,9 @@ dt/2 behind): O(dt). With ``coupling_order`` 2 (the default) the loads are extra
 step midpoint, 1.5 L_j - 0.5 L_j-1, and the accelerations are second-order backward differences
 (BDF2): at 0.5 ms the cycle means and tip amplitudes are within 0.15-0.72 % of the 0.25 ms
 solution at 6.5, 12 and 16 Hz, tethered and free, where scheme 1 is within 0.69-2.73 %
-(README "Time step", ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'`` applies the same nodal forces as
-one Exudyn load per node instead (slower; used by the test that the two paths agree).
+(README "Time step", ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'``
+applies the same loads as one Exudyn force per loaded node instead (slower; used by the test
+that the two paths agree).
 """
 from __future__ import annotations
 
