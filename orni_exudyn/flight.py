@@ -147,6 +147,7 @@ class FlightModel:
         self.stop_reason: str | None = None
         self.stop_time: float | None = None
         self.finish_reason: str | None = None   # a hook ended the run early on purpose
+        self._launch_on = None                  # launch force currently applied (None: unset)
         self._build()
 
     # ------------------------------------------------------------------ tail deflection
@@ -337,8 +338,11 @@ class FlightModel:
             if self.cfg.dof != "tethered" and pos[2] < self.cfg.floor_altitude:
                 return self._stop(f"altitude {pos[2]:.3f} m below the floor "
                                   f"{self.cfg.floor_altitude:g} m at t = {t_state:.4f} s", t_state)
-            F = self.F_launch if t <= self.cfg.launch["launch_time"] + 1e-12 else np.zeros(3)
-            mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F))
+            on = t <= self.cfg.launch["launch_time"] + 1e-12
+            if on != self._launch_on:   # written when it changes (a restart sets it again)
+                F = self.F_launch if on else np.zeros(3)
+                mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F))
+                self._launch_on = on
             for hook in self.load_hooks:
                 hook(self, t)
             if self.finish_reason is not None:
