@@ -85,10 +85,15 @@ def ffrf_interface(rw) -> ObjectFFRFreducedOrderInterface:
 
 def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 0, 0),
                   angular_velocity=(0, 0, 0), gravity=(0, 0, 0),
-                  stiffness_damping: float = 1e-4, name: str = ""):
+                  stiffness_damping: float = 1e-4, name: str = "",
+                  rigid_nodes: str = "euler_parameters"):
     """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
-    ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``)."""
+    ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``). ``rigid_nodes``
+    is the reference node's kind (``rotations.RIGID_NODE_TYPES``)."""
+    from .rotations import RIGID_NODE_TYPES
+
     cms = ffrf_interface(rw)
+    cms.rigidBodyNodeType = getattr(exu.NodeType, RIGID_NODE_TYPES[rigid_nodes])
     return cms.AddObjectFFRFreducedOrder(
         mbs, positionRef=list(position), initialVelocity=list(velocity),
         rotationMatrixRef=np.asarray(rotation, float), initialAngularVelocity=list(angular_velocity),

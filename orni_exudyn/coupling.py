@@ -40,7 +40,7 @@ from .aero.mst import MSTParams
 from .aero.strips import build_strips, cross_rows
 from .aero.tail import TailParams
 from .errors import OrniError
-from .rotations import ep_angular_velocities, ep_rotation_matrices
+from .rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
 
 OVT = exu.OutputVariableType
 
@@ -71,7 +71,7 @@ def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
 
 class _StateReader:
     """The kernel's state from one bulk read of Exudyn's coordinates (``GetODE2Coordinates``
-    and ``_t``; the rigid nodes are Euler-parameter nodes, ``rotations.py``)."""
+    and ``_t``; Euler-parameter or rotation-vector rigid nodes, ``rotations.py``)."""
 
     def __init__(self, model, compiled: bool = False):
         mbs = model.mbs
@@ -84,10 +84,15 @@ class _StateReader:
         self.sd = sd
         rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in ("left", "right",
                                                                              "tail")]
-        for nr in rigid:
-            if "EP" not in str(mbs.GetNode(nr)["nodeType"]):
-                raise TypeError(f"node {nr}: the coupling reads Euler-parameter rigid nodes")
-        self.i_rigid = np.array([sd.GetNodeLTGODE2(n) for n in rigid], int)      # (4, 7)
+        types = {str(mbs.GetNode(nr)["nodeType"]) for nr in rigid}
+        if types == {"RigidBodyEP"}:
+            self.kind = 0
+        elif types == {"RigidBodyRotVecLG"}:
+            self.kind = 1
+        else:
+            raise TypeError(f"the coupling reads Euler-parameter or rotation-vector (Lie group) "
+                            f"rigid nodes of one kind, got {sorted(types)}")
+        self.i_rigid = np.array([sd.GetNodeLTGODE2(n) for n in rigid], int)      # (4, 7 | 6)
         self.ref_rigid = np.array([mbs.GetNodeParameter(n, "referenceCoordinates")
                                    for n in rigid], float)
         self.i_modal = {k: np.asarray(sd.GetNodeLTGODE2(model.wings[k].body["nGenericODE2"]),
@@ -98,11 +103,15 @@ class _StateReader:
         u = self.sd.GetODE2Coordinates()
         ut = self.sd.GetODE2Coordinates_t()
         if self._compiled is not None:
-            return (*self._compiled(u, ut, self.i_rigid, self.ref_rigid), u, ut)
-        c = self.ref_rigid + u[self.i_rigid]                   # (4, 7) position, EP
+            return (*self._compiled(u, ut, self.i_rigid, self.ref_rigid, self.kind), u, ut)
+        c = self.ref_rigid + u[self.i_rigid]                   # (4, 7 | 6) position, rotation
         ct = ut[self.i_rigid]
-        A = ep_rotation_matrices(c[:, 3:])
-        om = ep_angular_velocities(c[:, 3:], ct[:, 3:])
+        if self.kind == 0:
+            A = ep_rotation_matrices(c[:, 3:])
+            om = ep_angular_velocities(c[:, 3:], ct[:, 3:])
+        else:   # velocity coordinates: the body-frame angular velocity
+            A = rotvec_rotation_matrices(c[:, 3:])
+            om = np.einsum("kij,kj->ki", A, ct[:, 3:])
         return c[:, :3], A, ct[:, :3], om, u, ut
 
 

@@ -75,6 +75,9 @@ class FlightConfig:
     #                            the step midpoint, BDF2 accelerations (default: the time-step
     #                            study, README "Time step"); 1 = the first release's loads of the
     #                            step's start state and first-order accelerations
+    rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
+    #                            "rotation_vector" (Lie-group nodes, the default by measurement:
+    #                            README "Performance") or "euler_parameters" (the first release)
     coupling_kernel: str = "auto"  # per-step coupling kernel: "numpy" (the reference,
     #                            aero/coupling_kernel.py), "numba" (compiled, the optional extra
     #                            orni-exudyn[fast]; same loads to 1e-10), "auto": numba if installed
@@ -95,6 +98,11 @@ class FlightConfig:
         if self.coupling_order not in (1, 2) or isinstance(self.coupling_order, bool):
             raise InputError(f"unknown coupling order {self.coupling_order!r} (choose 1 or 2)",
                              "coupling_order")
+        from .rotations import RIGID_NODE_TYPES
+
+        if self.rigid_nodes not in RIGID_NODE_TYPES:
+            raise InputError(f"unknown rigid node kind {self.rigid_nodes!r} (choose "
+                             f"{', '.join(RIGID_NODE_TYPES)})", "rigid_nodes")
         if self.coupling_kernel not in ("auto", "numpy", "numba"):
             raise InputError(f"unknown coupling kernel {self.coupling_kernel!r} (choose auto, "
                              "numpy or numba)", "coupling_kernel")
@@ -199,9 +207,12 @@ class FlightModel:
         I_fus = box_inertia(mf, v["fuselage_length"], v["fuselage_width"], v["fuselage_height"])
         inertia = exuu.RigidBodyInertia(mass=mf, inertiaTensor=I_fus, com=self.r_fus_com__B,
                                         inertiaTensorAtCOM=True)
+        from .rotations import RIGID_NODE_TYPES
+
+        node_type = getattr(exu.NodeType, RIGID_NODE_TYPES[cfg.rigid_nodes])
         self.oFus = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(p0),
                                         referenceRotationMatrix=A0, initialVelocity=vel0,
-                                        gravity=g)
+                                        gravity=g, nodeType=node_type)
         self.nFus = mbs.GetObject(self.oFus)["nodeNumber"]
         mFusNode = self.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
         oGround = mbs.AddObject(eii.ObjectGround())
@@ -212,7 +223,8 @@ class FlightModel:
             rw = rws[key]
             pos = p0 + A0 @ r_BW[key]
             body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
-                                 gravity=g, stiffness_damping=beta, name=key)
+                                 gravity=g, stiffness_damping=beta, name=key,
+                                 rigid_nodes=cfg.rigid_nodes)
             wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
             mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.oFus,
                                                    localPosition=list(r_BW[key])))

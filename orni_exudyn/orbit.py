@@ -36,7 +36,8 @@ import numpy as np
 
 import exudyn as exu
 from exudyn.rigidBodyUtilities import (AngularVelocity2EulerParameters_t,
-                                       RotationMatrix2EulerParameters)
+                                       RotationMatrix2EulerParameters,
+                                       RotationMatrix2RotationVector)
 
 from .vehicle import pitch_from_rotation, rot_x, rot_y
 
@@ -177,11 +178,15 @@ class PeriodMap:
 
         def set_rigid(n, p, A, v, om):
             idx, ref = self._ltg[int(n)], self._ref[int(n)]
-            ep = _ep_near(A, ref[3:7] + q[idx[3:7]])
             q[idx[:3]] = p - ref[:3]
-            q[idx[3:7]] = ep - ref[3:7]
             qt[idx[:3]] = v
-            qt[idx[3:7]] = AngularVelocity2EulerParameters_t(om, ep)
+            if len(idx) == 7:       # Euler parameters (and their rates)
+                ep = _ep_near(A, ref[3:7] + q[idx[3:7]])
+                q[idx[3:7]] = ep - ref[3:7]
+                qt[idx[3:7]] = AngularVelocity2EulerParameters_t(om, ep)
+            else:                   # rotation vector (Lie group): body-frame angular velocity
+                q[idx[3:6]] = np.asarray(RotationMatrix2RotationVector(A), float) - ref[3:6]
+                qt[idx[3:6]] = A.T @ om
 
         set_rigid(m.nFus, p_CG__G, A_G_B, v_CG__G, om__G)
         for key, wb in m.wings.items():

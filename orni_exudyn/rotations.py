@@ -11,7 +11,10 @@ The coupling shell reads every node's coordinates in one bulk call
   global angular velocity omega__G = 2 G ep_t with
   G = [[-e1, e0, -e3, e2], [-e2, e3, e0, -e1], [-e3, -e2, e1, e0]].
 
-Both are vectorised over a leading axis (several nodes at once). ``tests/test_coupling_kernel``
+- rotation vector rv (Lie-group node ``RigidBodyRotVecLG``): A = exp([rv]x) (Rodrigues);
+  its velocity coordinates are the angular velocity in the BODY frame, omega__G = A omega__L.
+
+All are vectorised over a leading axis (several nodes at once). ``tests/test_coupling_kernel``
 checks them against Exudyn's own node outputs.
 """
 from __future__ import annotations
@@ -48,3 +51,24 @@ def ep_angular_velocities(ep: np.ndarray, ep_t: np.ndarray) -> np.ndarray:
     om[:, 1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
     om[:, 2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
     return om
+
+
+def rotvec_rotation_matrices(rv: np.ndarray) -> np.ndarray:
+    """Rotation matrices (k, 3, 3) of rotation vectors rv (k, 3) (Rodrigues, Exudyn's
+    ``RotationVector2RotationMatrix``): A = I + sin(phi)/phi [rv]x
+    + (1 - cos(phi))/phi^2 [rv]x^2, phi = |rv| (A = I at phi = 0)."""
+    rv = np.asarray(rv, float)
+    phi = np.sqrt((rv * rv).sum(1))
+    safe = np.where(phi > 0.0, phi, 1.0)
+    a = np.where(phi > 0.0, np.sin(phi) / safe, 1.0)
+    b = np.where(phi > 0.0, 2.0 * (1.0 - np.cos(phi)) / (safe * safe), 0.0)
+    x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
+    K = np.zeros((len(rv), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -z, y, -x
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = z, -y, x
+    return np.eye(3) + a[:, None, None] * K + (0.5 * b)[:, None, None] * (K @ K)
+
+
+#: rigid-node kinds (FlightConfig.rigid_nodes) and their Exudyn node types
+RIGID_NODE_TYPES = {"rotation_vector": "RotationRotationVector",
+                    "euler_parameters": "RotationEulerParameters"}

@@ -20,7 +20,6 @@ from orni_exudyn.aero.strips import section_angle, section_loads, strip_kinemati
 from orni_exudyn.aero.tail import tail_loads
 from orni_exudyn.coupling import backward_acceleration
 from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.rotations import ep_angular_velocities, ep_rotation_matrices
 
 OVT = exu.OutputVariableType
 
@@ -175,21 +174,27 @@ def test_kernel_loads_equal_the_first_release_hook_on_recorded_states(recorded):
     assert np.abs(ker[:, lay.drag] - ref[:, lay.drag]).max() < 1e-12
 
 
-def test_euler_parameter_kinematics_equal_exudyn_node_outputs(recorded):
-    """Exudyn's own rotation matrices and angular velocities, at the end of the recorded run
-    (|ep| differs from 1 by ~1e-12 there: the diagonal form matters, rotations.py)."""
-    m = recorded[0]
+@pytest.mark.parametrize("nodes", ["euler_parameters", "rotation_vector"])
+def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
+    """The shell's bulk read (numpy and compiled) gives Exudyn's own positions, rotation
+    matrices, velocities and angular velocities of the fuselage and the three wing frames, for
+    both rigid-node kinds, after 0.05 s of flight (|ep| differs from 1 by ~1e-12 there: the
+    diagonal form matters, rotations.py)."""
+    from orni_exudyn.coupling import _StateReader
+
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.05, rigid_nodes=nodes))
+    assert m.run().status["ok"]
     mbs = m.mbs
-    for n in (m.nFus, m.wings["left"].body["nRigidBody"], m.wings["tail"].body["nRigidBody"]):
-        idx = mbs.systemData.GetNodeLTGODE2(n)
-        ref = np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"))
-        ep = (ref + mbs.systemData.GetODE2Coordinates()[idx])[None, 3:]
-        ep_t = mbs.systemData.GetODE2Coordinates_t()[idx][None, 3:]
-        A = np.asarray(mbs.GetNodeOutput(n, OVT.RotationMatrix)).reshape(3, 3)
-        om = np.asarray(mbs.GetNodeOutput(n, OVT.AngularVelocity))
-        assert np.abs(ep_rotation_matrices(ep)[0] - A).max() < 1e-14
-        assert np.abs(ep_angular_velocities(ep, ep_t)[0] - om).max() < 1e-12 * max(
-            1.0, np.abs(om).max())
+    nodes_ = [m.nFus] + [m.wings[k].body["nRigidBody"] for k in ("left", "right", "tail")]
+    for compiled in [False] + ([True] if numba_available() else []):
+        p, A, v, om, _, _ = _StateReader(m, compiled=compiled).read()
+        for j, n in enumerate(nodes_):
+            g = lambda o: np.asarray(mbs.GetNodeOutput(n, o))  # noqa: E731
+            assert np.abs(p[j] - g(OVT.Position)).max() < 1e-15
+            assert np.abs(v[j] - g(OVT.Velocity)).max() < 1e-15
+            assert np.abs(A[j] - g(OVT.RotationMatrix).reshape(3, 3)).max() < 1e-14
+            w = g(OVT.AngularVelocity)
+            assert np.abs(om[j] - w).max() < 1e-12 * max(1.0, np.abs(w).max())
 
 
 @pytest.mark.skipif(not numba_available(), reason="numba (extra [fast]) not installed")

@@ -388,10 +388,11 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
 
 
 @njit(cache=True)
-def rigid_states(u, ut, i_rigid, ref):
+def rigid_states(u, ut, i_rigid, ref, kind):
     """``rotations.py`` compiled: positions, rotation matrices, velocities and global angular
-    velocities of Euler-parameter nodes from the ODE2 coordinates u, ut, the nodes' coordinate
-    indices i_rigid (k, 7) and reference coordinates ref (k, 7)."""
+    velocities of the rigid nodes from the ODE2 coordinates u, ut, the nodes' coordinate
+    indices i_rigid (k, 7 | 6) and reference coordinates ref (k, 7 | 6); kind 0: Euler
+    parameters, 1: rotation vectors (Lie group; velocity coordinates in the body frame)."""
     k = i_rigid.shape[0]
     p = np.empty((k, 3))
     A = np.empty((k, 3, 3))
@@ -402,21 +403,43 @@ def rigid_states(u, ut, i_rigid, ref):
         for c in range(3):
             p[j, c] = ref[j, c] + u[idx[c]]
             v[j, c] = ut[idx[c]]
-        e0 = ref[j, 3] + u[idx[3]]
-        e1 = ref[j, 4] + u[idx[4]]
-        e2 = ref[j, 5] + u[idx[5]]
-        e3 = ref[j, 6] + u[idx[6]]
-        d0, d1, d2, d3 = ut[idx[3]], ut[idx[4]], ut[idx[5]], ut[idx[6]]
-        A[j, 0, 0] = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
-        A[j, 0, 1] = 2.0 * (e1 * e2 - e0 * e3)
-        A[j, 0, 2] = 2.0 * (e1 * e3 + e0 * e2)
-        A[j, 1, 0] = 2.0 * (e1 * e2 + e0 * e3)
-        A[j, 1, 1] = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
-        A[j, 1, 2] = 2.0 * (e2 * e3 - e0 * e1)
-        A[j, 2, 0] = 2.0 * (e1 * e3 - e0 * e2)
-        A[j, 2, 1] = 2.0 * (e2 * e3 + e0 * e1)
-        A[j, 2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-        om[j, 0] = 2.0 * (-e1 * d0 + e0 * d1 - e3 * d2 + e2 * d3)
-        om[j, 1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
-        om[j, 2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
+        if kind == 0:
+            e0 = ref[j, 3] + u[idx[3]]
+            e1 = ref[j, 4] + u[idx[4]]
+            e2 = ref[j, 5] + u[idx[5]]
+            e3 = ref[j, 6] + u[idx[6]]
+            d0, d1, d2, d3 = ut[idx[3]], ut[idx[4]], ut[idx[5]], ut[idx[6]]
+            A[j, 0, 0] = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+            A[j, 0, 1] = 2.0 * (e1 * e2 - e0 * e3)
+            A[j, 0, 2] = 2.0 * (e1 * e3 + e0 * e2)
+            A[j, 1, 0] = 2.0 * (e1 * e2 + e0 * e3)
+            A[j, 1, 1] = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+            A[j, 1, 2] = 2.0 * (e2 * e3 - e0 * e1)
+            A[j, 2, 0] = 2.0 * (e1 * e3 - e0 * e2)
+            A[j, 2, 1] = 2.0 * (e2 * e3 + e0 * e1)
+            A[j, 2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+            om[j, 0] = 2.0 * (-e1 * d0 + e0 * d1 - e3 * d2 + e2 * d3)
+            om[j, 1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
+            om[j, 2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
+        else:
+            x = ref[j, 3] + u[idx[3]]
+            y = ref[j, 4] + u[idx[4]]
+            z = ref[j, 5] + u[idx[5]]
+            phi = math.sqrt(x * x + y * y + z * z)
+            a, b = 1.0, 0.0
+            if phi > 0.0:
+                a = math.sin(phi) / phi
+                b = 2.0 * (1.0 - math.cos(phi)) / (phi * phi)
+            K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+            K2 = np.zeros((3, 3))
+            for r in range(3):
+                for c in range(3):
+                    for i in range(3):
+                        K2[r, c] += K[r, i] * K[i, c]
+            for r in range(3):
+                for c in range(3):
+                    A[j, r, c] = (1.0 if r == c else 0.0) + a * K[r, c] + 0.5 * b * K2[r, c]
+            w = (ut[idx[3]], ut[idx[4]], ut[idx[5]])
+            for r in range(3):
+                om[j, r] = A[j, r, 0] * w[0] + A[j, r, 1] * w[1] + A[j, r, 2] * w[2]
     return p, A, v, om
