@@ -75,6 +75,7 @@ class FlightConfig:
     #                            the step midpoint, BDF2 accelerations (default: the time-step
     #                            study, README "Time step"); 1 = the first release's loads of the
     #                            step's start state and first-order accelerations
+    newton_tolerance: float = 1e-8  # Newton's relative tolerance (absolute: 100x smaller)
     rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
     #                            "rotation_vector" (Lie-group nodes, the default by measurement:
     #                            README "Performance") or "euler_parameters" (the first release)
@@ -120,6 +121,7 @@ class FlightConfig:
         num("tether_speed", 0.0, 30.0)
         num("floor_altitude", -1e4, 1e4)
         num("spectral_radius", 0.0, 1.0)
+        num("newton_tolerance", 1e-12, 1e-3)
         self.vehicle = check_settings(self.vehicle, VEHICLE_SETTINGS)
         self.launch = check_settings(self.launch, LAUNCH_SETTINGS)
         return self
@@ -398,8 +400,8 @@ class FlightModel:
         ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
-        ti.newton.relativeTolerance = 1e-8
-        ti.newton.absoluteTolerance = 1e-10
+        ti.newton.relativeTolerance = cfg.newton_tolerance
+        ti.newton.absoluteTolerance = 1e-2 * cfg.newton_tolerance
         ss.solution.file.write = False
         ss.solution.sensors.writePeriod = cfg.dt
         ss.linearSolver.solverType = exu.LinearSolverType.EXUdense

@@ -167,8 +167,14 @@ def versions() -> dict:
 
     import scipy
 
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:   # the optional compiled coupling kernel (extra [fast])
+        numba = version("numba")
+    except PackageNotFoundError:
+        numba = None
     return {"orni_exudyn": __version__, "exudyn": _exudyn_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "python": platform.python_version(),
+            "scipy": scipy.__version__, "numba": numba, "python": platform.python_version(),
             "code_hash": code_version_hash()[:16]}
 
 
