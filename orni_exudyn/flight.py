@@ -75,7 +75,9 @@ class FlightConfig:
     #                            the step midpoint, BDF2 accelerations (default: the time-step
     #                            study, README "Time step"); 1 = the first release's loads of the
     #                            step's start state and first-order accelerations
-    newton_tolerance: float = 1e-8  # Newton's relative tolerance (absolute: 100x smaller)
+    newton_tolerance: float = 1e-8  # Newton's relative tolerance (absolute: 100x smaller).
+    #                            1e-6 is 13-22 % faster and moves cycle means by <= 0.1 %, but is
+    #                            not the default yet: README "Performance"
     rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
     #                            "rotation_vector" (Lie-group nodes, the default by measurement:
     #                            README "Performance") or "euler_parameters" (the first release)
