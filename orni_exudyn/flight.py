@@ -41,6 +41,7 @@ from .vehicle import (LAUNCH_SETTINGS, VEHICLE_SETTINGS, box_inertia, check_sett
 from .wingmodel import ReducedWing, mirror_wing, reduce_wing
 
 DOF_MODES = ("longitudinal", "6dof", "tethered")
+LINEAR_SOLVERS = ("EigenDense", "EXUdense", "EigenSparse")
 OVT = exu.OutputVariableType
 
 #: default time step (s): see README "Time step" (studies/timestep_convergence.py)
@@ -75,9 +76,12 @@ class FlightConfig:
     #                            the step midpoint, BDF2 accelerations (default: the time-step
     #                            study, README "Time step"); 1 = the first release's loads of the
     #                            step's start state and first-order accelerations
-    newton_tolerance: float = 1e-8  # Newton's relative tolerance (absolute: 100x smaller).
-    #                            1e-6 is 13-22 % faster and moves cycle means by <= 0.1 %, but is
-    #                            not the default yet: README "Performance"
+    newton_tolerance: float = 1e-5  # Newton's relative tolerance (absolute: 100x smaller): 1e-5
+    #                            by measurement (README "Performance": x0.64 wall with FSI, cycle
+    #                            means within 0.05 % of 1e-8 at 6.5-16 Hz); the first release: 1e-8
+    linear_solver: str = "EigenDense"  # Exudyn's LinearSolverType: EigenDense (4 % faster than
+    #                            EXUdense, same results to 1e-8 %; README "Performance"), EXUdense
+    #                            or EigenSparse
     rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
     #                            "rotation_vector" (Lie-group nodes, the default by measurement:
     #                            README "Performance") or "euler_parameters" (the first release)
@@ -106,6 +110,9 @@ class FlightConfig:
         if self.rigid_nodes not in RIGID_NODE_TYPES:
             raise InputError(f"unknown rigid node kind {self.rigid_nodes!r} (choose "
                              f"{', '.join(RIGID_NODE_TYPES)})", "rigid_nodes")
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise InputError(f"unknown linear solver {self.linear_solver!r} (choose "
+                             f"{', '.join(LINEAR_SOLVERS)})", "linear_solver")
         if self.coupling_kernel not in ("auto", "numpy", "numba"):
             raise InputError(f"unknown coupling kernel {self.coupling_kernel!r} (choose auto, "
                              "numpy or numba)", "coupling_kernel")
@@ -406,7 +413,7 @@ class FlightModel:
         ti.newton.absoluteTolerance = 1e-2 * cfg.newton_tolerance
         ss.solution.file.write = False
         ss.solution.sensors.writePeriod = cfg.dt
-        ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
+        ss.linearSolver.solverType = getattr(exu.LinearSolverType, cfg.linear_solver)
         ss.show.computationTime = False
         ss.show.statistics = False
         return ss

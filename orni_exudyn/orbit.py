@@ -87,6 +87,14 @@ def _ep_near(A, ep_ref) -> np.ndarray:
     return -ep if float(ep @ ep_ref) < 0 else ep
 
 
+#: Newton's relative tolerance of the period-map flights (FlightConfig.newton_tolerance; the
+#: flights' default is 1e-5). The shooting Newton differences these flights and restarts them
+#: from rebuilt states, so they are solved tightly: at 1e-8 two restarted periods equal two
+#: continuous ones to 1e-5 m/s (tests/test_shooting.py), at 1e-5 only to 1.4e-4 m/s and 0.0065
+#: deg (13 % of the pitch tolerance of the trim).
+PERIOD_MAP_NEWTON_TOLERANCE = 1e-8
+
+
 class PeriodMap:
     """A longitudinal flight model run over whole flapping periods from given states."""
 
@@ -96,6 +104,7 @@ class PeriodMap:
         from .flight import DEFAULT_DT, FlightConfig, FlightModel
 
         over = dict(config_overrides or {})
+        over.setdefault("newton_tolerance", PERIOD_MAP_NEWTON_TOLERANCE)
         dt_max = float(over.pop("dt", DEFAULT_DT))
         self.frequency_hz = float(frequency_hz)
         self.T = 1.0 / self.frequency_hz

@@ -6,8 +6,8 @@
 
 ``--coupled``: the coupled vehicle (air loads on) at 6.5, 12 and 16 Hz, tethered at the
 shooting orbit's mean pitch and speed with its delta_e, and in free flight from the hand
-launch with that delta_e (2 s), for dt = 2, 1, 0.5 ms with the loose-coupling schemes 1 and 2
-(``FlightConfig.coupling_order``) against a 0.25 ms reference of scheme 1: the change of the
+launch with that delta_e (2 s), for the steps, loose-coupling schemes (``FlightConfig.coupling_order``) and Newton tolerances
+of ``VARIANTS`` against a 0.25 ms reference of scheme 2 at tolerance 1e-8: the change of the
 cycle means (lift, x-force, drive power; pitch, speed) and of the tip P1 amplitude over the
 last 10 cycles, in % (forces in % of the weight, pitch in % of max(|pitch|, 1 deg)). Writes
 timestep_convergence_coupled.csv.
@@ -65,8 +65,8 @@ WEIGHT_N = 0.784
 
 
 def run_coupled(args):
-    f, pitch, U, de, mode, dt, order = args
-    common = dict(frequency_hz=f, dt=dt, coupling_order=order,
+    f, pitch, U, de, mode, dt, order, tol = args
+    common = dict(frequency_hz=f, dt=dt, coupling_order=order, newton_tolerance=tol,
                   vehicle={"tail_angle_deg": de})
     if mode == "tethered":
         cfg = FlightConfig(duration=1.5, dof="tethered", tether_pitch_deg=pitch,
@@ -77,6 +77,8 @@ def run_coupled(args):
                                                  "initial_altitude": 100.0}, **common)
     r = FlightModel(cfg).run()
     out = {"frequency_hz": f, "mode": mode, "dt_s": dt, "coupling_order": order,
+           "newton_tolerance": tol, "rigid_nodes": cfg.rigid_nodes,
+           "coupling_kernel": cfg.coupling_kernel,
            "ok": r.status["ok"], "wall_s": r.wall_time_s}
     if not r.status["ok"]:
         out["reason"] = r.status["reason"]
@@ -107,18 +109,21 @@ def _change(row, ref) -> dict:
     return ch
 
 
+#: (dt, coupling scheme, Newton relative tolerance); the first is the reference
+VARIANTS = [(2.5e-4, 2, 1e-8), (2.5e-4, 1, 1e-8), (5e-4, 2, 1e-8), (5e-4, 2, 1e-6),
+            (5e-4, 2, 1e-5), (5e-4, 1, 1e-8), (1e-3, 2, 1e-8), (1e-3, 2, 1e-5)]
+
+
 def coupled(a):
     from concurrent.futures import ProcessPoolExecutor
     import multiprocessing as mp
 
-    jobs = [(f, p, U, de, mode, dt, order) for (f, p, U, de) in ORBITS
-            for mode in ("tethered", "free")
-            for dt, order in [(2.5e-4, 1), (2.5e-4, 2), (5e-4, 1), (5e-4, 2), (1e-3, 1),
-                              (1e-3, 2), (2e-3, 1), (2e-3, 2)]]
+    jobs = [(f, p, U, de, mode, *v) for (f, p, U, de) in ORBITS
+            for mode in ("tethered", "free") for v in VARIANTS]
     with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as ex:
         rows = list(ex.map(run_coupled, jobs))
-    refs = {(r["frequency_hz"], r["mode"]): r for r in rows
-            if r["dt_s"] == 2.5e-4 and r["coupling_order"] == 1}
+    key = lambda r: (r["dt_s"], r["coupling_order"], r["newton_tolerance"])  # noqa: E731
+    refs = {(r["frequency_hz"], r["mode"]): r for r in rows if key(r) == VARIANTS[0]}
     for r in rows:
         ref = refs[(r["frequency_hz"], r["mode"])]
         if r["ok"] and ref["ok"] and r is not ref:
@@ -127,15 +132,17 @@ def coupled(a):
             r.update({f"change_{k}_pct": v for k, v in ch.items()})
         print(json.dumps({k: (round(v, 4) if isinstance(v, float) else v)
                           for k, v in r.items()}), flush=True)
-    print("\nlargest change vs the 0.25 ms reference (scheme 1), % (6.5 / 12 / 16 Hz):")
-    for order in (1, 2):
-        for dt in (2.5e-4, 5e-4, 1e-3, 2e-3):
-            for mode in ("tethered", "free"):
-                vals = [r.get("max_change_pct") for r in rows if r["coupling_order"] == order
-                        and r["dt_s"] == dt and r["mode"] == mode]
-                txt = " / ".join("ref" if v is None and dt == 2.5e-4 and order == 1 else
-                                 ("fail" if v is None else f"{v:.2f}") for v in vals)
-                print(f"  scheme {order}, dt {dt * 1e3:4.2f} ms, {mode:8s}: {txt}")
+    print("\nlargest change vs the reference (dt 0.25 ms, scheme 2, tolerance 1e-8), %"
+          " (6.5 / 12 / 16 Hz), and wall s per simulated s:")
+    for v in VARIANTS[1:]:
+        for mode in ("tethered", "free"):
+            sel = [r for r in rows if key(r) == v and r["mode"] == mode]
+            txt = " / ".join("fail" if r.get("max_change_pct") is None else
+                             f"{r['max_change_pct']:.2f}" for r in sel)
+            wall = sum(r["wall_s"] for r in sel) / (len(sel) * (1.5 if mode == "tethered"
+                                                                 else 2.0))
+            print(f"  dt {v[0] * 1e3:4.2f} ms, scheme {v[1]}, tol {v[2]:g}, {mode:8s}: {txt}"
+                  f"   ({wall:.2f} s/s)")
     p = write_rows_csv(Path(a.out) / "timestep_convergence_coupled.csv", rows,
                        "orni-exudyn coupled time-step study (issue #10)")
     print(f"wrote {p}")

@@ -17,6 +17,9 @@ def fly(**kw):
     kw.setdefault("frequency_hz", 12.0)
     kw.setdefault("duration", 0.4)
     kw.setdefault("aero", False)
+    # these tests check the integrator's conservation and dt^2 convergence: Newton is set tight
+    # (1e-8, not the default 1e-5) so that its residual is far below the time-step error
+    kw.setdefault("newton_tolerance", 1e-8)
     launch = kw.pop("launch", {"launch_force": 0.0})
     return FlightModel(FlightConfig(launch=launch, **kw)).run()
 
