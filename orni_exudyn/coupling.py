@@ -194,6 +194,7 @@ class AeroCoupling:
         self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=m.mFusNode,
                                                         loadVector=[0, 0, 0]))
         self._targets = {}
+        self._writes = None
         for key in ("left", "right", "tail"):
             wb = m.wings[key]
             nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
@@ -277,19 +278,21 @@ class AeroCoupling:
         """Set the Exudyn loads to the flat load vector L (fast: the kernel's layout; nodal:
         the nodal forces of the three bodies, then the drag)."""
         mbs = self.m.mbs
-        lay = self.geom.layout
+        if self._writes is None:
+            lay = self.geom.layout
+            if self.load_path == "fast":
+                self._writes = [(f, t, q, *lay.slices(k))
+                                for k, (f, t, q) in self._targets.items()]
+            else:
+                self._writes = [l for loads in self._targets.values() for l in loads]
         if self.load_path == "fast":
-            for key, (lF, lT, oQ) in self._targets.items():
-                sF, sT, sQ = lay.slices(key)
+            for lF, lT, oQ, sF, sT, sQ in self._writes:
                 mbs.SetLoadParameter(lF, "loadVector", L[sF])
                 mbs.SetLoadParameter(lT, "loadVector", L[sT])
                 mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
         else:
-            o = 0
-            for key, loads in self._targets.items():
-                for lN in loads:
-                    mbs.SetLoadParameter(lN, "loadVector", L[o:o + 3])
-                    o += 3
+            for i, lN in enumerate(self._writes):
+                mbs.SetLoadParameter(lN, "loadVector", L[3 * i:3 * i + 3])
         if self.geom.fuselage_drag_area > 0:
             mbs.SetLoadParameter(self.lFusDrag, "loadVector", L[-3:])
 

@@ -311,6 +311,45 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, p_B, A_GB, v_B, 
     return lift, thrust, -mom[1], tL, tD, -Fd[0], P_sum, n_sep, tw, finite
 
 
+def _params(g, mst, tail):
+    """The MST and tail parameters as the compiled loop takes them (computed once per model)."""
+    AR = float(mst.aspect_ratio)
+    C1, C2 = jones_coefficients(AR)
+    arf, w0f = (1.0, 0.0) if math.isinf(AR) else (AR / (2.0 + AR), 2.0 / (2.0 + AR))
+    mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s, mst.cmac,
+                                     mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
+                                     mst.alpha0))
+    mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
+             bool(mst.separation))
+    tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,
+                       tail.oswald, tail.cd0], float)
+    return mst_f, mst_b, tail_f
+
+
+@njit(cache=True)
+def _update_memory(hist, hist_sum, j, th, rates, prev, prev2, has2, bdf2, dt):
+    """The running mean's ring buffer (hist, hist_sum updated in place at row j) and the
+    backward-difference accelerations: the numpy kernel's lines, element by element."""
+    n_hist = hist.shape[0]
+    tb = np.empty(th.shape[0])
+    for i in range(th.shape[0]):
+        hist_sum[i] += th[i] - hist[j, i]
+        hist[j, i] = th[i]
+        tb[i] = hist_sum[i] / n_hist
+    m = rates.shape[0]
+    acc = np.empty(m)
+    d1 = np.empty(m)
+    d2 = np.empty(m)
+    for i in range(m):
+        if bdf2:
+            acc[i] = (3.0 * rates[i] - 4.0 * prev[i] + prev2[i]) / (2.0 * dt)
+        else:
+            acc[i] = (rates[i] - prev[i]) / dt
+        d1[i] = rates[i] - prev[i]
+        d2[i] = prev[i] - prev2[i] if has2 else 0.0
+    return tb, acc, d1, d2
+
+
 def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
                         frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
                         use_camber: bool = True, use_moment: bool = True,
@@ -344,27 +383,19 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
         mem.prev = rates - d1
         mem.prev2 = None if d2 is None else mem.prev - d2
         mem.restart_diffs = None
-    j = mem.hist_i % n_hist
-    mem.hist_sum += th - mem.theta_hist[j]
-    mem.theta_hist[j] = th
+    has2 = mem.prev2 is not None
+    theta_bar, acc, d1, d2 = _update_memory(mem.theta_hist, mem.hist_sum, mem.hist_i % n_hist,
+                                            th, rates, mem.prev,
+                                            mem.prev2 if has2 else mem.prev, has2,
+                                            order == 2 and has2, dt)
     mem.hist_i += 1
-    theta_bar = mem.hist_sum / n_hist
-    if order == 2 and mem.prev2 is not None:
-        acc = (3.0 * rates - 4.0 * mem.prev + mem.prev2) / (2.0 * dt)
-    else:
-        acc = (rates - mem.prev) / dt
-    mem.diffs = (rates - mem.prev, None if mem.prev2 is None else mem.prev - mem.prev2)
+    mem.diffs = (d1, d2 if has2 else None)
     mem.prev2, mem.prev = mem.prev, rates
-    AR = float(mst.aspect_ratio)
-    C1, C2 = jones_coefficients(AR)
-    arf, w0f = (1.0, 0.0) if math.isinf(AR) else (AR / (2.0 + AR), 2.0 / (2.0 + AR))
-    mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s, mst.cmac,
-                                     mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
-                                     mst.alpha0))
-    mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
-             bool(mst.separation))
-    tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,
-                       tail.oswald, tail.cd0])
+    cached = getattr(g, "_compiled_params", None)     # computed once per model
+    if cached is None or cached[0] is not mst or cached[1] is not tail:
+        cached = (mst, tail, *_params(g, mst, tail))
+        g._compiled_params = cached
+    mst_f, mst_b, tail_f = cached[2:]
     L = np.zeros(g.layout.size)
     F = np.empty((2 * n, 3))
     fp = np.empty((2 * n, 3))
