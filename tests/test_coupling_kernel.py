@@ -159,7 +159,7 @@ def recorded(request):
 def test_kernel_loads_equal_the_first_release_hook_on_recorded_states(recorded):
     """Equal to 1e-9 of each load's scale on every state where no strip lies within 1e-9 of
     a flow-regime switching surface (there the load is discontinuous in the state, and
-    rounding decides the side: measured, 1 of 280 steps here, one right-wing strip)."""
+    rounding decides the side; none of the 280 steps here)."""
     m, ref, ker, near = recorded
     assert ref.shape == ker.shape and len(ref) > 250
     assert near.sum() <= 0.02 * len(near)
