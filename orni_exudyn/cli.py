@@ -70,7 +70,7 @@ def _fly(args) -> int:
                        dt=DEFAULT_DT if args.dt is None else args.dt, dof=args.dof,
                        vehicle=vehicle, launch=launch, aero=not args.no_aero,
                        progress=args.duration >= 1.0,
-                       floor_altitude=-1e3 if args.no_gravity else 0.0)
+                       floor_altitude=-1e3 if args.no_gravity else 0.0, **_designs(args))
     cfg.validated()
     model = FlightModel(cfg)
     res = model.run()
@@ -94,7 +94,7 @@ def _tethered(args) -> int:
 
     m, r = tethered(args.frequency, args.speed, args.pitch, args.amplitude, rigid=args.rigid,
                     duration=args.duration, dt=DEFAULT_DT if args.dt is None else args.dt,
-                    progress=True)
+                    progress=True, **_designs(args))
     s = tethered_summary(m, r)
     if args.out:
         s["files"] = r.write(args.out)
@@ -111,7 +111,8 @@ def _fsi_compare(args) -> int:
     from .tunnel import FSI_COMPARE_SPEED, fsi_compare, write_fsi_figures
 
     speed = FSI_COMPARE_SPEED if args.speed is None else args.speed
-    res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True)
+    res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True,
+                                    **_designs(args))
     if args.out:
         res["files"] = write_fsi_figures(res, runs, series, args.out)
         p = Path(args.out) / "fsi_compare.json"
@@ -161,11 +162,12 @@ def _print_trim(s: dict) -> None:
 
 def _trim(args) -> int:
     return _run_trim(args.frequency, _launch_args(args), _trim_options(args), args.initial_tail,
-                     args.out, args.json, method=args.method, workers=args.workers)
+                     args.out, args.json, method=args.method, workers=args.workers,
+                     designs=_designs(args))
 
 
 def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool,
-              method: str = "time", workers: int = 2) -> int:
+              method: str = "time", workers: int = 2, designs: dict | None = None) -> int:
     from .trim import trim, write_trim
 
     if method == "shooting":
@@ -175,10 +177,11 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
             raise InputError("--max-time applies to the time-marching trim only",
                              "--max-time")
         s, res, _ = shooting_trim(f, launch=launch, initial_tail_deg=initial_tail,
-                                  workers=workers, progress=not as_json)
+                                  workers=workers, progress=not as_json,
+                                  config_overrides=designs or None)
     else:
         s, res = trim(f, launch=launch, options=options, initial_tail_deg=initial_tail,
-                      progress=not as_json)
+                      progress=not as_json, config_overrides=designs or None)
         s["method"] = "time"
     if out and res is not None:
         s["files"] = write_trim(out, s, res)
@@ -206,7 +209,8 @@ def _sweep(args) -> int:
             raise InputError("--max-time applies to the time-marching trim only",
                              "--max-time")
         pts = sweep(freqs, workers=args.workers, out_dir=out, launch=_launch_args(args),
-                    options=_trim_options(args), progress=not args.json, method=args.method)
+                    options=_trim_options(args), progress=not args.json, method=args.method,
+                    config_overrides=_designs(args) or None)
     finally:
         if out and pts:
             files = write_sweep(out, pts)
@@ -234,6 +238,34 @@ def _sweep(args) -> int:
               file=sys.stderr)
         return 2
     return 0
+
+
+def _add_design_options(sp) -> None:
+    sp.add_argument("--main-wing", metavar="DESIGN", default=None,
+                    help="main-wing design: a built-in name or a design .toml file (default "
+                    "main_wing; copy one with its header's instructions)")
+    sp.add_argument("--tail-wing", metavar="DESIGN", default=None,
+                    help="tail design: a built-in name or a design .toml file (default tail_wing)")
+
+
+def _designs(args) -> dict:
+    """FlightConfig overrides main_design / tail_design from --main-wing / --tail-wing, checked
+    (one-line errors naming the option) and files made absolute (worker processes)."""
+    from .design import DesignError, load_design
+
+    out = {}
+    for opt, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
+        v = getattr(args, opt, None)
+        if v is None:
+            continue
+        try:
+            d = load_design(v)
+        except DesignError as e:
+            raise InputError(str(e), f"--{opt.replace('_', '-')}") from None
+        out[key] = d.source if Path(d.source).is_file() else v
+        if Path(out[key]).is_file():
+            out[key] = str(Path(out[key]).resolve())
+    return out
 
 
 def _add_launch_options(sp) -> None:
@@ -267,6 +299,7 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
     f.add_argument("--no-aero", action="store_true", help="no aerodynamic loads (vacuum)")
     f.add_argument("--no-gravity", action="store_true", help="switch gravity off")
+    _add_design_options(f)
     f.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
@@ -277,6 +310,7 @@ def _parser() -> argparse.ArgumentParser:
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
     te.add_argument("--duration", type=_num, default=None, help="simulated time (s)")
     te.add_argument("--dt", type=_num, default=None, help="time step (s)")
+    _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
@@ -284,6 +318,7 @@ def _parser() -> argparse.ArgumentParser:
     fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
     fc.add_argument("--speed", type=_num, default=None,
                     help="inflow speed (m/s; default: the 12 Hz flight speed, 5.34 m/s)")
+    _add_design_options(fc)
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
     tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")
@@ -298,6 +333,7 @@ def _parser() -> argparse.ArgumentParser:
                     "time: in-flight secant search waiting for the cycle means to settle")
     tr.add_argument("--workers", type=_positive_int, default=2,
                     help="processes for the shooting Jacobian flights")
+    _add_design_options(tr)
     tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
     sw = sub.add_parser("sweep", help="trims over a frequency range (Figs. 9-12)")
@@ -308,10 +344,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="simulated-time limit per time-marching trim (s)")
     sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
                     help="trim method of every point (see trim --help)")
+    _add_design_options(sw)
     sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
                     "(a rerun resumes from the saved points)")
     sw.add_argument("--json", action="store_true", help="print the list of trim objects")
     r = sub.add_parser("run", help="main job: trimmed 12 Hz flight and the wing modes")
+    _add_design_options(r)
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     r.add_argument("--max-time", type=_num, default=None,
                    help="simulated-time limit of the time-marching 12 Hz trim search (s)")
@@ -385,15 +423,17 @@ def main(argv=None) -> int:
             return _sweep(args)
         elif args.command == "run":
             res = {}
-            for name in ("main_wing", "tail_wing"):
-                s = _modes(name, None, args.out, True)
+            designs = _designs(args)
+            for name, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
+                s = _modes(designs.get(key, name), None, args.out, True)
                 _print_modes_text(s)
                 res[name] = s
             out = Path(args.out) / "modes_summary.json"
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
             return _run_trim(12.0, {}, _trim_options(args), None,
-                             str(Path(args.out) / "trim_12Hz"), False, method=args.method)
+                             str(Path(args.out) / "trim_12Hz"), False, method=args.method,
+                             designs=designs)
         return 0
     except OrniError as e:
         print(f"orni-exudyn: error: {e}", file=sys.stderr)

@@ -102,7 +102,7 @@ class FlightResult:
         r = cls(t=t, series=S, config=cfgd, status=status, wall_time_s=wall,
                 frequency_hz=m.cfg.frequency_hz,
                 cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
-        r.extra = {"total_mass_kg": m.total_mass}
+        r.extra = {"total_mass_kg": m.total_mass, "designs": designs_record(m)}
         r._com, r._mom = _system_com_momentum(m, pos, vel, A, om, wings)
         return r
 
@@ -154,6 +154,7 @@ class FlightResult:
             "final_velocity_mps": v3([self["vx_mps"][-1], self["vy_mps"][-1], self["vz_mps"][-1]]),
             "final_pitch_deg": float(self["pitch_deg"][-1]),
             "total_mass_kg": self.extra.get("total_mass_kg"),
+            "designs": self.extra.get("designs"),
             "system_com_initial_m": v3(self.system_com[0]),
             "system_com_final_m": v3(self.system_com[-1]),
         }
@@ -196,6 +197,13 @@ class FlightResult:
 
             files.append(str(plot_flight(self, d / "flight.png")))
         return files
+
+
+def designs_record(m) -> dict:
+    """The wing designs a model flew: name, source (built-in or file) and content hash."""
+    return {k: {"name": rw.design.name, "source": rw.design.source,
+                "content_hash": rw.design.content_hash()}
+            for k, rw in (("main_wing", m.main), ("tail_wing", m.tail))}
 
 
 def write_rows_csv(path, rows: list[dict], comment: str) -> Path:

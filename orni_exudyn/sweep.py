@@ -100,9 +100,12 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
-def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time") -> str:
+def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
+              config_overrides: dict | None = None) -> str:
     """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
-    included), the designs' content hashes, the library versions and the source hash."""
+    included), the designs' content hashes (``config_overrides`` main_design / tail_design,
+    default the built-in ones), the other flight-setting overrides, the library versions and
+    the source hash: a point flown with another wing or setting is never reused."""
     from .design import load_design
     from .trim import TRIM_LAUNCH_DEFAULTS, trim_options
     from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
@@ -110,6 +113,8 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time") 
 
     launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
     vehicle = check_settings(vehicle, VEHICLE_SETTINGS)
+    over = dict(config_overrides or {})
+    designs = (over.get("main_design", "main_wing"), over.get("tail_design", "tail_wing"))
     if method == "shooting":
         from .trim_shooting import shooting_options
 
@@ -118,8 +123,9 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time") 
         opts = trim_options(options)
     blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": opts, "method": method,
                        "source": _source_hash(),
-                       "designs": [load_design(n).content_hash() for n in
-                                   ("main_wing", "tail_wing")],
+                       "designs": [load_design(n).content_hash() for n in designs],
+                       "overrides": {k: v for k, v in over.items()
+                                     if k not in ("main_design", "tail_design")},
                        "versions": versions()}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -163,13 +169,14 @@ def _save_point(out_dir, f, key, summary, res) -> None:
     write_rows_csv(d / f"f_{f:07.3f}_window.csv", rows, f"last {n} cycles of the trim at {f} Hz")
     p = _point_path(out_dir, f)
     tmp = p.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"sweep_key": key, "trim": summary, "parameters": res.config},
-                              indent=1, default=str))
+    tmp.write_text(json.dumps({"sweep_key": key, "trim": summary, "parameters": res.config,
+                               "designs": res.extra.get("designs")}, indent=1, default=str))
     tmp.replace(p)   # atomic: a point file is either complete or absent
 
 
 def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, out_dir,
-              key: str, seed: dict | None = None, progress: bool = False) -> list[dict]:
+              key: str, seed: dict | None = None, progress: bool = False,
+              config_overrides: dict | None = None) -> list[dict]:
     """Trim the frequencies of one chain in order with continuation (module level: picklable
     for process pools and distributed executors)."""
     out = []
@@ -187,7 +194,8 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
                            "initial_pitch_deg": seed["mean_pitch_deg"]})
                 d0 = seed["tail_angle_deg"]
             summary, res = trim(f, launch=la, vehicle=vehicle, options=options,
-                                initial_tail_deg=d0, progress=progress)
+                                initial_tail_deg=d0, progress=progress,
+                                config_overrides=config_overrides)
             summary["continuation_from_hz"] = seed["frequency_hz"] if seed else None
             if out_dir:
                 _save_point(out_dir, f, key, summary, res)
@@ -208,7 +216,8 @@ SHOOTING_START_HZ = 12.0
 
 
 def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options: dict,
-                       out_dir, key: str, workers: int, progress: bool = False) -> list[dict]:
+                       out_dir, key: str, workers: int, progress: bool = False,
+                       config_overrides: dict | None = None) -> list[dict]:
     """Shooting trims of the frequencies by continuation: from the frequency nearest
     ``SHOOTING_START_HZ`` down to the lowest, then from it up to the highest, each point from its
     neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
@@ -219,13 +228,13 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
     ev = Evaluator(workers)    # one pool for the whole sweep: workers keep their models
     try:
         return _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
-                                  shooting_trim)
+                                  shooting_trim, config_overrides)
     finally:
         ev.close()
 
 
 def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
-                       shooting_trim) -> list[dict]:
+                       shooting_trim, config_overrides=None) -> list[dict]:
     fs = sorted(freqs)
     c = min(range(len(fs)), key=lambda i: abs(fs[i] - SHOOTING_START_HZ))
     branches = [fs[c::-1], fs[c + 1:]]
@@ -255,7 +264,8 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
                 summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
                                                     options=options, initial_tail_deg=d0,
                                                     initial_state=st, progress=progress,
-                                                    evaluator=ev)
+                                                    evaluator=ev,
+                                                    config_overrides=config_overrides)
                 summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
                                                    (seed["frequency_hz"] if seed else None))
                 if out_dir and res is not None:
@@ -278,23 +288,27 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
 def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,
           out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
           options: dict | None = None, progress: bool = False,
-          method: str = "time") -> list[dict]:
+          method: str = "time", config_overrides: dict | None = None) -> list[dict]:
     """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
     ``workers`` processes (``workers=1`` and no executor: in this process).
 
     ``method='shooting'``: one continuation over all frequencies in order, each point's
-    Jacobian flights on ``workers`` processes (``run_shooting_sweep``); ``executor`` unused."""
+    Jacobian flights on ``workers`` processes (``run_shooting_sweep``); ``executor`` unused.
+
+    ``config_overrides``: FlightConfig settings of every flight, e.g. ``main_design`` and
+    ``tail_design`` (a built-in name or a design file); part of the resume key."""
     launch, vehicle, options = dict(launch or {}), dict(vehicle or {}), dict(options or {})
     if method not in ("time", "shooting"):
         raise InputError(f"unknown trim method {method!r} (choose time or shooting)", "method")
-    key = sweep_key(launch, vehicle, options, method)
+    over = dict(config_overrides or {})
+    key = sweep_key(launch, vehicle, options, method, over)
     if method == "shooting":
         return run_shooting_sweep(sorted(freqs), launch, vehicle, options, out_dir, key,
-                                  workers, progress)
+                                  workers, progress, over)
     parts = chains(sorted(freqs), workers)
     if executor is None and workers <= 1:
-        results = [run_chain(c, launch, vehicle, options, out_dir, key, None, progress)
+        results = [run_chain(c, launch, vehicle, options, out_dir, key, None, progress, over)
                    for c in parts]
     else:
         own = executor is None
@@ -305,7 +319,8 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
                                            mp_context=mp.get_context("spawn"))
         try:
             futs = [executor.submit(run_chain, c, launch, vehicle, options,
-                                    str(out_dir) if out_dir else None, key, None, progress)
+                                    str(out_dir) if out_dir else None, key, None, progress,
+                                    over)
                     for c in parts]
             results = [fu.result() for fu in futs]
         finally:

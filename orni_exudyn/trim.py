@@ -428,6 +428,6 @@ def write_trim(out_dir, summary: dict, res, figure: bool = True) -> list[str]:
     d.mkdir(parents=True, exist_ok=True)
     files = res.write(d, figure=figure)
     p = d / "trim.json"
-    p.write_text(json.dumps({"trim": summary, "parameters": res.config}, indent=1,
-                            default=str))
+    p.write_text(json.dumps({"trim": summary, "parameters": res.config,
+                             "designs": res.extra.get("designs")}, indent=1, default=str))
     return [str(p)] + files

@@ -18,6 +18,7 @@ class _FakeResult:
                                                 "vz_mps", "tail_tip_dz_m",
                                                 "tail_elastic_angle_deg")}
         self.config = {"frequency_hz": f}
+        self.extra = {"designs": None}
 
     def window_last_cycles(self, n):
         return np.ones(11, bool)
@@ -27,7 +28,8 @@ class _FakeResult:
 
 
 def _fake_trim(calls):
-    def trim(f, launch=None, vehicle=None, options=None, initial_tail_deg=None, progress=False):
+    def trim(f, launch=None, vehicle=None, options=None, initial_tail_deg=None, progress=False,
+             config_overrides=None):
         calls.append((f, initial_tail_deg, dict(launch or {})))
         s = {"frequency_hz": f, "converged": f != 9.0, "reason": "fake",
              "tail_angle_deg": 2.0 * f, "mean_speed_mps": f / 2, "mean_pitch_deg": 20 - f,

@@ -1,0 +1,74 @@
+"""Fly your own wing (issue #12, part 2): --main-wing / --tail-wing on the flight commands,
+the designs' content hashes in every result and in the sweep's resume key."""
+import json
+from pathlib import Path
+
+import pytest
+
+from orni_exudyn.cli import main
+from orni_exudyn.design import load_design, design_dir
+
+
+@pytest.fixture(scope="module")
+def thick_le1(tmp_path_factory):
+    """A copy of the default main wing with the LE1 rod 3 mm instead of 2 mm thick."""
+    s = (design_dir() / "main_wing.toml").read_text()
+    s = s.replace('name = "main_wing"', 'name = "thick_le1"', 1)
+    i = s.index('name = "LE1"')
+    j = s.index("[[stiffeners]]", i)
+    block = s[i:j]
+    assert "thickness = 2.0e-3" in block
+    s = s[:i] + block.replace("thickness = 2.0e-3", "thickness = 3.0e-3") + s[j:]
+    p = tmp_path_factory.mktemp("designs") / "thick_le1.toml"
+    p.write_text(s)
+    return p
+
+
+def _tethered(capsys, *extra):
+    assert main(["tethered", "--frequency", "12", "--speed", "6", "--pitch", "3.21",
+                 "--duration", "0.5", "--json", *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_tethered_flies_a_copied_design_and_records_its_hash(capsys, thick_le1, tmp_path):
+    """A thicker leading-edge rod (EI x 5 for a round rod 1.5x thicker) makes the wing stiffer
+    in bending: the tip deflection amplitude drops; run.json names the file and its hash."""
+    mine = _tethered(capsys, "--main-wing", str(thick_le1), "--out", str(tmp_path / "mine"))
+    ref = _tethered(capsys)
+    assert mine["p2p_tip_P1_dz_m"] < 0.95 * ref["p2p_tip_P1_dz_m"]
+    run = json.loads((tmp_path / "mine" / "run.json").read_text())
+    d = run["summary"]["designs"]["main_wing"]
+    assert d["name"] == "thick_le1" and Path(d["source"]) == thick_le1.resolve()
+    assert d["content_hash"] == load_design(thick_le1).content_hash()
+    assert run["summary"]["designs"]["tail_wing"]["name"] == "tail_wing"
+
+
+@pytest.mark.parametrize("cmd", [["fly", "--frequency", "12"],
+                                 ["tethered", "--frequency", "12", "--speed", "5", "--pitch", "3"],
+                                 ["fsi-compare"], ["trim", "--frequency", "12"],
+                                 ["sweep", "--frequencies", "11,12"], ["run"]])
+@pytest.mark.parametrize("opt", ["--main-wing", "--tail-wing"])
+def test_a_missing_design_file_is_one_line_naming_the_option(capsys, cmd, opt, tmp_path):
+    assert main(cmd + [opt, str(tmp_path / "nope.toml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and opt in err and "not found" in err
+
+
+def test_sweep_key_includes_the_designs(thick_le1):
+    from orni_exudyn.sweep import sweep_key
+
+    base = sweep_key({}, {}, {}, "shooting")
+    assert sweep_key({}, {}, {}, "shooting", {"main_design": "main_wing"}) == base
+    assert sweep_key({}, {}, {}, "shooting", {"main_design": str(thick_le1)}) != base
+    assert sweep_key({}, {}, {}, "shooting", {"tail_design": str(thick_le1)}) != base
+
+
+def test_time_trim_with_a_design_file_records_it(capsys, thick_le1, tmp_path):
+    """A short time-marching trim (not converged in 0.6 s, exit 2) still writes trim.json with
+    the designs it flew."""
+    rc = main(["trim", "--frequency", "12", "--method", "time", "--max-time", "0.6",
+               "--main-wing", str(thick_le1), "--out", str(tmp_path / "t"), "--json"])
+    assert rc == 2
+    t = json.loads((tmp_path / "t" / "trim.json").read_text())
+    assert t["designs"]["main_wing"]["content_hash"] == load_design(thick_le1).content_hash()
+    assert t["parameters"]["main_design"] == str(thick_le1.resolve())
