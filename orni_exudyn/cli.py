@@ -72,9 +72,18 @@ def _fly(args) -> int:
                        progress=args.duration >= 1.0,
                        floor_altitude=-1e3 if args.no_gravity else 0.0, **_designs(args))
     cfg.validated()
+    if args.animate:
+        from .plots import check_animation_path
+
+        check_animation_path(args.animate)
     model = FlightModel(cfg)
     res = model.run()
     files = res.write(args.out) if args.out else []
+    if args.animate and len(res.t) > 1:
+        from .plots import animate_flight
+
+        p, n = animate_flight(model, res, args.animate)
+        files.append(str(p))
     s = res.summary()
     if files:
         s["files"] = files
@@ -301,6 +310,9 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--no-gravity", action="store_true", help="switch gravity off")
     _add_design_options(f)
     f.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
+    f.add_argument("--animate", metavar="FILE", default=None,
+                   help="write an animation of the last 2 flapping cycles (.gif, or .mp4 with "
+                   "ffmpeg): deformed wings, tail and fuselage, 40 frames")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
     te.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz), 0 = steady")

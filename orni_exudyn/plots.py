@@ -378,3 +378,84 @@ def plot_fig8(t, pitch, pitch_rate, distance, pulses, recovery: dict, ref, path,
     fig.suptitle("Fig. 8: return of the pitch orbit to the limit cycle after disturbances",
                  fontsize=10)
     return _save(fig, path)
+
+
+ANIMATION_FORMATS = (".gif", ".mp4")
+
+
+def check_animation_path(path) -> Path:
+    """The animation file's format (by extension) and its writer, checked BEFORE a flight is
+    computed (raises InputError naming --animate)."""
+    from .errors import InputError
+
+    p = Path(path)
+    if p.suffix.lower() not in ANIMATION_FORMATS:
+        raise InputError(f"unknown animation format {p.suffix or '(none)'!r} of {p.name!r} "
+                         f"(choose {', '.join(ANIMATION_FORMATS)})", "--animate")
+    _plt()
+    from matplotlib import animation
+
+    if p.suffix.lower() == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise InputError("an .mp4 needs ffmpeg, which is not installed (write a .gif)",
+                         "--animate")
+    if p.parent and not p.parent.exists():
+        raise InputError(f"the folder {str(p.parent)!r} does not exist", "--animate")
+    return p
+
+
+def animate_flight(model, result, path, frames: int = 40, cycles: float = 2.0,
+                   fps: int = 12) -> tuple[Path, int]:
+    """Animation of the last ``cycles`` flapping cycles (or the whole flight if shorter): the
+    deformed main wings and tail (r = p + A (x + Psi q) of every mesh node) and the fuselage
+    axis, in axes that move with the CG (equal scales, metres relative to the CG), at
+    ``frames`` evenly spaced samples. Returns (file, number of frames)."""
+    plt = _plt()
+    from matplotlib import animation
+
+    p = check_animation_path(path)
+    t = result.t
+    fr = result.extra["frames"]
+    f = result.frequency_hz
+    t0 = t[-1] - cycles / f if f > 0 else t[0]
+    i0 = int(np.searchsorted(t, max(t0, t[0])))
+    idx = np.unique(np.linspace(i0, len(t) - 1, max(int(frames), 2)).round().astype(int))
+    bodies = []
+    for key, color in (("left", "tab:blue"), ("right", "tab:blue"), ("tail", "tab:green")):
+        rw = model.wings[key].rw
+        psi = rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :]
+        q = np.column_stack([result[f"q_{key}_{j + 1}"] for j in range(rw.n_modes)])
+        bodies.append((key, color, rw.mesh.nodes, psi, q, rw.mesh.triangles))
+    L = float(model.cfg.vehicle["fuselage_length"])
+    cg, A_f = fr["fuselage"]["pos"], fr["fuselage"]["A"]
+    fig = plt.figure(figsize=(6.4, 5.6))
+    ax = fig.add_subplot(projection="3d")
+    span = float(np.abs(model.main.mesh.nodes[:, 1]).max()) + 0.05
+
+    def draw(k):
+        i = idx[k]
+        ax.cla()
+        for key, color, X, psi, q, tri in bodies:
+            pw, A = fr[key]["pos"][i], fr[key]["A"][i]
+            Xg = pw + (X + psi @ q[i]) @ A.T - cg[i]
+            ax.plot_trisurf(Xg[:, 0], Xg[:, 1], Xg[:, 2], triangles=tri, color=color,
+                            alpha=0.75, linewidth=0)
+        nose, tail_ = A_f[i] @ [0.5 * L, 0, 0], A_f[i] @ [-0.5 * L, 0, 0]
+        ax.plot([tail_[0], nose[0]], [tail_[1], nose[1]], [tail_[2], nose[2]], "k-", lw=4)
+        ax.set_xlim(-span, span)
+        ax.set_ylim(-span, span)
+        ax.set_zlim(-span, span)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_xlabel("x_G - x_CG [m]")
+        ax.set_ylabel("y_G [m]")
+        ax.set_zlabel("z_G - z_CG [m]")
+        ax.set_title(f"t = {t[i]:.3f} s, κ = {result['kappa_cmd_deg'][i]:+.1f}°, "
+                     f"pitch {result['pitch_deg'][i]:+.1f}°, U = {result['vx_mps'][i]:.2f} m/s",
+                     fontsize=9)
+        return []
+
+    anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
+    writer = (animation.PillowWriter(fps=fps) if p.suffix.lower() == ".gif"
+              else animation.FFMpegWriter(fps=fps))
+    anim.save(str(p), writer=writer)
+    plt.close(fig)
+    return p, len(idx)

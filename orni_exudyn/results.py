@@ -102,7 +102,10 @@ class FlightResult:
         r = cls(t=t, series=S, config=cfgd, status=status, wall_time_s=wall,
                 frequency_hz=m.cfg.frequency_hz,
                 cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
-        r.extra = {"total_mass_kg": m.total_mass, "designs": designs_record(m)}
+        r.extra = {"total_mass_kg": m.total_mass, "designs": designs_record(m),
+                   # floating frames of the bodies (G) at every sample: the animation
+                   "frames": {"fuselage": {"pos": pos, "A": A},
+                              **{k: {"pos": d["pos"], "A": d["A"]} for k, d in wings.items()}}}
         r._com, r._mom = _system_com_momentum(m, pos, vel, A, om, wings)
         return r
 

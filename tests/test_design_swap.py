@@ -72,3 +72,34 @@ def test_time_trim_with_a_design_file_records_it(capsys, thick_le1, tmp_path):
     t = json.loads((tmp_path / "t" / "trim.json").read_text())
     assert t["designs"]["main_wing"]["content_hash"] == load_design(thick_le1).content_hash()
     assert t["parameters"]["main_design"] == str(thick_le1.resolve())
+
+
+def test_fly_animate_writes_a_gif_of_the_last_cycles(capsys, tmp_path):
+    """issue #12: `fly ... --animate flight.gif` writes a GIF of >= 20 frames (40 by default)."""
+    from PIL import Image
+
+    gif = tmp_path / "flight.gif"
+    assert main(["fly", "--frequency", "12", "--tail-angle", "30", "--duration", "0.4",
+                 "--animate", str(gif)]) == 0
+    im = Image.open(gif)
+    assert im.n_frames >= 20 and im.size[0] >= 400
+
+
+@pytest.mark.parametrize("name,match", [("flight.avi", "unknown animation format"),
+                                        ("no_such_dir/flight.gif", "does not exist")])
+def test_a_bad_animation_file_is_refused_before_flying(capsys, tmp_path, name, match):
+    assert main(["fly", "--frequency", "12", "--duration", "5", "--animate",
+                 str(tmp_path / name)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--animate" in err and match in err
+
+
+def test_sweep_cli_with_a_design_file_records_it_in_every_point(capsys, thick_le1, tmp_path):
+    rc = main(["sweep", "--frequencies", "12", "--method", "time", "--max-time", "0.6",
+               "--workers", "1", "--main-wing", str(thick_le1), "--out", str(tmp_path / "s"),
+               "--json"])
+    assert rc == 2       # not converged in 0.6 s: the point is still saved with its designs
+    pts = list((tmp_path / "s" / "points").glob("*.json"))
+    assert len(pts) == 1
+    d = json.loads(pts[0].read_text())
+    assert d["designs"]["main_wing"]["content_hash"] == load_design(thick_le1).content_hash()
