@@ -384,8 +384,11 @@ def _modes(design, n_modes, plot_dir, use_cache):
             d.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise InputError(f"cannot create {d}: {e}", "--plot") from None
-        out["figures"] = [str(plot_mesh(rw, d / f"{rw.design.name}_mesh.png")),
-                          str(plot_modes(rw, d / f"{rw.design.name}_modes.png"))]
+        from .wingmodel import safe_file_name
+
+        stem = safe_file_name(rw.design.name)
+        out["figures"] = [str(plot_mesh(rw, d / f"{stem}_mesh.png")),
+                          str(plot_modes(rw, d / f"{stem}_modes.png"))]
     return out
 
 

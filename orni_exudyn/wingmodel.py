@@ -24,7 +24,7 @@ from .fem.mesh import Mesh
 from .fem.model import build_fe_model, mass_properties, rigid_body_modes
 from .reduction import craig_bampton
 
-CACHE_FORMAT = 2  # 2: elastic axis stored with the reduced wing
+CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
 _CODE_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
                "fem/planform.py", "fem/model.py", "reduction.py", "wingmodel.py", "bridge.py",
                "design.py", "elastic_axis.py")
@@ -275,6 +275,7 @@ def _save(rw: ReducedWing, path: Path, key: str) -> None:
         if k == "postProcessingModes":  # a dict (empty for us); restored by the bridge
             continue
         arrs["cms__" + k] = np.asarray(v)
+    arrs["checksum"] = np.array(_checksum(arrs))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
     os.close(fd)
@@ -286,9 +287,34 @@ def _save(rw: ReducedWing, path: Path, key: str) -> None:
             os.unlink(tmp)
 
 
+def _checksum(arrs: dict) -> str:
+    """sha256 of the cache content: every array's name, dtype, shape and bytes (sorted)."""
+    h = hashlib.sha256()
+    for k in sorted(arrs):
+        if k == "checksum":
+            continue
+        a = np.ascontiguousarray(arrs[k])
+        h.update(f"{k}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+class CacheCorrupt(Exception):
+    pass
+
+
 def _load(design: Design, path: Path, key: str) -> ReducedWing | None:
+    """The cached wing, or None when the file is another key's; raises CacheCorrupt (with
+    the cause) when it cannot be read or its content does not match its checksum."""
     try:
         z = np.load(path, allow_pickle=False)
+        arrs = {k: z[k] for k in z.files}
+    except Exception as e:  # noqa: BLE001 - truncated, empty, flipped bytes: BadZipFile, EOF...
+        raise CacheCorrupt(f"unreadable ({type(e).__name__}: {e})") from None
+    if "checksum" not in arrs or str(arrs["checksum"]) != _checksum(arrs):
+        raise CacheCorrupt("its content does not match its checksum")
+    try:
+        z = arrs
         if str(z["key"]) != key:
             return None
         split = lambda flat, ln: np.split(flat, np.cumsum(ln)[:-1])  # noqa: E731
@@ -299,16 +325,16 @@ def _load(design: Design, path: Path, key: str) -> ReducedWing | None:
                     rows=rows)
         n3 = 3 * len(z["nodes"])
         M_tt = sp.csr_matrix((z["Mtt_data"], z["Mtt_indices"], z["Mtt_indptr"]), shape=(n3, n3))
-        cms = {k[5:]: z[k] for k in z.files if k.startswith("cms__")}
-        ea = {k[4:]: z[k] for k in z.files if k.startswith("ea__")}
+        cms = {k[5:]: z[k] for k in z if k.startswith("cms__")}
+        ea = {k[4:]: z[k] for k in z if k.startswith("ea__")}
         return ReducedWing(
             design=design, mesh=mesh, omega2=z["omega2"], phi=z["phi"], psi_c=z["psi_c"],
             mass=float(z["mass"]), com=z["com"], inertia_origin=z["inertia_origin"],
             inertia_com=z["inertia_com"], m_trans_flex=z["m_trans_flex"],
             m_rot_flex=z["m_rot_flex"], M_tt=M_tt,
             element_mass=json.loads(str(z["element_mass"])), cms_data=cms, elastic_axis=ea)
-    except (OSError, KeyError, ValueError):  # unreadable/corrupt: rebuild
-        return None
+    except (KeyError, ValueError, TypeError) as e:  # a consistent file of an older layout
+        raise CacheCorrupt(f"incomplete ({type(e).__name__}: {e})") from None
 
 
 def reduce_wing(design: Design | str | Path, n_modes: int | None = None,
@@ -322,9 +348,13 @@ def reduce_wing(design: Design | str | Path, n_modes: int | None = None,
     t0 = time.perf_counter()
     if use_cache:
         key = cache_key(design, n)
-        path = cache_dir() / f"{design.name}-{key[:20]}.npz"
+        path = cache_dir() / f"{safe_file_name(design.name)}-{key[:20]}.npz"
         if path.exists():
-            rw = _load(design, path, key)
+            try:
+                rw = _load(design, path, key)
+            except CacheCorrupt as e:
+                _warn(f"cache file {path} is corrupt ({e}): rebuilding it")
+                rw = None
             if rw is not None:
                 rw.info = {"cache": "hit", "cache_file": str(path), "cache_key": key,
                            "t_total_s": time.perf_counter() - t0}
@@ -334,11 +364,37 @@ def reduce_wing(design: Design | str | Path, n_modes: int | None = None,
             _save(rw, path, key)
             rw.info.update({"cache": "stored", "cache_file": str(path), "cache_key": key})
         except OSError as e:  # read-only home etc.: work without cache
+            _warn(f"the cache folder {path.parent} is not writable ({e.strerror or e}): "
+                  "the wing models are rebuilt in every run (set ORNI_EXUDYN_CACHE_DIR)",
+                  once="unwritable")
             rw.info.update({"cache": f"not stored ({e})"})
         return rw
     rw = compute_reduced_wing(design, n)
     rw.info["cache"] = "off"
     return rw
+
+
+_WARNED: set = set()
+
+
+def _warn(msg: str, once: str | None = None) -> None:
+    """One line on stderr (``once``: at most once per process for that topic)."""
+    import sys
+
+    if once is not None:
+        if once in _WARNED:
+            return
+        _WARNED.add(once)
+    print(f"orni-exudyn: warning: {msg}", file=sys.stderr, flush=True)
+
+
+def safe_file_name(name: str) -> str:
+    """A design name as a file-name part: letters, digits, '-', '_' and '.' only, no leading
+    dot (a name like '../../x' must not write outside the cache or the --plot folder)."""
+    import re
+
+    s = re.sub(r"[^A-Za-z0-9_.-]", "_", str(name)).lstrip(".") or "design"
+    return s[:80]
 
 
 def mirror_wing(rw: ReducedWing) -> ReducedWing:
