@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -19,8 +21,31 @@ from .errors import InputError, OrniError
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        # a value like -1e9 or -.5e-3 is a negative number, not an option (argparse's own
+        # pattern knows -1 and -1.5 only: "--launch-force -1e9" said "expected one argument")
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
     def error(self, message):  # one line, exit 2 (argparse default prints usage too)
         raise InputError(message)
+
+
+def _out_dir(path, option: str = "--out"):
+    """The output folder, created now (before any computation): one line naming the option
+    when it is a file or cannot be created."""
+    if path is None:
+        return None
+    d = Path(path)
+    if d.exists() and not d.is_dir():
+        raise InputError(f"{str(d)!r} is a file, not a folder", option)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError(f"cannot create the folder {str(d)!r}: {e.strerror or e}",
+                         option) from None
+    return str(d)
 
 
 def _positive_int(s: str) -> int:
@@ -416,6 +441,10 @@ def _print_modes_text(s: dict) -> None:
 def main(argv=None) -> int:
     try:
         args = _parser().parse_args(argv)
+        if getattr(args, "out", None) is not None and args.command != "modes":
+            args.out = _out_dir(args.out)
+        if getattr(args, "plot", None) is not None:
+            args.plot = _out_dir(args.plot, "--plot")
         if args.command == "designs":
             from .design import builtin_designs
 
@@ -456,6 +485,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("orni-exudyn: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:   # e.g. `orni-exudyn modes --json | head -1`: the reader left
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())   # no second error when Python flushes
+        except OSError:
+            pass
+        return 141
 
 
 if __name__ == "__main__":

@@ -1,0 +1,46 @@
+"""CLI faults of issue #13: negative numbers as values, --out checked before computing, a
+closed stdout pipe. One line on stderr, non-zero exit, no traceback."""
+import subprocess
+import sys
+import time
+
+import pytest
+
+from orni_exudyn.cli import main
+
+
+@pytest.mark.parametrize("value", ["-1e9", "-1E3", "-.5e-3", "-2.5"])
+def test_negative_numbers_are_values_not_options(capsys, value):
+    """`--launch-force -1e9` said "expected one argument"; now the value reaches the check."""
+    assert main(["fly", "--frequency", "12", "--duration", "0.01", "--launch-force",
+                 value]) in (0, 2, 3)
+    err = capsys.readouterr().err
+    assert "expected one argument" not in err and "Traceback" not in err
+
+
+CMDS = [["fly", "--frequency", "12", "--duration", "60"],
+        ["tethered", "--frequency", "12", "--speed", "5", "--pitch", "3", "--duration", "60"],
+        ["fsi-compare"], ["trim", "--frequency", "12"], ["sweep", "--frequencies", "11,12"],
+        ["run"]]
+
+
+@pytest.mark.parametrize("cmd", CMDS, ids=lambda c: c[0])
+@pytest.mark.parametrize("kind", ["file", "under-a-file"])
+def test_a_bad_out_folder_is_refused_before_computing(capsys, tmp_path, cmd, kind):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    out = f if kind == "file" else f / "sub"
+    t0 = time.perf_counter()
+    assert main(cmd + ["--out", str(out)]) == 2
+    assert time.perf_counter() - t0 < 5.0          # refused before any flight
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--out" in err and "Traceback" not in err
+
+
+def test_a_closed_stdout_pipe_ends_quietly():
+    """`orni-exudyn ... | head -1`: the reader has gone; exit 141, no BrokenPipeError."""
+    code = ("import os, sys; r, w = os.pipe(); os.close(r); os.dup2(w, 1); "
+            "from orni_exudyn.cli import main; sys.exit(main(['modes', 'tail_wing', '--json']))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 141 and "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr
