@@ -136,6 +136,20 @@ class FlightConfig:
         return self
 
 
+INTERRUPTED = "interrupted by the user"
+
+
+def solver_failure_reason(e: Exception) -> str:
+    """The stop reason of an exception out of Exudyn's solve. A Ctrl-C that arrives while
+    Exudyn runs a Python user function (a joint offset, the preStep) comes out as a
+    "USER FUNCTION" error with KeyboardInterrupt in its text: that is an interruption, not a
+    Newton failure (a trim or sweep must never keep it as a result)."""
+    msg = str(e).strip()
+    if "KeyboardInterrupt" in msg:
+        return f"{INTERRUPTED} (during the solve)"
+    return f"solver failure (Newton did not converge): {msg}"
+
+
 @dataclass
 class WingBody:
     name: str
@@ -441,7 +455,7 @@ class FlightModel:
         except (RuntimeError, ValueError) as e:
             ok = False
             if self.stop_reason is None:
-                self.stop_reason = f"solver failure (Newton did not converge): {str(e).strip()}"
+                self.stop_reason = solver_failure_reason(e)
         wall = time.perf_counter() - self._t_wall0
         if not ok and self.stop_reason is None and self.finish_reason is None:
             self.stop_reason = "solver failure (Newton did not converge)"

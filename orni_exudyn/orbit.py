@@ -39,6 +39,7 @@ from exudyn.rigidBodyUtilities import (AngularVelocity2EulerParameters_t,
                                        RotationMatrix2EulerParameters,
                                        RotationMatrix2RotationVector)
 
+from .flight import solver_failure_reason
 from .vehicle import pitch_from_rotation, rot_x, rot_y
 
 OVT = exu.OutputVariableType
@@ -235,7 +236,7 @@ class PeriodMap:
         except (RuntimeError, ValueError) as e:
             ok = False
             if m.stop_reason is None:
-                m.stop_reason = f"solver failure (Newton did not converge): {str(e).strip()}"
+                m.stop_reason = solver_failure_reason(e)
         finally:
             exu.SetWriteToConsole(True)
             exu.config.suppressWarnings = False
@@ -327,7 +328,7 @@ class PeriodMap:
             m.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
         except (RuntimeError, ValueError) as e:
             if m.stop_reason is None:
-                m.stop_reason = f"solver failure (Newton did not converge): {str(e).strip()}"
+                m.stop_reason = solver_failure_reason(e)
         finally:
             exu.SetWriteToConsole(True)
             exu.config.suppressWarnings = False

@@ -341,6 +341,8 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     t0 = time.perf_counter()
     res = model.run()
     wall = time.perf_counter() - t0
+    if str(res.status["reason"] or "").startswith("interrupted by the user"):
+        raise KeyboardInterrupt   # an interrupted search is never a (non-converged) trim
     return trim_summary(res, search, wall), res
 
 
