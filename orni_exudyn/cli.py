@@ -102,6 +102,8 @@ def _fly(args) -> int:
 
         check_animation_path(args.animate)
     model = FlightModel(cfg)
+    if args.out:   # run.json at once, the data so far every 0.5 s (a killed run keeps it)
+        model.checkpoint_to(args.out)
     res = model.run()
     files = res.write(args.out) if args.out else []
     if args.animate and len(res.t) > 1:

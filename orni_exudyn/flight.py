@@ -26,6 +26,7 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -395,6 +396,34 @@ class FlightModel:
                               t - self.cfg.dt)
         except Exception as e:  # noqa: BLE001 - a user-function error must stop the run cleanly
             return self._stop(f"error in the per-step update at t = {t:.4f} s: {e}", t)
+
+    def checkpoint_to(self, out_dir, every_s: float = 0.5) -> None:
+        """Write the run to ``out_dir`` as it goes: ``run.json`` with status "running" and the
+        parameters now, then the time series and summary so far every ``every_s`` of
+        simulated time or a fifth of the time flown, whichever is longer (atomic files): a
+        killed run leaves its data up to the last checkpoint, marked ``"partial": true``. The
+        final write replaces them."""
+        from dataclasses import asdict
+
+        from .results import FlightResult, write_json_atomic
+
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(d / "run.json", {"parameters": asdict(self.cfg),
+                                           "summary": {"status": {"ok": None,
+                                                                  "running": True}}})
+        nxt = [every_s]
+
+        def hook(model, t):
+            if t < nxt[0]:
+                return
+            nxt[0] = t + max(every_s, 0.2 * t)   # O(n log n) writing for long runs
+            r = FlightResult.from_model(model, time.perf_counter() - model._t_wall0)
+            r.status.update({"ok": None, "running": True, "partial": True,
+                             "reason": f"checkpoint at t = {float(r.t[-1]):.3f} s"})
+            r.write(d, figure=False)
+
+        self.load_hooks.append(hook)
 
     def set_disturbance(self, force__G=(0.0, 0.0, 0.0), torque__G=(0.0, 0.0, 0.0)) -> None:
         """External force and torque on the fuselage at the CG, global frame (held until

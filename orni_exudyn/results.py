@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -181,25 +182,37 @@ class FlightResult:
 
     # ---------------------------------------------------------------- files
     def write(self, out_dir, figure: bool = True) -> list[str]:
+        """timeseries.csv, run.json (parameters, summary, status) and flight.png; each file
+        is written to a temporary name and renamed, so a killed run never leaves half a file."""
         d = Path(out_dir)
         d.mkdir(parents=True, exist_ok=True)
         names = list(self.series)
         p_csv = d / "timeseries.csv"
-        with open(p_csv, "w", newline="") as f:
+        tmp = d / ".timeseries.csv.tmp"
+        with open(tmp, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["time [s]"] + [f"{k} [{self.series[k][1]}]" for k in names])
             cols = np.column_stack([self.t] + [self.series[k][0] for k in names])
             for row in cols:
                 w.writerow([f"{x:.9g}" for x in row])
+        os.replace(tmp, p_csv)
         p_json = d / "run.json"
-        p_json.write_text(json.dumps({"parameters": self.config, "summary": self.summary()},
-                                     indent=1, default=_jsonable))
+        write_json_atomic(p_json, {"parameters": self.config, "summary": self.summary()})
         files = [str(p_csv), str(p_json)]
         if figure and len(self.t) > 1:
             from .plots import plot_flight
 
             files.append(str(plot_flight(self, d / "flight.png")))
         return files
+
+
+def write_json_atomic(path, obj) -> Path:
+    """JSON to ``path`` through a temporary file and a rename (complete or absent)."""
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
+    os.replace(tmp, p)
+    return p
 
 
 def designs_record(m) -> dict:

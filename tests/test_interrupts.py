@@ -52,3 +52,27 @@ def test_an_interrupted_trim_is_reported_as_interrupted(tmp_path):
     assert rc == 130 and "interrupted" in err
     assert "Newton" not in err and "Traceback" not in err
     assert not (tmp_path / "t" / "trim.json").exists()
+
+
+def test_a_killed_fly_run_leaves_its_data_up_to_the_last_checkpoint(tmp_path):
+    """kill -9 of `fly --out`: run.json (status running, the parameters) exists from the
+    start and the time series up to the last checkpoint is complete and readable."""
+    import csv
+
+    out = tmp_path / "run"
+    p = _start(["fly", "--frequency", "12", "--tail-angle", "16.2", "--duration", "60",
+                "--out", str(out)], tmp_path)
+    deadline = time.time() + 90
+    while time.time() < deadline and not (out / "timeseries.csv").exists():
+        time.sleep(0.5)
+    time.sleep(1.0)
+    p.kill()
+    p.communicate(timeout=30)
+    run = json.loads((out / "run.json").read_text())
+    assert run["parameters"]["frequency_hz"] == 12.0 and run["parameters"]["duration"] == 60.0
+    st = run["summary"]["status"]
+    assert st["running"] is True and st["partial"] is True and st["ok"] is None
+    rows = list(csv.reader(open(out / "timeseries.csv")))
+    assert rows[0][0] == "time [s]" and len(rows) > 100
+    t = [float(r[0]) for r in rows[1:]]
+    assert t[-1] == pytest.approx(st["t_end_s"]) and t[-1] >= 0.45
