@@ -362,6 +362,8 @@ class FlightModel:
 
     # ------------------------------------------------------------------ run
     def _pre_step(self, mbs, t: float) -> bool:
+        if getattr(self, "_interrupt", False):   # Ctrl-C during the solve (FlightModel.solve)
+            return self._stop(f"{INTERRUPTED} at t = {t - self.cfg.dt:.4f} s", t - self.cfg.dt)
         try:
             pos = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.Position))
             A = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
@@ -461,30 +463,50 @@ class FlightModel:
         ss.show.statistics = False
         return ss
 
+    def solve(self, ss) -> bool:
+        """``SolveDynamic`` with these settings: Exudyn's console output off (it warns about
+        the preStep's allocations in every step, which would corrupt --json output; solver
+        errors still arrive as exceptions and become the stop reason), and Ctrl-C turned into
+        a request that the next preStep honours (a clean stop "interrupted by the user", never
+        an exception inside Exudyn's C++ callbacks, which would come out as a Newton failure).
+        Returns Exudyn's ok."""
+        import signal
+        import threading
+
+        self._interrupt = False
+        main = threading.current_thread() is threading.main_thread()
+        old = None
+        if main:
+            def on_sigint(signum, frame):
+                self._interrupt = True
+
+            old = signal.signal(signal.SIGINT, on_sigint)
+        exu.config.suppressWarnings = True
+        exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
+        try:
+            ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except (RuntimeError, ValueError) as e:
+            ok = False
+            if self.stop_reason is None or self._interrupt:
+                self.stop_reason = (f"{INTERRUPTED} (during the solve)" if self._interrupt
+                                    else solver_failure_reason(e))
+        finally:
+            exu.SetWriteToConsole(True)
+            exu.config.suppressWarnings = False
+            if main:
+                signal.signal(signal.SIGINT, old)
+        if self._interrupt and not str(self.stop_reason or "").startswith(INTERRUPTED):
+            self.stop_reason = f"{INTERRUPTED} (during the solve)"
+            ok = False
+        return ok
+
     def run(self) -> "FlightResult":
         from .results import FlightResult
 
         ss = self.simulation_settings()
         self._t_wall0 = time.perf_counter()
         self._next_progress = 0.0
-        ok = True
-        try:
-            # Exudyn warns (on stdout) about the memory allocations of the Python preStep
-            # function in every step; they are expected here, and the warning would corrupt
-            # --json output, so Exudyn's console output is off during the solve only (solver
-            # errors still arrive as exceptions and are reported by the stop reason)
-            exu.config.suppressWarnings = True
-            exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
-            try:
-                ok = self.mbs.SolveDynamic(ss,
-                                           solverType=exu.DynamicSolverType.GeneralizedAlpha)
-            finally:
-                exu.SetWriteToConsole(True)
-                exu.config.suppressWarnings = False
-        except (RuntimeError, ValueError) as e:
-            ok = False
-            if self.stop_reason is None:
-                self.stop_reason = solver_failure_reason(e)
+        ok = self.solve(ss)
         wall = time.perf_counter() - self._t_wall0
         if not ok and self.stop_reason is None and self.finish_reason is None:
             self.stop_reason = "solver failure (Newton did not converge)"

@@ -39,7 +39,6 @@ from exudyn.rigidBodyUtilities import (AngularVelocity2EulerParameters_t,
                                        RotationMatrix2EulerParameters,
                                        RotationMatrix2RotationVector)
 
-from .flight import solver_failure_reason
 from .vehicle import pitch_from_rotation, rot_x, rot_y
 
 OVT = exu.OutputVariableType
@@ -229,17 +228,7 @@ class PeriodMap:
         ti.numberOfSteps = n_steps
         if not record:   # sensors only for flights that are kept
             ss.solution.sensors.writePeriod = 1e9
-        exu.config.suppressWarnings = True
-        exu.SetWriteToConsole(False)
-        try:
-            ok = m.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except (RuntimeError, ValueError) as e:
-            ok = False
-            if m.stop_reason is None:
-                m.stop_reason = solver_failure_reason(e)
-        finally:
-            exu.SetWriteToConsole(True)
-            exu.config.suppressWarnings = False
+        ok = m.solve(ss)
         if not ok and m.stop_reason is None:
             m.stop_reason = "solver failure (Newton did not converge)"
 
@@ -322,16 +311,7 @@ class PeriodMap:
         ss.timeIntegration.numberOfSteps = n
         ss.solution.sensors.writePeriod = 1e9
         m.stop_reason = None
-        exu.config.suppressWarnings = True
-        exu.SetWriteToConsole(False)
-        try:
-            m.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except (RuntimeError, ValueError) as e:
-            if m.stop_reason is None:
-                m.stop_reason = solver_failure_reason(e)
-        finally:
-            exu.SetWriteToConsole(True)
-            exu.config.suppressWarnings = False
+        m.solve(ss)
         if m.stop_reason is not None:
             if m.stop_reason.startswith("interrupted by the user"):
                 raise KeyboardInterrupt   # never a result (sweep resume rules)
