@@ -18,6 +18,14 @@ import os as _os
 # CLI, the sweep's and the shooting trim's worker processes).
 for _v in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_v, "1")
+# numba's compiled-kernel cache (extra [fast]) beside the wing-model cache, not in
+# __pycache__ inside the installed package: that folder may be read-only, and files pip does
+# not know survive an uninstall there as a bare "orni_exudyn" folder that shadows the next
+# (editable) install
+_os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
+    _os.environ.get("ORNI_EXUDYN_CACHE_DIR") or _os.path.join(_os.path.expanduser("~"),
+                                                               ".cache", "orni-exudyn"),
+    "numba"))
 
 from .design import Design, builtin_designs, load_design  # noqa: E402
 from .errors import DesignError, InputError, OrniError  # noqa: E402
