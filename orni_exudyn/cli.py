@@ -32,6 +32,19 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
+#: the CLI option of an API setting, per command (errors name what the user typed)
+_FLIGHT_OPTIONS = {"frequency_hz": "--frequency", "dt": "--dt", "duration": "--duration",
+                   "launch_force": "--launch-force", "launch_angle_deg": "--launch-angle",
+                   "launch_time": "--launch-time", "launch_speed": "--launch-speed",
+                   "initial_pitch_deg": "--initial-pitch", "tail_angle_deg": "--tail-angle"}
+_OPTION_OF = {"fly": _FLIGHT_OPTIONS, "tethered": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
+              "fsi-compare": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
+              "trim": {**_FLIGHT_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
+                       "initial_tail_deg": "--initial-tail"},
+              "sweep": {**_FLIGHT_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time"},
+              "run": {"duration": "--max-time", "max_time_s": "--max-time"}}
+
+
 def _out_dir(path, option: str = "--out"):
     """The output folder, created now (before any computation): one line naming the option
     when it is a file or cannot be created."""
@@ -482,6 +495,9 @@ def main(argv=None) -> int:
                              designs=designs)
         return 0
     except OrniError as e:
+        if isinstance(e, InputError) and e.field in _OPTION_OF.get(
+                getattr(locals().get("args"), "command", None), {}):
+            e = e.renamed(_OPTION_OF[args.command][e.field])
         print(f"orni-exudyn: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

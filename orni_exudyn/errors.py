@@ -32,4 +32,9 @@ class InputError(OrniError):
 
     def __init__(self, message: str, field: str | None = None):
         self.field = field
+        self.message = message
         super().__init__((f"option '{field}': " if field else "") + message)
+
+    def renamed(self, field: str) -> "InputError":
+        """The same error naming ``field`` (e.g. the CLI option of an API setting)."""
+        return InputError(self.message, field)

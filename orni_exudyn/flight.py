@@ -47,6 +47,8 @@ OVT = exu.OutputVariableType
 
 #: default time step (s): see README "Time step" (studies/timestep_convergence.py)
 DEFAULT_DT = 5e-4
+#: most steps of one flight (1e7 steps: about 1.5 h of wall time; 1 h of flight at 0.5 ms)
+MAX_STEPS = 1e7
 
 
 @dataclass
@@ -100,9 +102,13 @@ class FlightConfig:
                                  f" <= {hi})", name)
         num("frequency_hz", 0.0, 40.0)
         num("duration", 0.0, 3600.0, lo_open=True)
-        num("dt", 0.0, 0.05, lo_open=True)
+        num("dt", 1e-6, 0.05)
         if self.dt > self.duration:
             raise InputError("the time step is longer than the duration", "dt")
+        if self.duration / self.dt > MAX_STEPS:
+            raise InputError(f"{self.duration:g} s at {self.dt:g} s are "
+                             f"{self.duration / self.dt:.3g} steps (at most {MAX_STEPS:.0e})",
+                             "dt")
         if self.coupling_order not in (1, 2) or isinstance(self.coupling_order, bool):
             raise InputError(f"unknown coupling order {self.coupling_order!r} (choose 1 or 2)",
                              "coupling_order")

@@ -36,6 +36,10 @@ SWEEP_ROW_KEYS = ("frequency_hz", "converged", "tail_angle_deg", "mean_speed_mps
                   "simulated_time_s", "wall_time_s", "reason")
 
 
+#: most frequencies in one sweep (the paper's sweep has 20; 200 at ~20 s each is an hour)
+MAX_SWEEP_POINTS = 200
+
+
 def parse_frequencies(spec: str) -> list[float]:
     """'a:b:step' (inclusive of b when it lies on the grid) or 'f1,f2,...' -> sorted list."""
     s = str(spec).strip()
@@ -47,14 +51,23 @@ def parse_frequencies(spec: str) -> list[float]:
             if len(parts) != 3:
                 raise ValueError
             a, b, h = parts
+            if not all(math.isfinite(v) for v in parts):
+                raise InputError(f"start, stop and step must be finite numbers in {s!r}",
+                                 "--frequencies")
             if h <= 0:
                 raise InputError(f"step must be > 0 in {s!r}", "--frequencies")
             if b < a:
                 raise InputError(f"reversed range {s!r} (start > stop)", "--frequencies")
             n = int(math.floor((b - a) / h + 1e-9))
+            if n + 1 > MAX_SWEEP_POINTS:
+                raise InputError(f"{s!r} has {n + 1:.3g} points (at most {MAX_SWEEP_POINTS})",
+                                 "--frequencies")
             freqs = [round(a + i * h, 9) for i in range(n + 1)]
         else:
             freqs = [float(p) for p in s.split(",") if p.strip()]
+            if len(freqs) > MAX_SWEEP_POINTS:
+                raise InputError(f"{len(freqs)} frequencies (at most {MAX_SWEEP_POINTS})",
+                                 "--frequencies")
     except ValueError:
         raise InputError(f"cannot read {s!r}: use start:stop:step or f1,f2,...",
                          "--frequencies") from None

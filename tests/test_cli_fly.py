@@ -38,8 +38,8 @@ def test_fly_free_fall_summary(capsys, tmp_path):
     (["--frequency", "500"], "frequency"), (["--frequency", "12", "--dt", "0"], "dt"),
     (["--frequency", "12", "--duration", "-1"], "duration"),
     (["--frequency", "12", "--dof", "3dof"], "dof"),
-    (["--frequency", "12", "--tail-angle", "80"], "tail_angle"),
-    (["--frequency", "12", "--launch-speed", "-1"], "launch_speed"),
+    (["--frequency", "12", "--tail-angle", "80"], "--tail-angle"),
+    (["--frequency", "12", "--launch-speed", "-1"], "--launch-speed"),
     (["--frequency", "nan"], "finite"),
 ])
 def test_fly_bad_options_exit_2(capsys, argv, match):

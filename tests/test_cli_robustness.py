@@ -44,3 +44,22 @@ def test_a_closed_stdout_pipe_ends_quietly():
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 141 and "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr
+
+
+@pytest.mark.parametrize("argv,option,match", [
+    (["fly", "--frequency", "12", "--dt", "1e-300"], "--dt", "out of range"),
+    (["fly", "--frequency", "12", "--dt", "1e-5", "--duration", "3000"], "--dt", "steps"),
+    (["sweep", "--frequencies", "6:inf:1"], "--frequencies", "finite"),
+    (["sweep", "--frequencies", "6:14:1e-12"], "--frequencies", "at most 200"),
+    (["sweep", "--frequencies", ",".join(str(6 + 0.01 * i) for i in range(300))],
+     "--frequencies", "at most 200"),
+    (["fly", "--frequency", "100"], "--frequency", "out of range"),
+    (["trim", "--frequency", "12", "--method", "time", "--max-time", "1e9"], "--max-time",
+     "out of range"),
+])
+def test_absurd_values_are_refused_at_once_naming_the_option(capsys, argv, option, match):
+    t0 = time.perf_counter()
+    assert main(argv) == 2
+    assert time.perf_counter() - t0 < 5.0
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"option '{option}'" in err and match in err
