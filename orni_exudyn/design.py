@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .errors import DesignError
 
 REQUIRED = object()
@@ -38,6 +40,9 @@ def _nonneg(v):
 def _poisson(v):
     return -1.0 < v < 0.5
 
+
+#: largest mesh a design may ask for (nodes; a dense Craig-Bampton of 6 DOF per node)
+MAX_MESH_NODES = 50_000
 
 # key: (type, default, check or None, description)
 SCHEMA: dict[str, dict[str, tuple]] = {
@@ -76,7 +81,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
                        "interface sets clamped together as one rigid interface (default: all)"),
     },
     "aero": {
-        "n_strips": (int, 27, lambda v: v > 0, "number of equal aerodynamic strips"),
+        "n_strips": (int, 27, lambda v: 0 < v <= 200,
+                     "number of equal aerodynamic strips (at most 200)"),
         "elastic_axis": (list, [], None, "stiffener names forming the elastic axis"),
     },
 }
@@ -297,6 +303,19 @@ def validate(raw: dict, source: str = "<design>") -> Design:
     from .fem.planform import Planform  # local import: planform imports nothing from here
 
     pf = Planform.from_design(d)
+    if not d.design["name"].strip():
+        raise DesignError("must not be empty", "design.name", source)
+    # node count of the mesh before building it: about one node per sqrt(3)/2 size^2 of area
+    n_est = pf.area() / (0.866 * d.mesh["size"] ** 2)
+    if n_est > MAX_MESH_NODES:
+        raise DesignError(f"a {d.mesh['size']:g} m mesh of this {pf.area():.3g} m^2 planform "
+                          f"has about {n_est:.2g} nodes (at most {MAX_MESH_NODES}; the "
+                          "default wing: 958)", "mesh.size", source)
+    for s in stiffeners:
+        pts = np.asarray(s["points"], float)
+        if float(np.hypot(*np.diff(pts, axis=0).T).sum()) <= 1e-9:
+            raise DesignError("the stiffener has zero length", f"stiffeners.{s['name']}.points",
+                              source)
     for s in stiffeners:
         for j, (x, y) in enumerate(s["points"]):
             if not pf.contains(x, y, tol=1e-6):

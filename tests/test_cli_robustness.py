@@ -63,3 +63,36 @@ def test_absurd_values_are_refused_at_once_naming_the_option(capsys, argv, optio
     assert time.perf_counter() - t0 < 5.0
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"option '{option}'" in err and match in err
+
+
+def _design(tmp_path, old, new, name="bad.toml"):
+    from orni_exudyn.design import design_dir
+
+    s = (design_dir() / "main_wing.toml").read_text()
+    assert old in s, old
+    p = tmp_path / name
+    p.write_text(s.replace(old, new, 1))
+    return p
+
+
+@pytest.mark.parametrize("old,new,field,match", [
+    ("size = 0.006", "size = 20e-6", "mesh.size", "nodes"),
+    ("span = 0.27 ", "span = 1e6 ", "mesh.size", "nodes"),
+    ('name = "main_wing"', 'name = "  "', "design.name", "empty"),
+    ("points = [[0.0, 0.0], [0.0, 0.15]]", "points = [[0.0, 0.1], [0.0, 0.1]]",
+     "stiffeners.LE1.points", "zero length"),
+    ("n_strips = 27", "n_strips = 100000", "aero.n_strips", ""),
+], ids=["mesh-20um", "span-1e6", "empty-name", "zero-length-stiffener", "n_strips"])
+def test_nonsense_designs_are_refused_before_building(capsys, tmp_path, old, new, field, match):
+    p = _design(tmp_path, old, new)
+    t0 = time.perf_counter()
+    assert main(["modes", str(p)]) == 2
+    assert time.perf_counter() - t0 < 5.0
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err and match in err
+
+
+def test_a_launch_longer_than_a_hand_launch_is_refused(capsys):
+    assert main(["fly", "--frequency", "12", "--launch-time", "1e9"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--launch-time" in err
