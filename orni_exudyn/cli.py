@@ -61,6 +61,16 @@ def _out_dir(path, option: str = "--out"):
     return str(d)
 
 
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """--help shows every default (not the None of an option whose default lives elsewhere,
+    e.g. the launch settings, nor of a required option)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.required:
+            return action.help
+        return super()._get_help_string(action)
+
+
 def _positive_int(s: str) -> int:
     try:
         v = int(s)
@@ -318,7 +328,8 @@ def _designs(args) -> dict:
 
 
 def _add_launch_options(sp) -> None:
-    sp.add_argument("--launch-force", type=_num, default=None, help="hand-launch force (N)")
+    sp.add_argument("--launch-force", type=_num, default=None,
+                    help="hand-launch force (N; default: the launch settings', vehicle.py)")
     sp.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
     sp.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
     sp.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
@@ -326,9 +337,16 @@ def _add_launch_options(sp) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn")
+    p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn",
+                formatter_class=_Help)
     p.add_argument("--version", action="version", version=f"orni-exudyn {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add = sub.add_parser
+
+    def _sub(name, **kw):   # every --help shows the defaults
+        return _add(name, formatter_class=_Help, **kw)
+
+    sub.add_parser = _sub
     m = sub.add_parser("modes", help="FE model + Craig-Bampton modes of a wing design")
     m.add_argument("design", help="built-in design name (main_wing, tail_wing) or a .toml path")
     m.add_argument("--modes", type=_positive_int, default=None,
@@ -340,8 +358,10 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--frequency", type=_num, required=True, help="flapping frequency f (Hz)")
     f.add_argument("--tail-angle", type=_num, default=0.0, help="tail mean deflection (deg)")
     f.add_argument("--duration", type=_num, default=2.0, help="simulated time (s)")
-    f.add_argument("--dt", type=_num, default=None, help="time step (s)")
-    f.add_argument("--dof", default="longitudinal", help="longitudinal | 6dof")
+    f.add_argument("--dt", type=_num, default=None,
+                   help="time step (s; default: 0.0005, README 'Time step')")
+    f.add_argument("--dof", default="longitudinal", choices=("longitudinal", "6dof"),
+                   help="degrees of freedom of the free flight")
     f.add_argument("--launch-force", type=_num, default=None, help="hand-launch force (N)")
     f.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
     f.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
@@ -361,7 +381,8 @@ def _parser() -> argparse.ArgumentParser:
     te.add_argument("--amplitude", type=_num, default=35.0, help="flapping amplitude (deg)")
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
     te.add_argument("--duration", type=_num, default=None, help="simulated time (s)")
-    te.add_argument("--dt", type=_num, default=None, help="time step (s)")
+    te.add_argument("--dt", type=_num, default=None,
+                    help="time step (s; default: 0.0005, README 'Time step')")
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
