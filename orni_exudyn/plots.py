@@ -326,31 +326,53 @@ def plot_sweep_figures(out_dir, points: list[dict]) -> list[str]:
     return [p for p in out if p]
 
 
-def plot_fig7(res, trim_summary: dict, path) -> str:
-    """Fig. 7: the trimmed flight's states, whole flight (left) and last window (right)."""
+def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
+    """Fig. 7: the trimmed flight's states over the whole flight written (left; for a shooting
+    trim the 10 cycles flown on the orbit) and its last ``zoom_cycles`` cycles (right): imposed
+    κ, tail angle δe, tail-tip elastic deflection (mm), pitch, forward and vertical speed,
+    altitude relative to the start of the flight; the trim values in the title."""
     plt = _plt()
-    n = trim_summary.get("window_cycles", 10)
-    w = res.window_last_cycles(n)
-    panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("tail_tip_dz_m", "tail-tip dz [m]"),
-              ("pitch_deg", "pitch θ [deg]"), ("vx_mps", "forward speed [m/s]"),
-              ("vz_mps", "vertical speed [m/s]"), ("z_m", "altitude [m]")]
-    fig, axes = plt.subplots(len(panels), 2, figsize=(12, 11), sharex="col")
-    for row, (k, lab) in enumerate(panels):
-        axes[row, 0].plot(res.t, res[k], lw=0.5)
-        axes[row, 1].plot(res.t[w], res[k][w], lw=0.9)
+    s = trim_summary
+    z = res.window_last_cycles(zoom_cycles)
+    alt = res["z_m"] - res["z_m"][0]
+    panels = [(res["kappa_cmd_deg"], "imposed κ [°]"),
+              (res["tail_angle_cmd_deg"], "tail δe (commanded) [°]"),
+              (1e3 * res["tail_tip_dz_m"], "tail-tip dz [mm]"),
+              (res["pitch_deg"], "pitch θ [°]"), (res["vx_mps"], "forward speed [m/s]"),
+              (res["vz_mps"], "vertical speed [m/s]"), (alt, "altitude − start [m]")]
+    fig, axes = plt.subplots(len(panels), 2, figsize=(12, 12.5), sharex="col",
+                             gridspec_kw={"width_ratios": [2.2, 1]})
+    for row, (y, lab) in enumerate(panels):
+        axes[row, 0].plot(res.t, y, lw=0.6)
+        axes[row, 1].plot(res.t[z], y[z], lw=1.0)
         axes[row, 0].set_ylabel(lab, fontsize=9)
+        flat = row == 1 and float(np.ptp(y)) < 0.05   # δe held (deg)
         for a in axes[row]:
             a.grid(alpha=0.3)
+            a.tick_params(labelsize=8)
+            a.ticklabel_format(axis="y", useOffset=False)
+            if flat:   # a held value (δe on an orbit): a readable ±1 unit range, not 1e-9 noise
+                m = float(np.mean(y))
+                a.set_ylim(m - 1.0, m + 1.0)
     for a in axes[-1]:
         a.set_xlabel("time [s]")
-    axes[0, 0].set_title("from the hand launch (delta_e moved by the trim search)", fontsize=9)
-    axes[0, 1].set_title(f"last {n} cycles (trim window)", fontsize=9)
-    s = trim_summary
-    fig.suptitle(f"Fig. 7: trimmed flight at {s['frequency_hz']:g} Hz: δe = "
+    method = s.get("method", "time")
+    left = ("the flight on the orbit (periodic-orbit trim)" if method == "shooting" else
+            "from the hand launch (δe moved by the trim search)")
+    axes[0, 0].set_title(left, fontsize=9)
+    axes[0, 1].set_title(f"last {zoom_cycles} cycles", fontsize=9)
+    if s.get("converged"):
+        title = (f"Fig. 7: trimmed flight at {s['frequency_hz']:g} Hz ({method}): δe = "
                  f"{s['tail_angle_deg']:.2f}°, U = {s['mean_speed_mps']:.2f} m/s, θ = "
                  f"{s['mean_pitch_deg']:.2f}° (p2p {s['p2p_pitch_deg']:.2f}°), climb "
-                 f"{s['mean_climb_rate_mps']:+.4f} m/s"
-                 + ("" if s["converged"] else "  NOT CONVERGED"), fontsize=10)
+                 f"{s['mean_climb_rate_mps']:+.4f} m/s")
+        if s.get("stability_verdict"):
+            mu = max(m["modulus"] for m in s.get("floquet_modes", [{"modulus": float("nan")}]))
+            title += f"; {s['stability_verdict']} (largest |μ| {mu:.3f} per period)"
+    else:
+        title = (f"Fig. 7: NO trim at {s['frequency_hz']:g} Hz ({method}): "
+                 f"{str(s.get('reason'))[:110]}")
+    fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 

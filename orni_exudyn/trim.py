@@ -428,7 +428,11 @@ def write_trim(out_dir, summary: dict, res, figure: bool = True) -> list[str]:
     """trim.json (trim object + parameters) and the flight's time series / figure."""
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
-    files = res.write(d, figure=figure)
+    files = res.write(d, figure=False)
+    if figure and len(res.t) > 1:   # Fig. 7 with the trim values (the main job's flight.png)
+        from .plots import plot_fig7
+
+        files.append(str(plot_fig7(res, summary, d / "flight.png")))
     p = d / "trim.json"
     p.write_text(json.dumps({"trim": summary, "parameters": res.config,
                              "designs": res.extra.get("designs")}, indent=1, default=str))
