@@ -160,14 +160,16 @@ def plot_fsi_histories(res, series, path: Path) -> Path:
 
 def plot_fsi_deformed(res, runs, path: Path) -> Path:
     """Fig. 5: the deformed left wing at mid-downstroke (kappa = kappa_mean, decreasing), FSI on
-    and off, with the strip force vectors of the FSI-on run (exact: wing frame = A_fus R_x(kappa))."""
+    and off, with the nodal air forces of the FSI-on run (exact: wing frame = A_fus R_x(kappa)).
+    Both panels share the axis limits (equal scales in x, y, z), so the deflections compare
+    directly; the arrows' scale is stated in the title."""
     plt = _plt()
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
 
     from .vehicle import rot_x, rot_y
 
-    fig = plt.figure(figsize=(12, 5.5))
-    for i, key in enumerate(("on", "off")):
+    shapes = {}
+    for key in ("on", "off"):
         m, r = runs[key]
         ph = np.array([m.flap.phase(x) for x in r.t])
         target = np.floor(ph[-1]) - 0.5        # mid-downstroke of the last complete cycle
@@ -176,27 +178,41 @@ def plot_fsi_deformed(res, runs, path: Path) -> Path:
         q = np.array([r[f"q_left_{k + 1}"][j] for k in range(rw.n_modes)])
         N = rw.n_nodes
         u = (rw.phi.reshape(N, 6, -1)[:, :3, :] @ q)
-        A = rot_y(-np.radians(r.config["tether_pitch_deg"])) @ rot_x(np.radians(r["kappa_cmd_deg"][j]))
-        X = (rw.mesh.nodes + u) @ A.T
-        X0 = rw.mesh.nodes @ A.T
+        A = rot_y(-np.radians(r.config["tether_pitch_deg"])) @ rot_x(
+            np.radians(r["kappa_cmd_deg"][j]))
+        shapes[key] = (m, r, j, rw, (rw.mesh.nodes + u) @ A.T, rw.mesh.nodes @ A.T)
+    allX = np.vstack([np.vstack([v[4], v[5]]) for v in shapes.values()])
+    c = 0.5 * (allX.max(0) + allX.min(0))
+    h = 0.5 * float((allX.max(0) - allX.min(0)).max()) * 1.05
+    fig = plt.figure(figsize=(12, 6))
+    for i, key in enumerate(("on", "off")):
+        m, r, j, rw, X, X0 = shapes[key]
         ax = fig.add_subplot(1, 2, i + 1, projection="3d")
         ax.plot_trisurf(X[:, 0], X[:, 1], X[:, 2], triangles=rw.mesh.triangles, color="tab:blue",
                         alpha=0.6, linewidth=0)
         ax.plot_trisurf(X0[:, 0], X0[:, 1], X0[:, 2], triangles=rw.mesh.triangles, color="0.8",
                         alpha=0.25, linewidth=0)
+        extra = ""
         if key == "on" and m.aero is not None and m.aero.strip_F_left:
             k = min(j, len(m.aero.strip_F_left) - 1)
             F = m.aero.strip_F_left[k]
-            nodes = m.aero.wings["left"]["loads"].nodes
-            Xn = X[nodes]
-            s = 0.05 / max(np.abs(F).max(), 1e-12)
+            Xn = X[m.aero.wings["left"]["nodes"]]
+            fmax = max(float(np.abs(F).max()), 1e-12)
+            s = 0.05 / fmax
             ax.quiver(Xn[:, 0], Xn[:, 1], Xn[:, 2], s * F[:, 0], s * F[:, 1], s * F[:, 2],
                       color="tab:red", linewidth=0.6)
-        ax.set_title(f"FSI {key}: t = {r.t[j]:.3f} s, κ = {r['kappa_cmd_deg'][j]:.1f}° (downstroke)",
-                     fontsize=9)
-        ax.set_xlabel("x [m]"); ax.set_ylabel("y [m]"); ax.set_zlabel("z [m]")
-        ax.set_box_aspect((0.13, 0.28, 0.2))
-    fig.suptitle("Deformed left wing (blue), undeformed at the same κ (grey), nodal air forces (red)")
+            extra = f"\narrows: 0.05 m = {fmax * 1e3:.1f} mN (largest nodal force)"
+        ax.set_title(f"FSI {key}: t = {r.t[j]:.3f} s, κ = {r['kappa_cmd_deg'][j]:.1f}° "
+                     f"(downstroke){extra}", fontsize=9)
+        ax.set_xlim(c[0] - h, c[0] + h)
+        ax.set_ylim(c[1] - h, c[1] + h)
+        ax.set_zlim(c[2] - h, c[2] + h)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_xlabel("x [m]", fontsize=8); ax.set_ylabel("y [m]", fontsize=8)
+        ax.set_zlabel("z [m]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.suptitle("Deformed left wing (blue), undeformed at the same κ (grey), nodal air forces "
+                 "(red); both panels at the same scale")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

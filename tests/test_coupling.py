@@ -182,3 +182,13 @@ def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
         s["twist_amplitude_deg_per_strip_fsi_on"][k])
     ratio = s["twist_amplitude_deg_fsi_on"] / s["twist_amplitude_deg_fsi_off"]
     assert 1.0 / 1.5 < ratio < 1.5
+
+
+def test_fsi_compare_out_writes_figs_5_and_6(capsys, tmp_path):
+    """Fig. 5 draws the nodal air forces from the coupling's loaded nodes (a refactor of the
+    coupling broke it once without a test noticing)."""
+    assert main(["fsi-compare", "--out", str(tmp_path), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert "fig5_fsi_deformed_wing.png" in names and "fig6_fsi_time_histories.png" in names
+    assert len(s["files"]) == 3
