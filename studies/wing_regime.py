@@ -69,38 +69,17 @@ def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6, vehicle=Non
 
 
 def _patch(defect):
-    """Put one first-release defect back (this study only)."""
-    import orni_exudyn.aero.strips as st
+    """Put one first-release defect back (this study only): the numpy coupling kernel with
+    ``coupling_kernel.DEFECTS`` (the compiled kernel has no defects, so it is switched off)."""
+    import orni_exudyn.aero as aero
+    import orni_exudyn.aero.coupling_kernel as ck
 
-    if defect == "eq5_xz":
-        def sa(d, ddot, *frames):
-            d, ddot = np.asarray(d, float), np.asarray(ddot, float)
-            th = np.arctan2(d[:, 2], d[:, 0])
-            rate = (d[:, 0] * ddot[:, 2] - d[:, 2] * ddot[:, 0]) / (d[:, 0] ** 2 + d[:, 2] ** 2)
-            return th, rate
-        st.section_angle = sa
-    elif defect == "camber_sign":
-        real = st.strip_kinematics
-
-        def sk(*a, **k):
-            out = real(*a, **k)
-            out["alpha0"] = -out["alpha0"]
-            return out
-        st.strip_kinematics = sk
-        import orni_exudyn.coupling as cp
-        cp.strip_kinematics = sk
-    elif defect == "eq8_twice":
-        real = st.section_loads
-
-        def sl(kin, *a, **k):
-            kin = dict(kin)
-            kin["hdot"] = kin["hdot_star"]
-            return real(kin, *a, **k)
-        import orni_exudyn.coupling as cp
-        cp.section_loads = sl
-    if defect == "eq5_xz":
-        import orni_exudyn.coupling as cp
-        cp.section_angle = st.section_angle
+    if defect == "none":
+        return
+    if defect not in ("eq5_xz", "camber_sign", "eq8_twice"):
+        raise SystemExit(f"unknown defect {defect!r}")
+    ck.DEFECTS.add(defect)
+    aero.coupling_kernel_function = lambda name: (ck.coupling_step, "numpy")
 
 
 def _write(rows, what, header):

@@ -35,6 +35,12 @@ from .mst import MSTParams, strip_loads
 from .strips import CAMBER_FACTOR, StripSet, cross_rows
 from .tail import TailParams, tail_loads
 
+#: first-release defects put back on purpose, for the ablation study only
+#: (``studies/wing_regime.py defects``): "eq5_xz" (pitch = atan2 of the flapped chord in the
+#: x-z plane), "camber_sign" (alpha0 with the wrong sign), "eq8_twice" (the plunge rate
+#: multiplied by cos(phi) before the MST kernel does it again). Empty in every real run.
+DEFECTS: set = set()
+
 #: strip node roles, in the order of ``StripSet.nodes()``
 ROLES = ("p2", "p3", "p4", "ea", "pair")
 P2, P3, P4, EA, PAIR = range(5)
@@ -163,6 +169,23 @@ def _angle_rate(e: np.ndarray, ed: np.ndarray) -> np.ndarray:
     return (e[:, 0] * ed[:, 2] - e[:, 2] * ed[:, 0]) / (e[:, 0] ** 2 + e[:, 2] ** 2)
 
 
+def _with_defects(g, s, d__W, dd__W, c__W, th, th_dot, alpha0):
+    """The ablation study's defects of pitch and camber (DEFECTS; never in a real run)."""
+    n = g.n
+    if "eq5_xz" in DEFECTS:   # the flapped chord in global x-z, rate from the global velocity
+        d_G = np.einsum("wij,wnj->wni", s.A_GW, d__W.reshape(2, n, 3)).reshape(2 * n, 3)
+        om = np.repeat(s.om_W, n, axis=0)
+        dd_G = cross_rows(om, d_G) + np.einsum("wij,wnj->wni", s.A_GW,
+                                                dd__W.reshape(2, n, 3)).reshape(2 * n, 3)
+        th = np.arctan2(d_G[:, 2], d_G[:, 0])
+        th_dot = _angle_rate(d_G, dd_G)
+        c_G = np.einsum("wij,wnj->wni", s.A_GW, c__W.reshape(2, n, 3)).reshape(2 * n, 3)
+        alpha0 = CAMBER_FACTOR * (np.arctan2(c_G[:, 2], c_G[:, 0]) - th)
+    if "camber_sign" in DEFECTS:
+        alpha0 = -alpha0
+    return th, th_dot, alpha0
+
+
 def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
                   frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
                   use_camber: bool = True, use_moment: bool = True,
@@ -207,6 +230,8 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     th_dot = _angle_rate(e, ed)
     ec = c__W @ A_GB.T
     alpha0 = CAMBER_FACTOR * (np.arctan2(ec[:, 2], ec[:, 0]) - th)
+    if DEFECTS:
+        th, th_dot, alpha0 = _with_defects(g, s, d__W, dd__W, c__W, th, th_dot, alpha0)
     # global offsets of p2, ea, pair from the wing origins, and the p2 velocity (Eq. 7)
     xa = np.matmul(X__W[:, (P2, EA, PAIR)].reshape(2, 3 * n, 3),
                    s.A_GW.transpose(0, 2, 1)).reshape(2, 3, n, 3)
@@ -243,6 +268,8 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     mem.diffs = (rates - mem.prev, None if mem.prev2 is None else mem.prev - mem.prev2)
     mem.prev2, mem.prev = mem.prev, rates
     # --- 3. MST strip loads (Eq. 8 is applied inside the kernel, once)
+    if "eq8_twice" in DEFECTS:
+        hdot = hdot * np.cos(th - theta_b)
     out = strip_loads(g.chord, g.width, U, hdot, acc[:2 * n], th, th_dot, acc[2 * n:],
                       theta_bar, theta_b, 2.0 * math.pi * f, mst,
                       alpha0=alpha0 if use_camber else None)
