@@ -318,12 +318,10 @@ def _designs(args) -> dict:
         if v is None:
             continue
         try:
-            d = load_design(v)
+            load_design(v)
         except DesignError as e:
             raise InputError(str(e), f"--{opt.replace('_', '-')}") from None
-        out[key] = d.source if Path(d.source).is_file() else v
-        if Path(out[key]).is_file():
-            out[key] = str(Path(out[key]).resolve())
+        out[key] = str(Path(v).resolve()) if Path(v).is_file() else v   # a file or a name
     return out
 
 
@@ -475,6 +473,7 @@ def _print_modes_text(s: dict) -> None:
 
 
 def main(argv=None) -> int:
+    args = None
     try:
         args = _parser().parse_args(argv)
         if getattr(args, "out", None) is not None and args.command != "modes":
@@ -517,7 +516,7 @@ def main(argv=None) -> int:
         return 0
     except OrniError as e:
         if isinstance(e, InputError) and e.field in _OPTION_OF.get(
-                getattr(locals().get("args"), "command", None), {}):
+                getattr(args, "command", None), {}):
             e = e.renamed(_OPTION_OF[args.command][e.field])
         print(f"orni-exudyn: error: {e}", file=sys.stderr)
         return 2

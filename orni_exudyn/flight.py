@@ -188,6 +188,7 @@ class FlightModel:
         self.stop_time: float | None = None
         self.finish_reason: str | None = None   # a hook ended the run early on purpose
         self._launch_on = None                  # launch force currently applied (None: unset)
+        self._interrupt = False                 # Ctrl-C during the solve (FlightModel.solve)
         self._build()
 
     # ------------------------------------------------------------------ tail deflection
@@ -368,7 +369,7 @@ class FlightModel:
 
     # ------------------------------------------------------------------ run
     def _pre_step(self, mbs, t: float) -> bool:
-        if getattr(self, "_interrupt", False):   # Ctrl-C during the solve (FlightModel.solve)
+        if self._interrupt:   # Ctrl-C during the solve (FlightModel.solve)
             return self._stop(f"{INTERRUPTED} at t = {t - self.cfg.dt:.4f} s", t - self.cfg.dt)
         try:
             pos = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.Position))

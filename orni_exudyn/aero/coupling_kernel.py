@@ -155,6 +155,27 @@ class KernelMemory:
     restart_diffs: tuple | None = None     # after a restart: rebuild prev, prev2 from these
 
 
+def prepare_memory(mem: KernelMemory, th: np.ndarray, rates: np.ndarray, frequency_hz: float,
+                   dt: float) -> int:
+    """Before the memory update of a step (both kernels): a first step (or another period
+    length) fills one period of pitch history with the current angles and takes the current
+    rates as the previous ones; after a restart from a stored state (orbit.py) the previous
+    rates are rebuilt from the stored differences. Returns the samples per period."""
+    f = frequency_hz
+    n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
+    if mem.theta_hist is None or mem.theta_hist.shape[0] != n_hist:
+        mem.theta_hist = np.repeat(th[None, :], n_hist, axis=0)
+        mem.hist_sum = mem.theta_hist.sum(0)
+        mem.hist_i = 0
+        mem.prev = rates.copy()
+    if mem.restart_diffs is not None:
+        d1, d2 = mem.restart_diffs
+        mem.prev = rates - d1
+        mem.prev2 = None if d2 is None else mem.prev - d2
+        mem.restart_diffs = None
+    return n_hist
+
+
 def backward_acceleration(rates, prev, prev2, dt: float, order: int) -> np.ndarray:
     """Strip accelerations from the rates of the current and previous states: order 1 the
     first-order backward difference, order 2 the second-order one (BDF2) once two previous
@@ -248,17 +269,7 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     w2z = s.v_W[:, None, 2] + (om_W[..., 0] * x0_p2[..., 1] - om_W[..., 1] * x0_p2[..., 0])
     rates = np.concatenate([-w2z.reshape(2 * n), thd0])
     f = frequency_hz
-    n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
-    if mem.theta_hist is None or mem.theta_hist.shape[0] != n_hist:
-        mem.theta_hist = np.repeat(th[None, :], n_hist, axis=0)
-        mem.hist_sum = mem.theta_hist.sum(0)
-        mem.hist_i = 0
-        mem.prev = rates.copy()
-    if mem.restart_diffs is not None:    # restarted from a stored state (orbit.py)
-        d1, d2 = mem.restart_diffs
-        mem.prev = rates - d1
-        mem.prev2 = None if d2 is None else mem.prev - d2
-        mem.restart_diffs = None
+    n_hist = prepare_memory(mem, th, rates, f, dt)
     j = mem.hist_i % n_hist
     mem.hist_sum += th - mem.theta_hist[j]
     mem.theta_hist[j] = th

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from .coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
-                              KernelMemory, KernelState)
+                              KernelMemory, KernelState, prepare_memory)
 from .mst import MSTParams, jones_coefficients
 from .strips import CAMBER_FACTOR
 from .tail import TailParams
@@ -363,26 +363,15 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
                                f"(U must stay > 0.05 m/s)")
     theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
     th, thd, a0, hdot, rates, xa, el = _kinematics(
-        g.x__W, g.psi.reshape(2, 15 * n, -1), g.psi_rate, g.d0__W, A_GB, s.om_B, s.A_GW,
+        g.x__W, g.psi, g.psi_rate, g.d0__W, A_GB, s.om_B, s.A_GW,
         s.v_W, s.om_W, s.q_W, s.qd_W)
     if el > g.max_elastic:
         raise KernelDivergence(
             f"elastic displacement {el:.3g} m of a main wing exceeds half its span: "
             "the coupled solution diverged")
     a0 *= CAMBER_FACTOR
-    # running mean and accelerations: the reference's own lines (coupling_kernel.py)
-    f = frequency_hz
-    n_hist = max(int(round(1.0 / (f * dt))), 1) if f > 0 else 1
-    if mem.theta_hist is None or mem.theta_hist.shape[0] != n_hist:
-        mem.theta_hist = np.repeat(th[None, :], n_hist, axis=0)
-        mem.hist_sum = mem.theta_hist.sum(0)
-        mem.hist_i = 0
-        mem.prev = rates.copy()
-    if mem.restart_diffs is not None:
-        d1, d2 = mem.restart_diffs
-        mem.prev = rates - d1
-        mem.prev2 = None if d2 is None else mem.prev - d2
-        mem.restart_diffs = None
+    # running mean and accelerations (coupling_kernel.prepare_memory, then compiled)
+    n_hist = prepare_memory(mem, th, rates, frequency_hz, dt)
     has2 = mem.prev2 is not None
     theta_bar, acc, d1, d2 = _update_memory(mem.theta_hist, mem.hist_sum, mem.hist_i % n_hist,
                                             th, rates, mem.prev,
@@ -400,12 +389,12 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
     F = np.empty((2 * n, 3))
     fp = np.empty((2 * n, 3))
     (lift, thrust, moment, tL, tD, fd, P, n_sep, tw, finite) = _loads(
-        g.psi.reshape(2, 15 * n, -1), g.chord, g.width, g.has_pair, g.tail_x_cp__T,
+        g.psi, g.chord, g.width, g.has_pair, g.tail_x_cp__T,
         g.tail_psi_cp, np.asarray(s.p_B, float), A_GB, np.asarray(s.v_B, float),
         np.asarray(s.om_B, float), s.p_W, s.A_GW, np.asarray(s.p_T, float),
         np.ascontiguousarray(s.A_GT, float), np.asarray(s.q_T, float), U, theta_b, hdot, acc,
-        th, thd, a0, theta_bar, xa, 2.0 * math.pi * f, mst_f, mst_b, bool(use_camber),
-        bool(use_moment), tail_f, float(s.tail_angle), float(s.tail_angle_rate),
+        th, thd, a0, theta_bar, xa, 2.0 * math.pi * frequency_hz, mst_f, mst_b,
+        bool(use_camber), bool(use_moment), tail_f, float(s.tail_angle), float(s.tail_angle_rate),
         g.fuselage_drag_area, L, F, fp)
     if not finite:
         raise KernelDivergence("the strip aerodynamics produced NaN")
