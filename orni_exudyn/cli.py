@@ -321,7 +321,8 @@ def _designs(args) -> dict:
             load_design(v)
         except DesignError as e:
             raise InputError(str(e), f"--{opt.replace('_', '-')}") from None
-        out[key] = str(Path(v).resolve()) if Path(v).is_file() else v   # a file or a name
+        p = Path(v)   # a file, an FE-export folder, or a name
+        out[key] = str(p.resolve()) if p.is_file() or p.is_dir() else v
     return out
 
 
@@ -346,7 +347,8 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser = _sub
     m = sub.add_parser("modes", help="FE model + Craig-Bampton modes of a wing design")
-    m.add_argument("design", help="built-in design name (main_wing, tail_wing) or a .toml path")
+    m.add_argument("design", help="built-in design name (main_wing, tail_wing), a .toml path "
+                   "or an FE-export folder (orni-exudyn export)")
     m.add_argument("--modes", type=_positive_int, default=None,
                    help="number of fixed-interface normal modes (default: the design's)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
@@ -427,6 +429,14 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--method", choices=("shooting", "time"), default="shooting",
                    help="trim method of the 12 Hz flight (see trim --help)")
     sub.add_parser("designs", help="list the built-in designs")
+    ex = sub.add_parser("export", help="write a design's FE model as an FE tool's export "
+                        "(Matrix Market matrices, node table, sets; fem/exchange.py)")
+    ex.add_argument("design", help="built-in design name or a design .toml path")
+    ex.add_argument("--format", choices=("matrix-market",), default="matrix-market",
+                    help="export format")
+    ex.add_argument("--out", metavar="DIR", required=True,
+                    help="folder for wing.toml, stiffness.mtx, mass.mtx, nodes.csv, "
+                    "shells.csv, beams.csv")
     return p
 
 
@@ -484,6 +494,17 @@ def main(argv=None) -> int:
             from .design import builtin_designs
 
             print("\n".join(builtin_designs()))
+        elif args.command == "export":
+            from .design import load_design
+            from .fem.exchange import export_matrix_market
+
+            design = load_design(args.design)
+            if design.fe:
+                raise InputError("is already an FE export", "design")
+            path = export_matrix_market(design, args.out)
+            print(f"wrote {path} and its matrices and tables (fly it with "
+                  f"--main-wing/--tail-wing {path.parent}, or `orni-exudyn modes "
+                  f"{path.parent}`)")
         elif args.command == "modes":
             s = _modes(args.design, args.modes, args.plot, not args.no_cache)
             if args.json:

@@ -171,15 +171,21 @@ class Design:
     reduction: dict
     aero: dict
     calibrations: list[dict] = field(default_factory=list)
+    # an FE export (fem/exchange.py): its [fe] table, the sets and the files' sha256; the
+    # structure comes from those files, not from materials/skin/stiffeners/mesh
+    fe: dict = field(default_factory=dict)
 
     @property
     def name(self) -> str:
         return self.design["name"]
 
     def to_dict(self) -> dict:
-        return {k: copy.deepcopy(getattr(self, k)) for k in (
+        d = {k: copy.deepcopy(getattr(self, k)) for k in (
             "design", "planform", "materials", "skin", "stiffeners", "interfaces", "mesh",
             "reduction", "aero", "calibrations")}
+        if self.fe:   # only then: the built-in designs' content hashes stay as they were
+            d["fe"] = copy.deepcopy(self.fe)
+        return d
 
     def content_hash(self) -> str:
         """sha256 of the canonical JSON of the validated content (not of the file text)."""
@@ -188,6 +194,14 @@ class Design:
 
     def with_overrides(self, **sections) -> "Design":
         """A copy with some section values replaced, e.g. ``reduction={'n_modes': 10}``."""
+        if self.fe:   # an FE export: only the design/planform/reduction/aero tables
+            out = copy.copy(self)
+            for sec, vals in sections.items():
+                if sec not in ("design", "planform", "reduction", "aero"):
+                    raise DesignError("an FE export's structure is fixed by its files", sec,
+                                      self.source)
+                setattr(out, sec, {**getattr(self, sec), **vals})
+            return out
         d = self.to_dict()
         for sec, vals in sections.items():
             d[sec].update(vals)
@@ -371,9 +385,17 @@ def builtin_designs() -> list[str]:
 
 
 def load_design(name_or_path: str | Path) -> Design:
-    """Load a built-in design by name (``main_wing``, ``tail_wing``) or a TOML file path."""
+    """Load a built-in design by name (``main_wing``, ``tail_wing``), a TOML file path, or an
+    FE export (a folder with a ``wing.toml`` manifest, or that manifest; fem/exchange.py)."""
+    from .fem.exchange import is_fe_export, load_fe_export
+
     s = str(name_or_path)
     p = Path(s)
+    if is_fe_export(p):
+        return load_fe_export(p)
+    if p.is_dir():
+        raise DesignError(f"{p} is a folder without a wing.toml manifest (an FE export, "
+                          "written by `orni-exudyn export`)", "design")
     if p.suffix.lower() != ".toml" and not p.exists() and "/" not in s and "\\" not in s:
         cand = design_dir() / f"{s}.toml"
         if not cand.is_file():

@@ -42,6 +42,9 @@ class CraigBamptonResult:
     psi_c: np.ndarray             # (6N, 6) constraint modes of the rigid interface
     boundary_nodes: np.ndarray    # interface node indices
     x_ref: np.ndarray             # (3,) interface reference point
+    # negative eigenvalues of the clamped stiffness K_ii (Sylvester's inertia of its LDL^T
+    # pivots); -1 when the factorization pivoted off the diagonal and the count is unknown
+    n_negative_stiffness: int = 0
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -119,7 +122,10 @@ def craig_bampton(K: sp.spmatrix, M: sp.spmatrix, nodes: np.ndarray, boundary_no
     Kib = K[i][:, b]
     v0 = np.ones(n_i) / np.sqrt(n_i)
     try:
-        lu = spla.splu(Kii)
+        # symmetric mode, diagonal pivots: U's diagonal holds the pivots of P K_ii P^T = L D L^T,
+        # whose signs count K_ii's negative eigenvalues (Sylvester's law of inertia)
+        lu = spla.splu(Kii, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
     except RuntimeError as e:
         raise DesignError(f"the clamped stiffness matrix is singular ({e}): part of the "
                           "wing is not connected to the interface", "interfaces") from None
@@ -138,5 +144,7 @@ def craig_bampton(K: sp.spmatrix, M: sp.spmatrix, nodes: np.ndarray, boundary_no
     psi[b] = Tb
     rhs = -(Kib @ Tb)
     psi[i] = np.column_stack([lu.solve(rhs[:, k]) for k in range(6)])
+    n_neg = (int(np.count_nonzero(lu.U.diagonal() < 0))
+             if np.array_equal(lu.perm_r, lu.perm_c) else -1)
     return CraigBamptonResult(omega2=vals, phi=phi, psi_c=psi, boundary_nodes=boundary_nodes,
-                              x_ref=np.asarray(x_ref, float))
+                              x_ref=np.asarray(x_ref, float), n_negative_stiffness=n_neg)

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 
 from . import __version__
 from .design import Design, load_design
-from .errors import InputError
+from .errors import DesignError, InputError
 from .fem.mesh import Mesh
 from .fem.model import build_fe_model, mass_properties, rigid_body_modes
 from .reduction import craig_bampton
@@ -27,7 +27,7 @@ from .reduction import craig_bampton
 CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
 _CODE_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
                "fem/planform.py", "fem/model.py", "reduction.py", "wingmodel.py", "bridge.py",
-               "design.py", "elastic_axis.py")
+               "design.py", "elastic_axis.py", "fem/exchange.py")
 
 
 @dataclass
@@ -219,6 +219,13 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
     boundary = np.unique(np.concatenate(
         [fe.mesh.node_sets[n] for n in design.reduction["interfaces"]]))
     cb = craig_bampton(fe.K, fe.M, fe.nodes, boundary, n_modes)
+    if cb.n_negative_stiffness > 0 or not np.all(cb.omega2 > 0):
+        what = (f"{cb.n_negative_stiffness} negative pivots" if cb.n_negative_stiffness > 0
+                else f"eigenvalue {cb.omega2.min():.3g} 1/s^2")
+        raise DesignError(
+            f"the stiffness matrix is not positive definite once the interface is fixed "
+            f"({what}): check the interface set and the DOF order",
+            "fe.stiffness" if design.fe else "interfaces", design.source)
     t2 = time.perf_counter()
     mp = mass_properties(fe.M, fe.nodes)
     R = rigid_body_modes(fe.nodes)

@@ -42,6 +42,10 @@ def stiffener_section(st: dict) -> dict:
 
 
 def build_fe_model(design) -> FEModel:
+    if getattr(design, "fe", None):   # an FE tool's export: matrices and tables from files
+        from .exchange import build_imported_fe_model
+
+        return build_imported_fe_model(design)
     mesh = generate_mesh(design)
     X = mesh.nodes
     asmK, asmM = SparseAssembler(len(X)), SparseAssembler(len(X))
