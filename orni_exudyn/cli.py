@@ -300,19 +300,31 @@ def _sweep(args) -> int:
 
 
 def _add_design_options(sp) -> None:
+    sp.add_argument("--vehicle", metavar="FILE", default=None,
+                    help="vehicle file (.vehicle.toml; default: fem_models/default.vehicle.toml;"
+                    " see `orni-exudyn vehicle show`)")
     sp.add_argument("--main-wing", metavar="DESIGN", default=None,
-                    help="main-wing design: a built-in name or a design .toml file (default "
-                    "main_wing; copy one with its header's instructions)")
+                    help="main-wing design: a built-in name, a design .toml file or an FE-export "
+                    "folder (default: the vehicle's, main_wing)")
     sp.add_argument("--tail-wing", metavar="DESIGN", default=None,
-                    help="tail design: a built-in name or a design .toml file (default tail_wing)")
+                    help="tail design, as --main-wing (default: the vehicle's, tail_wing)")
 
 
 def _designs(args) -> dict:
-    """FlightConfig overrides main_design / tail_design from --main-wing / --tail-wing, checked
-    (one-line errors naming the option) and files made absolute (worker processes)."""
+    """FlightConfig overrides vehicle_file / main_design / tail_design from --vehicle /
+    --main-wing / --tail-wing, checked (one-line errors naming the option) and files made
+    absolute (worker processes)."""
     from .design import DesignError, load_design
+    from .vehicle_file import load_vehicle
 
     out = {}
+    v = getattr(args, "vehicle", None)
+    if v is not None:
+        try:
+            load_vehicle(v)
+        except DesignError as e:
+            raise InputError(str(e), "--vehicle") from None
+        out["vehicle_file"] = str(Path(v).resolve())
     for opt, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
         v = getattr(args, opt, None)
         if v is None:
@@ -324,6 +336,44 @@ def _designs(args) -> dict:
         p = Path(v)   # a file, an FE-export folder, or a name
         out[key] = str(p.resolve()) if p.is_file() or p.is_dir() else v
     return out
+
+
+def _vehicle(args) -> int:
+    from .vehicle_file import load_vehicle, write_vehicle_file
+
+    if args.action == "new":
+        if args.file is None:
+            raise InputError("give the file to write, e.g. my.vehicle.toml", "file")
+        p = Path(args.file)
+        if p.exists():
+            raise InputError(f"{str(p)!r} exists (not overwritten)", "file")
+        if not p.name.endswith(".toml"):
+            raise InputError("a vehicle file ends in .toml (e.g. my.vehicle.toml)", "file")
+        try:
+            write_vehicle_file(p, p.name.split(".")[0], "copy of the default vehicle")
+        except OSError as e:
+            raise InputError(f"cannot write {str(p)!r}: {e.strerror or e}", "file") from None
+        print(f"wrote {p}: the default vehicle, every key with its unit; fly it with "
+              f"--vehicle {p}")
+        return 0
+    veh = load_vehicle(args.file)
+    res = veh.resolved()
+    res["source"] = veh.source
+    res["content_hash"] = veh.content_hash()
+    if args.json:
+        print(json.dumps(res, indent=1))
+        return 0
+    print(f"vehicle {veh.name} ({veh.source}), content hash {res['content_hash'][:16]}")
+    from .vehicle_file import VEHICLE_FILE_SCHEMA
+
+    for sec, table in res.items():
+        if not isinstance(table, dict):
+            continue
+        print(f"  [{sec}]")
+        for k, v in table.items():
+            unit = VEHICLE_FILE_SCHEMA[f"{sec}.{k}"][2]
+            print(f"    {k:22s} {json.dumps(v):>24s}  {'' if unit == '-' else unit}")
+    return 0
 
 
 def _add_launch_options(sp) -> None:
@@ -378,7 +428,8 @@ def _parser() -> argparse.ArgumentParser:
     te.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz), 0 = steady")
     te.add_argument("--speed", type=_num, required=True, help="inflow speed U (m/s)")
     te.add_argument("--pitch", type=_num, required=True, help="body pitch (deg, nose up)")
-    te.add_argument("--amplitude", type=_num, default=35.0, help="flapping amplitude (deg)")
+    te.add_argument("--amplitude", type=_num, default=None,
+                    help="flapping amplitude (deg; default: the vehicle's, 35)")
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
     te.add_argument("--duration", type=_num, default=None, help="simulated time (s)")
     te.add_argument("--dt", type=_num, default=None,
@@ -429,6 +480,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--method", choices=("shooting", "time"), default="shooting",
                    help="trim method of the 12 Hz flight (see trim --help)")
     sub.add_parser("designs", help="list the built-in designs")
+    ve = sub.add_parser("vehicle", help="vehicle files: `vehicle show [FILE]` prints the resolved "
+                        "vehicle, `vehicle new FILE` writes the default one to edit")
+    ve.add_argument("action", choices=("show", "new"), help="show | new")
+    ve.add_argument("file", nargs="?", default=None,
+                    help="vehicle file (show: default fem_models/default.vehicle.toml)")
+    ve.add_argument("--json", action="store_true", help="show: print one JSON object")
     ex = sub.add_parser("export", help="write a design's FE model as an FE tool's export "
                         "(Matrix Market matrices, node table, sets; fem/exchange.py)")
     ex.add_argument("design", help="built-in design name or a design .toml path")
@@ -494,6 +551,8 @@ def main(argv=None) -> int:
             from .design import builtin_designs
 
             print("\n".join(builtin_designs()))
+        elif args.command == "vehicle":
+            return _vehicle(args)
         elif args.command == "export":
             from .design import load_design
             from .fem.exchange import export_matrix_market
@@ -524,8 +583,11 @@ def main(argv=None) -> int:
         elif args.command == "run":
             res = {}
             designs = _designs(args)
+            from .vehicle_file import load_vehicle
+
+            veh = load_vehicle(designs.get("vehicle_file"))
             for name, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
-                s = _modes(designs.get(key, name), None, args.out, True)
+                s = _modes(designs.get(key, getattr(veh, name)), None, args.out, True)
                 _print_modes_text(s)
                 res[name] = s
             out = Path(args.out) / "modes_summary.json"

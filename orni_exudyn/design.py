@@ -381,7 +381,9 @@ def design_dir() -> Path:
 
 
 def builtin_designs() -> list[str]:
-    return sorted(p.stem for p in design_dir().glob("*.toml"))
+    """Names of the shipped designs (not the vehicle files ``*.vehicle.toml``)."""
+    return sorted(p.stem for p in design_dir().glob("*.toml")
+                  if not p.name.endswith(".vehicle.toml"))
 
 
 def load_design(name_or_path: str | Path) -> Design:

@@ -35,7 +35,7 @@ import exudyn.itemInterface as eii
 import exudyn.utilities as exuu
 
 from .bridge import add_wing_body
-from .errors import InputError
+from .errors import DesignError, InputError
 from .kinematics import Flapping, smoothstep5
 from .vehicle import (LAUNCH_SETTINGS, VEHICLE_SETTINGS, box_inertia, check_settings,
                       pitch_from_rotation, rot_x, rot_y)
@@ -64,8 +64,10 @@ class FlightConfig:
     tether_speed: float = 0.0
     floor_altitude: float = 0.0
     progress: bool = False
-    main_design: str = "main_wing"
-    tail_design: str = "tail_wing"
+    vehicle_file: str = ""    # vehicle TOML (vehicle_file.py); "": fem_models/default.vehicle.toml.
+    #                           vehicle / aero_params / tail_params / designs given here override it
+    main_design: str = ""     # built-in name, design .toml or FE-export folder; "": the vehicle's
+    tail_design: str = ""
     spectral_radius: float = 0.8
     aero_params: dict = field(default_factory=dict)   # MSTParams overrides
     tail_params: dict = field(default_factory=dict)   # TailParams overrides
@@ -138,7 +140,18 @@ class FlightConfig:
         num("floor_altitude", -1e4, 1e4)
         num("spectral_radius", 0.0, 1.0)
         num("newton_tolerance", 1e-12, 1e-3)
-        self.vehicle = check_settings(self.vehicle, VEHICLE_SETTINGS)
+        from .vehicle_file import load_vehicle
+
+        try:
+            veh = load_vehicle(self.vehicle_file or None)
+        except DesignError as e:
+            raise InputError(str(e), "vehicle_file") from None
+        self.vehicle = check_settings({**veh.settings, **self.vehicle}, VEHICLE_SETTINGS)
+        self.aero_params = {**veh.aero_params, **self.aero_params}
+        self.tail_params = {**veh.tail_params, **self.tail_params}
+        self.main_design = self.main_design or veh.main_wing
+        self.tail_design = self.tail_design or veh.tail_wing
+        self.vehicle_record = veh.record()
         self.launch = check_settings(self.launch, LAUNCH_SETTINGS)
         return self
 

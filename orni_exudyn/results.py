@@ -104,6 +104,7 @@ class FlightResult:
                 frequency_hz=m.cfg.frequency_hz,
                 cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
         r.extra = {"total_mass_kg": m.total_mass, "designs": designs_record(m),
+                   "vehicle": getattr(m.cfg, "vehicle_record", None),
                    # floating frames of the bodies (G) at every sample: the animation
                    "frames": {"fuselage": {"pos": pos, "A": A},
                               **{k: {"pos": d["pos"], "A": d["A"]} for k, d in wings.items()}}}
@@ -159,6 +160,7 @@ class FlightResult:
             "final_pitch_deg": float(self["pitch_deg"][-1]),
             "total_mass_kg": self.extra.get("total_mass_kg"),
             "designs": self.extra.get("designs"),
+            "vehicle": self.extra.get("vehicle"),
             "system_com_initial_m": v3(self.system_com[0]),
             "system_com_final_m": v3(self.system_com[-1]),
         }

@@ -116,8 +116,8 @@ def _source_hash() -> str:
 def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
               config_overrides: dict | None = None) -> str:
     """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
-    included), the designs' content hashes (``config_overrides`` main_design / tail_design,
-    default the built-in ones), the other flight-setting overrides, the library versions and
+    included), the designs' and the vehicle file's content hashes (``config_overrides``
+    vehicle_file / main_design / tail_design, default the shipped vehicle), the other flight-setting overrides, the library versions and
     the source hash: a point flown with another wing or setting is never reused."""
     from .design import load_design
     from .trim import TRIM_LAUNCH_DEFAULTS, trim_options
@@ -125,9 +125,13 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
     from .wingmodel import versions
 
     launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
-    vehicle = check_settings(vehicle, VEHICLE_SETTINGS)
+    from .vehicle_file import load_vehicle
+
     over = dict(config_overrides or {})
-    designs = (over.get("main_design", "main_wing"), over.get("tail_design", "tail_wing"))
+    veh = load_vehicle(over.get("vehicle_file") or None)
+    # the vehicle file's settings under the explicit ones, as FlightConfig.validated resolves
+    vehicle = check_settings({**veh.settings, **vehicle}, VEHICLE_SETTINGS)
+    designs = (over.get("main_design") or veh.main_wing, over.get("tail_design") or veh.tail_wing)
     if method == "shooting":
         from .trim_shooting import shooting_options
 
@@ -137,8 +141,9 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
     blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": opts, "method": method,
                        "source": _source_hash(),
                        "designs": [load_design(n).content_hash() for n in designs],
+                       "vehicle_file": veh.content_hash(),
                        "overrides": {k: v for k, v in over.items()
-                                     if k not in ("main_design", "tail_design")},
+                                     if k not in ("main_design", "tail_design", "vehicle_file")},
                        "versions": versions()}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -183,7 +188,8 @@ def _save_point(out_dir, f, key, summary, res) -> None:
     p = _point_path(out_dir, f)
     tmp = p.with_suffix(".tmp")
     tmp.write_text(json.dumps({"sweep_key": key, "trim": summary, "parameters": res.config,
-                               "designs": res.extra.get("designs")}, indent=1, default=str))
+                               "designs": res.extra.get("designs"),
+                               "vehicle": res.extra.get("vehicle")}, indent=1, default=str))
     tmp.replace(p)   # atomic: a point file is either complete or absent
 
 

@@ -435,5 +435,6 @@ def write_trim(out_dir, summary: dict, res, figure: bool = True) -> list[str]:
         files.append(str(plot_fig7(res, summary, d / "flight.png")))
     p = d / "trim.json"
     p.write_text(json.dumps({"trim": summary, "parameters": res.config,
-                             "designs": res.extra.get("designs")}, indent=1, default=str))
+                             "designs": res.extra.get("designs"),
+                             "vehicle": res.extra.get("vehicle")}, indent=1, default=str))
     return [str(p)] + files

@@ -17,20 +17,24 @@ def _check(name, v, lo, hi):
         raise InputError(f"{v!r} is out of range [{lo}, {hi}]", name)
 
 
-def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: float = 35.0,
+def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: float | None = None,
              rigid: bool = False, duration: float | None = None, dt: float = DEFAULT_DT,
              fsi: bool = True, aero: bool = True, progress: bool = False, **kw):
-    """A tethered run; returns (FlightModel, FlightResult)."""
+    """A tethered run; returns (FlightModel, FlightResult). ``amplitude_deg`` None: the
+    vehicle's flapping amplitude."""
     _check("frequency", frequency, 0.0, 40.0)
     _check("speed", speed, 0.1, 30.0)
     _check("pitch", pitch_deg, -60.0, 60.0)
-    _check("amplitude", amplitude_deg, 0.0, 80.0)
+    veh = {"gravity": 0.0}
+    if amplitude_deg is not None:   # else the vehicle file's flapping amplitude
+        _check("amplitude", amplitude_deg, 0.0, 80.0)
+        veh["kappa_amplitude_deg"] = amplitude_deg
     if duration is None:
         duration = 1.0 if frequency == 0 else max(0.5, 0.25 + 14.0 / frequency)
     cfg = FlightConfig(frequency_hz=frequency, duration=duration, dt=dt, dof="tethered",
                        tether_pitch_deg=pitch_deg, tether_speed=speed, aero=aero, fsi=fsi,
                        rigid=rigid, progress=progress and duration >= 1.0,
-                       vehicle={"kappa_amplitude_deg": amplitude_deg, "gravity": 0.0}, **kw)
+                       vehicle=veh, **kw)
     m = FlightModel(cfg)
     return m, m.run()
 

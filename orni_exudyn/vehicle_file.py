@@ -1,0 +1,293 @@
+"""Vehicle files: the whole ornithopter in one TOML file (wings, fuselage, geometry,
+flapping, damping, aerodynamic parameters).
+
+The shipped default is ``fem_models/default.vehicle.toml``; every flight reads its vehicle
+from a file (``FlightConfig.vehicle_file``, "" = that default), so the code holds no second
+copy of the vehicle. Each key is declared once in :data:`VEHICLE_FILE_SCHEMA` as
+``section.key -> (type, default, unit, description, target)``:
+
+- the vehicle settings come from ``vehicle.VEHICLE_SETTINGS`` (default, check, unit, text);
+- the strip-theory parameters from ``aero.mst.MSTParams`` (defaults) with the units and
+  descriptions of :data:`MST_KEYS`; the tail's from ``aero.tail.TailParams`` and
+  :data:`TAIL_KEYS`;
+- ``environment.air_density`` is the one air density of both (``MSTParams.rho`` and
+  ``TailParams.rho``); the aspect ratio of the strip theory follows from the main wing's
+  planform and is not a vehicle key.
+
+Design paths are relative to the vehicle file. A key the file leaves out takes the declared
+default, which is the default vehicle's value (``tests/test_vehicle_file.py`` checks that the
+shipped file states every key with exactly that value). Values passed to ``FlightConfig``
+(``vehicle=``, ``aero_params=``, ``tail_params=``, ``main_design=``, ``tail_design=``) override
+the file's; trims and tethered runs set the tail angle, gravity or flapping amplitude that way.
+Bad files raise one :class:`~orni_exudyn.errors.DesignError` line naming the key.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import DesignError, InputError
+
+DEFAULT_VEHICLE_FILE = "default.vehicle.toml"
+VEHICLE_SUFFIX = ".vehicle.toml"
+
+# [mst] keys: MSTParams field -> (unit, description); rho and aspect_ratio are not vehicle keys
+MST_KEYS = {
+    "nu": ("m^2/s", "kinematic viscosity of air (friction drag Reynolds number)"),
+    "alpha0": ("rad", "zero-lift angle of the section (0: flat membrane at rest)"),
+    "eta_s": ("-", "leading-edge suction efficiency (DeLaurier 0.98)"),
+    "cmac": ("-", "section moment coefficient about the aerodynamic centre, nose up +"),
+    "alpha_stall": ("rad", "static stall angle on the leading-edge flow angle (13 deg)"),
+    "cd_cf": ("-", "post-stall cross-flow drag coefficient (Hoerner flat plate 1.98)"),
+    "friction": ("-", "turbulent: Cdf = 0.89/(log10 Re)^2.58 on both sides; none"),
+    "dynamic_stall": ("-", "MST-improved three-regime classification (paper: on)"),
+    "ds_ratio": ("-", "dynamic stall when V_res/|hdot| < ds_ratio (unverified stand-in)"),
+    "ds_factor": ("-", "in dynamic stall the attached model holds up to ds_factor*alpha_stall"),
+    "ds_suction": ("-", "keep the leading-edge suction in the dynamic-stall range"),
+    "separation": ("-", "false: always attached flow (analytic tests, linear studies)"),
+}
+# [tail_aero] keys: TailParams field -> (unit, description, check)
+TAIL_KEYS = {
+    "area": ("m^2", "tail area S (Table 2: 0.0072)", lambda v: v > 0),
+    "aspect_ratio": ("-", "tail aspect ratio (Table 2: 2)", lambda v: v > 0),
+    "chord": ("m", "mean aerodynamic chord (delta: 2/3 of the root chord)", lambda v: v > 0),
+    "oswald": ("-", "span efficiency e of the lift slope (0.8-0.85 for AR 2)",
+               lambda v: 0 < v <= 1),
+    "cd0": ("-", "profile drag coefficient (flat plate at Re ~ 3e4)", lambda v: v >= 0),
+}
+# [section] -> VEHICLE_SETTINGS names (file key -> setting)
+_VEHICLE_SECTIONS = {
+    "fuselage": {"mass": "fuselage_mass", "length": "fuselage_length",
+                 "width": "fuselage_width", "height": "fuselage_height",
+                 "drag_area": "fuselage_drag_area_m2"},
+    "geometry": {"J1": "J1", "J3": "J3"},
+    "flapping": {"kappa_mean_deg": "kappa_mean_deg",
+                 "kappa_amplitude_deg": "kappa_amplitude_deg", "ramp_time": "ramp_time"},
+    "tail": {"tail_angle_deg": "tail_angle_deg", "tail_ramp_time": "tail_ramp_time"},
+    "structure": {"structural_damping": "structural_damping"},
+    "environment": {"gravity": "gravity"},
+}
+
+
+def _schema() -> dict:
+    from .aero.mst import MSTParams
+    from .aero.tail import TailParams
+    from .vehicle import VEHICLE_SETTINGS
+
+    s = {"vehicle.name": (str, None, "-", "vehicle name used in outputs", None),
+         "vehicle.description": (str, "", "-", "free text", None),
+         "vehicle.main_wing": (str, "main_wing", "-", "main-wing design: built-in name, "
+                               "design .toml or FE-export folder (relative to this file)", None),
+         "vehicle.tail_wing": (str, "tail_wing", "-", "tail design (as main_wing)", None)}
+    for sec, keys in _VEHICLE_SECTIONS.items():
+        for k, name in keys.items():
+            default, _check, unit, desc = VEHICLE_SETTINGS[name]
+            typ = list if isinstance(default, tuple) else float
+            s[f"{sec}.{k}"] = (typ, default, unit, desc, ("vehicle", name))
+    mst = {f.name: f.default for f in dataclasses.fields(MSTParams)}
+    s["environment.air_density"] = (float, mst["rho"], "kg/m^3",
+                                    "air density of the strip theory and the tail (ISA sea level)",
+                                    ("air", "rho"))
+    for k, (unit, desc) in MST_KEYS.items():
+        d = mst[k]
+        s[f"mst.{k}"] = (type(d), d, unit, desc, ("aero_params", k))
+    tail = {f.name: f.default for f in dataclasses.fields(TailParams)}
+    for k, (unit, desc, _c) in TAIL_KEYS.items():
+        s[f"tail_aero.{k}"] = (float, tail[k], unit, desc, ("tail_params", k))
+    return s
+
+
+VEHICLE_FILE_SCHEMA = _schema()
+
+
+@dataclass
+class Vehicle:
+    """A validated vehicle file (plain data)."""
+
+    name: str
+    source: str
+    description: str
+    main_wing: str            # built-in name or absolute path
+    tail_wing: str
+    settings: dict            # VEHICLE_SETTINGS names -> values (all of them)
+    aero_params: dict         # MSTParams overrides (rho included)
+    tail_params: dict         # TailParams overrides (rho included)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "settings": copy.deepcopy(self.settings),
+                "aero_params": dict(self.aero_params), "tail_params": dict(self.tail_params)}
+
+    def content_hash(self) -> str:
+        """sha256 of the resolved content and of the two designs' content hashes (not of the
+        file text, its path or the vehicle's name): the same vehicle anywhere has the same
+        hash."""
+        from .design import load_design
+
+        d = self.to_dict()
+        d.pop("name")   # a label: the same vehicle under another name is the same vehicle
+        d["designs"] = [load_design(self.main_wing).content_hash(),
+                        load_design(self.tail_wing).content_hash()]
+        blob = json.dumps(d, sort_keys=True, separators=(",", ":"), default=list)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def record(self) -> dict:
+        return {"name": self.name, "source": self.source, "content_hash": self.content_hash()}
+
+    def resolved(self) -> dict:
+        """Every key of the schema with its value (``vehicle show``)."""
+        out = {"vehicle": {"name": self.name, "description": self.description,
+                           "main_wing": self.main_wing, "tail_wing": self.tail_wing}}
+        for key, (_t, _d, unit, _desc, target) in VEHICLE_FILE_SCHEMA.items():
+            sec, k = key.split(".")
+            if target is None:
+                continue
+            where, name = target
+            v = (self.settings[name] if where == "vehicle" else
+                 self.aero_params["rho"] if where == "air" else
+                 getattr(self, where)[name])
+            out.setdefault(sec, {})[k] = list(v) if isinstance(v, tuple) else v
+        return out
+
+
+def default_vehicle_path() -> Path:
+    from .design import design_dir
+
+    return design_dir() / DEFAULT_VEHICLE_FILE
+
+
+_CACHE: dict = {}
+
+
+def load_vehicle(path: str | Path | None = None) -> Vehicle:
+    """Load and validate a vehicle file (None or "": the shipped default)."""
+    p = Path(path) if path else default_vehicle_path()
+    if not p.is_file():
+        raise DesignError(f"file not found: {p}", "vehicle", None)
+    try:
+        st = p.stat()
+        key = (str(p.resolve()), st.st_mtime_ns, st.st_size)
+    except OSError as e:
+        raise DesignError(f"cannot read {p}: {e}", "vehicle") from None
+    if key in _CACHE:
+        return copy.deepcopy(_CACHE[key])
+    src = key[0]   # the absolute path: results record where the vehicle came from
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as e:
+        raise DesignError(f"cannot read: {e}", None, src) from None
+    except tomllib.TOMLDecodeError as e:
+        raise DesignError(f"malformed TOML: {e}", None, src) from None
+    v = validate_vehicle(raw, src, p.parent)
+    _CACHE[key] = copy.deepcopy(v)
+    return v
+
+
+def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
+    from .aero.mst import MSTParams
+    from .aero.tail import TailParams
+    from .design import load_design
+    from .vehicle import VEHICLE_SETTINGS, check_settings
+
+    sections = sorted({k.split(".")[0] for k in VEHICLE_FILE_SCHEMA})
+    vals = {}
+    for sec, table in raw.items():
+        if sec not in sections:
+            raise DesignError(f"unknown section (allowed: {', '.join(sections)})", sec, source)
+        if not isinstance(table, dict):
+            raise DesignError("must be a table", sec, source)
+        for k, v in table.items():
+            key = f"{sec}.{k}"
+            if key not in VEHICLE_FILE_SCHEMA:
+                allowed = [q.split(".")[1] for q in VEHICLE_FILE_SCHEMA if q.startswith(sec + ".")]
+                raise DesignError(f"unknown key (allowed: {', '.join(allowed)})", key, source)
+            typ, _d, unit, desc, _t = VEHICLE_FILE_SCHEMA[key]
+            if typ is float and isinstance(v, int) and not isinstance(v, bool):
+                v = float(v)
+            if isinstance(v, bool) != (typ is bool) or not isinstance(v, typ):
+                raise DesignError(f"expected {typ.__name__}, got {type(v).__name__} {v!r} "
+                                  f"({desc}, {unit})", key, source)
+            if typ is float and not math.isfinite(v):
+                raise DesignError(f"must be finite, got {v!r}", key, source)
+            vals[key] = v
+    if "vehicle.name" not in vals or not vals["vehicle.name"].strip():
+        raise DesignError("missing required value (vehicle name)", "vehicle.name", source)
+    get = lambda k: vals.get(k, VEHICLE_FILE_SCHEMA[k][1])  # noqa: E731
+    settings, aero, tail = {}, {}, {}
+    for key, (_t, _d, unit, _desc, target) in VEHICLE_FILE_SCHEMA.items():
+        if target is None:
+            continue
+        where, name = target
+        v = get(key)
+        if where == "vehicle":
+            try:
+                settings.update(check_settings({name: v}, {name: VEHICLE_SETTINGS[name]}))
+            except InputError as e:
+                raise DesignError(e.message, key, source) from None
+        elif where == "air":
+            aero["rho"] = tail["rho"] = v
+        elif where == "aero_params":
+            aero[name] = v
+        else:
+            if not TAIL_KEYS[name][2](v):
+                raise DesignError(f"non-physical value {v!r} {unit}", key, source)
+            tail[name] = v
+    try:
+        MSTParams(**aero)
+    except ValueError as e:
+        msg = str(e)
+        bad = next((k for k in aero if f"MSTParams.{k} " in msg), None)
+        field = ("environment.air_density" if bad == "rho" else f"mst.{bad}" if bad else "mst")
+        raise DesignError(msg.replace(f"MSTParams.{bad}", "value") if bad else msg, field,
+                          source) from None
+    TailParams(**tail)
+    designs = {}
+    for k in ("main_wing", "tail_wing"):
+        s = get(f"vehicle.{k}")
+        cand = base / s
+        name = str(cand.resolve()) if (cand.is_file() or cand.is_dir()) else s
+        try:
+            load_design(name)
+        except DesignError as e:
+            raise DesignError(str(e), f"vehicle.{k}", source) from None
+        designs[k] = name
+    return Vehicle(name=vals["vehicle.name"], source=source,
+                   description=get("vehicle.description"), main_wing=designs["main_wing"],
+                   tail_wing=designs["tail_wing"], settings=settings, aero_params=aero,
+                   tail_params=tail)
+
+
+def settings_table_markdown() -> str:
+    """The schema as a Markdown table (README 'Vehicle file')."""
+    rows = ["| key | default | unit | description |", "|---|---|---|---|"]
+    for key, (typ, d, unit, desc, _t) in VEHICLE_FILE_SCHEMA.items():
+        dv = "required" if d is None else json.dumps(list(d) if isinstance(d, tuple) else d)
+        rows.append(f"| `{key}` | {dv} | {unit} | {desc} |")
+    return "\n".join(rows)
+
+
+def write_vehicle_file(path, name: str = "default", description: str = "") -> Path:
+    """Write a vehicle file with every key at its declared default (the default vehicle)."""
+    lines = ["# orni-exudyn vehicle file (schema: orni_exudyn/vehicle_file.py; README 'Vehicle file').",
+             "# Lengths m, masses kg, angles deg unless the key says rad; design paths relative",
+             "# to this file.", ""]
+    cur = None
+    for key, (typ, d, unit, desc, _t) in VEHICLE_FILE_SCHEMA.items():
+        sec, k = key.split(".")
+        if sec != cur:
+            lines += ([""] if cur else []) + [f"[{sec}]"]
+            cur = sec
+        if key == "vehicle.name":
+            d = name
+        if key == "vehicle.description":
+            d = description
+        val = json.dumps(list(d) if isinstance(d, tuple) else d)
+        lines.append(f"{k} = {val}".ljust(34) + f"  # {unit}: {desc}"[:400])
+    p = Path(path)
+    p.write_text("\n".join(lines) + "\n")
+    return p
