@@ -74,6 +74,10 @@ RANGE = [
     (["fly"], "--frequency"), (["tethered", "--frequency", "12"], "--speed"),
     (["trim"], "--frequency"), (["sweep"], "--frequencies"), (["modes"], "design"),
     (["fly", "--frequency", "12", "--no-such-option"], "--no-such-option"),
+    (["export", "tail_wing"], "--out"), (["export", "no_such_design", "--out", "x"], "design"),
+    (["export", "tail_wing", "--format", "nastran", "--out", "x"], "--format"),
+    (["vehicle"], "action"), (["vehicle", "new"], "file"), (["vehicle", "drive"], "action"),
+    (["vehicle", "show", "no_such.vehicle.toml"], "vehicle"),
 ]
 CASES += RANGE
 
@@ -154,6 +158,17 @@ def test_bad_design_path(capsys, tmp_path, cmd, what):
     assert "--main-wing" in line
 
 
+@pytest.mark.parametrize("cmd", list(BASE))
+@pytest.mark.parametrize("what", ["missing", "folder", "not-toml"])
+def test_bad_vehicle_path(capsys, tmp_path, cmd, what):
+    p = {"missing": tmp_path / "nope.vehicle.toml", "folder": tmp_path,
+         "not-toml": tmp_path / "x.vehicle.toml"}[what]
+    if what == "not-toml":
+        p.write_text("this is = = not toml")
+    line = _run(BASE[cmd] + ["--vehicle", str(p)], tmp_path, capsys)
+    assert "--vehicle" in line
+
+
 def test_the_corpus_is_at_least_150_entries():
-    n = len(CASES) + 2 * len(DESIGN_EDITS) + 3 * len(BASE)
+    n = len(CASES) + 2 * len(DESIGN_EDITS) + 6 * len(BASE)
     assert n >= 150, n
