@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -114,11 +115,18 @@ def _fly(args) -> int:
     if args.frequency <= 0:
         raise InputError(f"must be > 0 Hz for free flight, got {args.frequency:g}",
                          "--frequency")
+    sol = {}
+    if args.solution_file:
+        sp = Path(args.solution_file)
+        if sp.is_dir() or not sp.parent.is_dir():
+            raise InputError(f"{str(sp)!r} is a folder or its folder does not exist",
+                             "--solution-file")
+        sol = {"solution_file": str(sp)}
     cfg = FlightConfig(frequency_hz=args.frequency, duration=args.duration,
                        dt=DEFAULT_DT if args.dt is None else args.dt, dof=args.dof,
                        vehicle=vehicle, launch=launch, aero=not args.no_aero,
                        progress=args.duration >= 1.0,
-                       floor_altitude=-1e3 if args.no_gravity else 0.0, **_designs(args))
+                       floor_altitude=-1e3 if args.no_gravity else 0.0, **sol, **_designs(args))
     cfg.validated()
     if args.animate:
         from .plots import check_animation_path
@@ -132,7 +140,7 @@ def _fly(args) -> int:
     if args.animate and len(res.t) > 1:
         from .plots import animate_flight
 
-        p, n = animate_flight(model, res, args.animate)
+        p, n = animate_flight(res, {k: wb.rw for k, wb in model.wings.items()}, args.animate)
         files.append(str(p))
     s = res.summary()
     if files:
@@ -338,6 +346,27 @@ def _designs(args) -> dict:
     return out
 
 
+def _animate(args) -> int:
+    from .plots import animate_flight, check_animation_path
+    from .results import load_run, run_wings
+
+    d = Path(args.run_dir)
+    if not d.is_dir():
+        raise InputError(f"{str(d)!r} is not a folder", "RUN_DIR")
+    out = Path(args.out) if args.out else d / "flight.gif"
+    check_animation_path(out)
+    if not (args.cycles > 0 and math.isfinite(args.cycles)):
+        raise InputError(f"must be > 0, got {args.cycles:g}", "--cycles")
+    if args.frames < 2 or args.frames > 2000:
+        raise InputError(f"must be 2-2000, got {args.frames}", "--frames")
+    res = load_run(d)
+    if len(res.t) < 2:
+        raise InputError("the run has fewer than two samples", "RUN_DIR")
+    p, n = animate_flight(res, run_wings(res), out, frames=args.frames, cycles=args.cycles)
+    print(f"wrote {p} ({n} frames)")
+    return 0
+
+
 def _vehicle(args) -> int:
     from .vehicle_file import load_vehicle, write_vehicle_file
 
@@ -423,6 +452,9 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--animate", metavar="FILE", default=None,
                    help="write an animation of the last 2 flapping cycles (.gif, or .mp4 with "
                    "ffmpeg): deformed wings, tail and fuselage, 40 frames")
+    f.add_argument("--solution-file", metavar="FILE", default=None,
+                   help="write Exudyn's solution file (every coordinate each 1 ms) for its "
+                   "SolutionViewer (README 'Animation')")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
     te.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz), 0 = steady")
@@ -486,6 +518,12 @@ def _parser() -> argparse.ArgumentParser:
     ve.add_argument("file", nargs="?", default=None,
                     help="vehicle file (show: default fem_models/default.vehicle.toml)")
     ve.add_argument("--json", action="store_true", help="show: print one JSON object")
+    an = sub.add_parser("animate", help="animate a saved flight (the folder of fly --out)")
+    an.add_argument("run_dir", metavar="RUN_DIR", help="folder written by `fly --out`")
+    an.add_argument("--out", metavar="FILE", default=None,
+                    help="animation file, .gif or .mp4 (default: RUN_DIR/flight.gif)")
+    an.add_argument("--cycles", type=_num, default=2.0, help="last flapping cycles shown")
+    an.add_argument("--frames", type=_positive_int, default=40, help="number of frames")
     ex = sub.add_parser("export", help="write a design's FE model as an FE tool's export "
                         "(Matrix Market matrices, node table, sets; fem/exchange.py)")
     ex.add_argument("design", help="built-in design name or a design .toml path")
@@ -543,7 +581,7 @@ def main(argv=None) -> int:
     args = None
     try:
         args = _parser().parse_args(argv)
-        if getattr(args, "out", None) is not None and args.command != "modes":
+        if getattr(args, "out", None) is not None and args.command not in ("modes", "animate"):
             args.out = _out_dir(args.out)
         if getattr(args, "plot", None) is not None:
             args.plot = _out_dir(args.plot, "--plot")
@@ -551,6 +589,8 @@ def main(argv=None) -> int:
             from .design import builtin_designs
 
             print("\n".join(builtin_designs()))
+        elif args.command == "animate":
+            return _animate(args)
         elif args.command == "vehicle":
             return _vehicle(args)
         elif args.command == "export":

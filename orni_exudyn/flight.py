@@ -90,6 +90,8 @@ class FlightConfig:
     rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
     #                            "rotation_vector" (Lie-group nodes, the default by measurement:
     #                            README "Performance") or "euler_parameters" (the first release)
+    solution_file: str = ""   # Exudyn solution file for its SolutionViewer ("" = none; README)
+    solution_write_period: float = 1e-3  # s between the solution file's records
     coupling_kernel: str = "auto"  # per-step coupling kernel: "numpy" (the reference,
     #                            aero/coupling_kernel.py), "numba" (compiled, the optional extra
     #                            orni-exudyn[fast]; same loads to 1e-10), "auto": numba if installed
@@ -140,6 +142,7 @@ class FlightConfig:
         num("floor_altitude", -1e4, 1e4)
         num("spectral_radius", 0.0, 1.0)
         num("newton_tolerance", 1e-12, 1e-3)
+        num("solution_write_period", 1e-6, 10.0)
         from .vehicle_file import load_vehicle
 
         try:
@@ -476,7 +479,10 @@ class FlightModel:
         ti.newton.useModifiedNewton = True
         ti.newton.relativeTolerance = cfg.newton_tolerance
         ti.newton.absoluteTolerance = 1e-2 * cfg.newton_tolerance
-        ss.solution.file.write = False
+        ss.solution.file.write = bool(cfg.solution_file)
+        if cfg.solution_file:   # every coordinate, every solution_write_period (SolutionViewer)
+            ss.solution.file.name = str(cfg.solution_file)
+            ss.solution.file.writePeriod = max(cfg.solution_write_period, cfg.dt)
         ss.solution.sensors.writePeriod = cfg.dt
         ss.linearSolver.solverType = getattr(exu.LinearSolverType, cfg.linear_solver)
         ss.show.computationTime = False

@@ -441,33 +441,40 @@ def check_animation_path(path) -> Path:
     return p
 
 
-def animate_flight(model, result, path, frames: int = 40, cycles: float = 2.0,
+def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 2.0,
                    fps: int = 12) -> tuple[Path, int]:
     """Animation of the last ``cycles`` flapping cycles (or the whole flight if shorter): the
     deformed main wings and tail (r = p + A (x + Psi q) of every mesh node) and the fuselage
     axis, in axes that move with the CG (equal scales, metres relative to the CG), at
-    ``frames`` evenly spaced samples. Returns (file, number of frames)."""
+    ``frames`` evenly spaced samples. ``wings``: the reduced wings flown, keys left / right /
+    tail (``FlightModel.wings[k].rw``, or ``results.run_wings`` for a saved run); the result
+    needs its body frames (``extra["frames"]``). Returns (file, number of frames)."""
     plt = _plt()
     from matplotlib import animation
 
+    from .errors import InputError
+
     p = check_animation_path(path)
     t = result.t
-    fr = result.extra["frames"]
+    fr = result.extra.get("frames")
+    if not fr:
+        raise InputError("the run has no body frames (frames.npz; written by `fly --out` "
+                         "since this version)", "RUN_DIR")
     f = result.frequency_hz
     t0 = t[-1] - cycles / f if f > 0 else t[0]
     i0 = int(np.searchsorted(t, max(t0, t[0])))
     idx = np.unique(np.linspace(i0, len(t) - 1, max(int(frames), 2)).round().astype(int))
     bodies = []
     for key, color in (("left", "tab:blue"), ("right", "tab:blue"), ("tail", "tab:green")):
-        rw = model.wings[key].rw
+        rw = wings[key]
         psi = rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :]
         q = np.column_stack([result[f"q_{key}_{j + 1}"] for j in range(rw.n_modes)])
         bodies.append((key, color, rw.mesh.nodes, psi, q, rw.mesh.triangles))
-    L = float(model.cfg.vehicle["fuselage_length"])
+    L = float(result.config["vehicle"]["fuselage_length"])
     cg, A_f = fr["fuselage"]["pos"], fr["fuselage"]["A"]
     fig = plt.figure(figsize=(6.4, 5.6))
     ax = fig.add_subplot(projection="3d")
-    span = float(np.abs(model.main.mesh.nodes[:, 1]).max()) + 0.05
+    span = float(np.abs(wings["left"].mesh.nodes[:, 1]).max()) + 0.05
 
     def draw(k):
         i = idx[k]

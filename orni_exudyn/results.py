@@ -201,11 +201,91 @@ class FlightResult:
         p_json = d / "run.json"
         write_json_atomic(p_json, {"parameters": self.config, "summary": self.summary()})
         files = [str(p_csv), str(p_json)]
+        fr = self.extra.get("frames")
+        if fr:   # the bodies' floating frames: `orni-exudyn animate RUN_DIR` redraws the flight
+            p_npz = d / "frames.npz"
+            tmp = d / ".frames.tmp.npz"
+            np.savez_compressed(tmp, t=self.t, **{f"{k}__{q}": np.asarray(v[q]) for k, v in
+                                                 fr.items() for q in ("pos", "A")})
+            os.replace(tmp, p_npz)
+            files.append(str(p_npz))
         if figure and len(self.t) > 1:
             from .plots import plot_flight
 
             files.append(str(plot_flight(self, d / "flight.png")))
         return files
+
+
+def load_run(run_dir) -> FlightResult:
+    """A flight written by ``FlightResult.write`` (``fly/tethered --out DIR``): time series,
+    parameters, summary (``extra``: designs, vehicle) and, when saved, the body frames.
+    Raises InputError naming RUN_DIR when a file is missing or unreadable."""
+    from .errors import InputError
+
+    d = Path(run_dir)
+    try:
+        run = json.loads((d / "run.json").read_text())
+        with open(d / "timeseries.csv", newline="") as f:
+            r = csv.reader(f)
+            header = next(r)
+            data = np.array([[float(x) for x in row] for row in r], float)
+    except (OSError, ValueError, StopIteration, json.JSONDecodeError) as e:
+        raise InputError(f"{str(d)!r} is not a readable run folder (run.json and "
+                         f"timeseries.csv of `fly --out`): {e}", "RUN_DIR") from None
+    data = data.reshape(-1, len(header))
+    series = {}
+    for j, h in enumerate(header[1:], 1):
+        name, _, unit = h.partition(" [")
+        series[name] = (data[:, j], unit.rstrip("]"))
+    summ = run.get("summary", {})
+    res = FlightResult(t=data[:, 0], series=series, config=run.get("parameters", {}),
+                       status=summ.get("status", {}), wall_time_s=summ.get("wall_time_s", 0.0),
+                       frequency_hz=float(run.get("parameters", {}).get("frequency_hz", 0.0)),
+                       extra={"designs": summ.get("designs"), "vehicle": summ.get("vehicle"),
+                              "total_mass_kg": summ.get("total_mass_kg")})
+    fz = d / "frames.npz"
+    if fz.is_file():
+        try:
+            z = np.load(fz, allow_pickle=False)
+            fr = {}
+            for k in z.files:
+                if "__" in k:
+                    body, q = k.split("__")
+                    fr.setdefault(body, {})[q] = z[k]
+        except Exception as e:  # noqa: BLE001 - truncated or damaged file
+            raise InputError(f"{fz} is unreadable ({type(e).__name__}: {e})", "RUN_DIR") \
+                from None
+        n = len(res.t)
+        if any(len(v["pos"]) != n for v in fr.values()):
+            raise InputError(f"{fz} does not match the time series ({n} samples)", "RUN_DIR")
+        res.extra["frames"] = fr
+    return res
+
+
+def run_wings(res: FlightResult) -> dict:
+    """The reduced wings (left, right, tail) a saved run flew, from its recorded designs;
+    refuses (InputError naming RUN_DIR) a design whose content changed since the run."""
+    from .design import DesignError, load_design
+    from .errors import InputError
+    from .wingmodel import mirror_wing, reduce_wing
+
+    rec = res.extra.get("designs") or {}
+    out = {}
+    for key, name in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
+        r = rec.get(key) or {}
+        src = r.get("source") or res.config.get(name) or key
+        try:
+            d = load_design(src)
+        except DesignError as e:
+            raise InputError(f"the run's {key} cannot be loaded ({e})", "RUN_DIR") from None
+        if r.get("content_hash") and d.content_hash() != r["content_hash"]:
+            raise InputError(f"the {key} design {src} changed since the run (content hash "
+                             f"{d.content_hash()[:12]}, the run's {r['content_hash'][:12]})",
+                             "RUN_DIR")
+        n = sum(1 for k in res.series if k.startswith(f"q_{'left' if key == 'main_wing' else 'tail'}_"))
+        out[key] = reduce_wing(d, n_modes=n or None)
+    return {"left": out["main_wing"], "right": mirror_wing(out["main_wing"]),
+            "tail": out["tail_wing"]}
 
 
 def write_json_atomic(path, obj) -> Path:
