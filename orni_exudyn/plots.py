@@ -73,10 +73,15 @@ def plot_modes(reduced, path: Path, n: int = 6) -> Path:
     mesh, design = reduced.mesh, reduced.design
     X = mesh.nodes
     n = min(n, reduced.n_modes)
-    cols = 3
+    sym = bool(design.planform.get("symmetric"))
+    cols = 3 if sym else 2            # a half wing is long: two larger panels per row
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    ar = float(np.ptp(X[:, 0]) / max(np.ptp(X[:, 1]), 1e-12))   # panel height / width
+    w = 6.0
+    fig, axes = plt.subplots(rows, cols, figsize=(w * cols + 1.2, (0.85 * w * ar + 0.8) * rows
+                                                  + 0.6), squeeze=False, layout="constrained")
     f = reduced.frequencies_hz
+    kinds = [d["kind"] for d in reduced.classify_modes()]
     for j in range(rows * cols):
         ax = axes.flat[j]
         if j >= n:
@@ -89,7 +94,7 @@ def plot_modes(reduced, path: Path, n: int = 6) -> Path:
                           cmap="coolwarm", vmin=-1, vmax=1)
         _draw_stiffeners(ax, mesh, design, lw=1.0, legend=False)
         ax.set_aspect("equal")
-        ax.set_title(f"mode {j + 1}: {f[j]:.2f} Hz", fontsize=10)
+        ax.set_title(f"mode {j + 1}: {f[j]:.2f} Hz, {kinds[j]}", fontsize=12)
         ax.set_xticks([]); ax.set_yticks([])
     fig.colorbar(tc, ax=axes.ravel().tolist(), shrink=0.7, label="u_z / max|u|")
     fig.suptitle(f"{design.name}: fixed-interface normal modes (planform view, x_W up)")
@@ -234,7 +239,7 @@ def plot_phase_portraits(windows: dict, path, x="pitch_deg", y="pitch_rate_deg_s
     """Fig. 9 / Fig. 10 style: one closed orbit per frequency over its last window, stacked
     along a frequency axis (3D), plus the same orbits overlaid in 2D."""
     plt = _plt()
-    fig = plt.figure(figsize=(12, 5.5))
+    fig = plt.figure(figsize=(14, 6))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
     cmap = plt.get_cmap("viridis")
@@ -250,8 +255,9 @@ def plot_phase_portraits(windows: dict, path, x="pitch_deg", y="pitch_rate_deg_s
     ax2.set_xlabel(xlabel)
     ax2.set_ylabel(ylabel)
     ax2.grid(alpha=0.3)
-    if len(fs) <= 20:
-        ax2.legend(fontsize=6, ncol=2)
+    if len(fs) <= 24:   # beside the plot, readable
+        ax2.legend(fontsize=9, ncol=1 if len(fs) <= 12 else 2, loc="center left",
+                   bbox_to_anchor=(1.01, 0.5), title="frequency", title_fontsize=9)
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
@@ -286,10 +292,21 @@ def plot_fig10(out_dir, points) -> str | None:
 
 
 def _mark_unconverged(ax, points, key):
-    bad = [p for p in points if not p.get("converged") and p.get(key) is not None]
+    """Not converged but flown to the end (hollow grey, its last window) and failed points
+    without a value (red x on the axis: no trim in range, diverged, no orbit)."""
+    bad = [p for p in points if not p.get("converged") and p.get(key) is not None
+           and np.isfinite(p[key])]
     if bad:
         ax.plot([p["frequency_hz"] for p in bad], [p[key] for p in bad], "o", mfc="none",
-                color="0.5", label="not converged (last window)")
+                ms=8, color="0.5", label="not converged (last window)")
+    failed = [p["frequency_hz"] for p in points if not p.get("converged")
+              and (p.get(key) is None or not np.isfinite(p[key]))]
+    if failed:
+        import matplotlib.transforms as mt
+
+        tr = mt.blended_transform_factory(ax.transData, ax.transAxes)
+        ax.plot(failed, [0.02] * len(failed), "x", color="C3", ms=9, mew=2, transform=tr,
+                clip_on=False, label="failed (no value)")
 
 
 def plot_fig11(out_dir, points) -> str | None:
@@ -307,7 +324,7 @@ def plot_fig11(out_dir, points) -> str | None:
         _mark_unconverged(a, points, k)
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
-    ax[0].legend(fontsize=8)
+    ax[0].legend(fontsize=10)
     ax[1].set_xlabel("flapping frequency [Hz]")
     fig.suptitle("Fig. 11: peak-to-peak values vs flapping frequency", fontsize=10)
     return _save(fig, Path(out_dir) / "fig11_peak_to_peak.png")
@@ -328,7 +345,7 @@ def plot_fig12(out_dir, points) -> str | None:
         _mark_unconverged(a, points, k)
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
-    ax[0, 0].legend(fontsize=8)
+    ax[0, 0].legend(fontsize=10)
     for a in ax[1]:
         a.set_xlabel("flapping frequency [Hz]")
     fig.suptitle("Fig. 12: mean trimmed states vs flapping frequency (last 10 cycles)",
@@ -373,6 +390,22 @@ def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
     for a in axes[-1]:
         a.set_xlabel("time [s]")
     method = s.get("method", "time")
+    if method == "time":   # the search's δe steps, the freeze and the convergence
+        log = s.get("search") or []
+        freezes = [e["t_s"] for e in log if e.get("note") == "freeze"]
+        steps = [e["t_s"] for e in log if e.get("note") != "freeze"]
+        for row, a in enumerate(axes[:, 0]):
+            for k, ts in enumerate(steps):
+                a.axvline(ts, color="0.6", lw=0.6, ls=":",
+                          label="δe step of the search" if row == 0 and k == 0 else None)
+            if freezes:
+                a.axvline(freezes[-1], color="C2", lw=1.0, ls="--",
+                          label=f"δe frozen (t = {freezes[-1]:.2f} s)" if row == 0 else None)
+            if s.get("converged") and len(res.t):
+                a.axvline(res.t[-1], color="C3", lw=1.2,
+                          label=f"trim converged (t = {res.t[-1]:.2f} s)" if row == 0 else None)
+        if log or s.get("converged"):
+            axes[0, 0].legend(fontsize=7, loc="upper left", ncol=3)
     left = ("the flight on the orbit (periodic-orbit trim)" if method == "shooting" else
             "from the hand launch (δe moved by the trim search)")
     axes[0, 0].set_title(left, fontsize=9)
