@@ -412,8 +412,11 @@ class FlightModel:
                 return False
             if self.cfg.progress and t >= self._next_progress:
                 el = time.perf_counter() - self._t_wall0
-                print(f"  t = {t:7.3f} / {self.cfg.duration:g} s ({100 * t / self.cfg.duration:5.1f} %),"
-                      f" wall {el:6.1f} s", file=sys.stderr, flush=True)
+                extra = "".join(f"; {h.progress_text()}" for h in self.load_hooks
+                                if hasattr(h, "progress_text"))   # e.g. the trim search's state
+                print(f"  {self.cfg.frequency_hz:g} Hz: t = {t:7.3f} / {self.cfg.duration:g} s "
+                      f"({100 * t / self.cfg.duration:5.1f} %), wall {el:6.1f} s{extra}",
+                      file=sys.stderr, flush=True)
                 self._next_progress += max(self.cfg.duration / 10, 0.5)
             return True
         except KeyboardInterrupt:  # Ctrl-C: stop after this step and keep what was computed

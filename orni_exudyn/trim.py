@@ -271,6 +271,15 @@ class TrimSearch:
                     self.phase = "search"
                     self._evaluate(model, ts, r, "drift in verification")
 
+    def progress_text(self) -> str:
+        """The search state for the flight's progress line."""
+        last = self.log[-1] if self.log else None
+        res = (f", last residual {last['climb_residual_mps']:+.3f} m/s at "
+               f"{last['tail_angle_deg']:.2f} deg" if last else "")
+        what = "verifying (delta_e frozen)" if self.phase == "verify" else "searching"
+        return (f"trim {what}: {len(self.log)} evaluations, delta_e {self.tail_deg:.2f} deg"
+                f"{res}")
+
     def _record(self, ts: float, r: float, note: str) -> None:
         # a later residual at the same delta_e replaces the earlier, less settled one
         self.history = [h for h in self.history if abs(h[0] - self.tail_deg) > 1e-9]
