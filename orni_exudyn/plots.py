@@ -405,10 +405,11 @@ def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
                 a.axvline(res.t[-1], color="C3", lw=1.2,
                           label=f"trim converged (t = {res.t[-1]:.2f} s)" if row == 0 else None)
         if log or s.get("converged"):
-            axes[0, 0].legend(fontsize=7, loc="upper left", ncol=3)
+            axes[0, 0].legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3,
+                              frameon=False)
     left = ("the flight on the orbit (periodic-orbit trim)" if method == "shooting" else
             "from the hand launch (δe moved by the trim search)")
-    axes[0, 0].set_title(left, fontsize=9)
+    axes[0, 0].set_title(left, fontsize=9, loc="right")
     axes[0, 1].set_title(f"last {zoom_cycles} cycles", fontsize=9)
     if s.get("converged"):
         title = (f"Fig. 7: trimmed flight at {s['frequency_hz']:g} Hz ({method}): δe = "
@@ -420,8 +421,10 @@ def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
             title += f"; {s['stability_verdict']} (largest |μ| {mu:.3f} per period)"
     else:
         title = (f"Fig. 7: NO trim at {s['frequency_hz']:g} Hz ({method}): "
-                 f"{str(s.get('reason'))[:110]}")
-    fig.suptitle(title, fontsize=10)
+                 f"{str(s.get('reason'))[:300]}")
+    import textwrap
+
+    fig.suptitle("\n".join(textwrap.wrap(title, 150)), fontsize=10)
     return _save(fig, path)
 
 

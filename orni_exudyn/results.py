@@ -199,7 +199,8 @@ class FlightResult:
                 w.writerow([f"{x:.9g}" for x in row])
         os.replace(tmp, p_csv)
         p_json = d / "run.json"
-        write_json_atomic(p_json, {"parameters": self.config, "summary": self.summary()})
+        write_json_atomic(p_json, {"parameters": self.config, "summary": self.summary(),
+                                   "cycle_starts_s": [float(c) for c in self.cycle_starts]})
         files = [str(p_csv), str(p_json)]
         fr = self.extra.get("frames")
         if fr:   # the bodies' floating frames: `orni-exudyn animate RUN_DIR` redraws the flight
@@ -243,6 +244,16 @@ def load_run(run_dir) -> FlightResult:
                        frequency_hz=float(run.get("parameters", {}).get("frequency_hz", 0.0)),
                        extra={"designs": summ.get("designs"), "vehicle": summ.get("vehicle"),
                               "total_mass_kg": summ.get("total_mass_kg")})
+    res.cycle_starts = list(run.get("cycle_starts_s", []))
+    v = res.config.get("vehicle") or {}
+    if not res.cycle_starts and res.frequency_hz > 0 and len(res.t) > 1 and v:
+        import math
+
+        from .kinematics import Flapping   # a run written before the cycle starts were saved
+
+        res.cycle_starts = Flapping(res.frequency_hz, math.radians(v["kappa_mean_deg"]),
+                                    math.radians(v["kappa_amplitude_deg"]),
+                                    v["ramp_time"]).cycle_start_times(float(res.t[-1]))
     fz = d / "frames.npz"
     if fz.is_file():
         try:

@@ -77,3 +77,15 @@ def test_the_solution_file_has_every_coordinate(run_dir):
     assert np.allclose(np.diff(t), 1e-3)      # solution_write_period
     # columns: time, ODE2 coordinates, their velocities and accelerations, algebraic ones
     assert sol["nColumns"] >= 1 + 3 * n2
+
+
+def test_a_reloaded_run_has_the_same_cycles_and_statistics(tmp_path):
+    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.results import load_run
+
+    r = FlightModel(FlightConfig(frequency_hz=12, duration=0.5, aero=False)).run()
+    r.write(tmp_path, figure=False)
+    back = load_run(tmp_path)
+    assert back.cycle_starts == pytest.approx(r.cycle_starts, abs=1e-12)
+    for k in ("pitch_deg", "vx_mps"):   # the CSV keeps 9 significant digits
+        assert back.stats(k, 3)["mean"] == pytest.approx(r.stats(k, 3)["mean"], rel=1e-7)
