@@ -21,7 +21,7 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         os.environ["ORNI_EXUDYN_CACHE_DIR"] = d
         from orni_exudyn import reduce_wing
-        from orni_exudyn.wingmodel import versions
+        from orni_exudyn.versions import versions
 
         import exudyn  # noqa: F401  (import cost is not part of the measurement)
 

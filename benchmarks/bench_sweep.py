@@ -29,7 +29,7 @@ def main():
     os.environ.setdefault("ORNI_EXUDYN_CACHE_DIR", tempfile.mkdtemp())
     from orni_exudyn import reduce_wing
     from orni_exudyn.sweep import parse_frequencies, sweep
-    from orni_exudyn.wingmodel import versions
+    from orni_exudyn.versions import versions
 
     reduce_wing("main_wing"), reduce_wing("tail_wing")   # fill the cache, not timed
     out = {"benchmark": "trim_sweep", "method": a.method}

@@ -8,7 +8,7 @@ Public API (flat):
 - :func:`craig_bampton` — the reduction kernel on any (K, M)
 - :func:`ffrf_interface`, :func:`clamped_exudyn_frequencies` — bridge to Exudyn FFRF bodies
 """
-__version__ = "0.1.0"
+from ._version import __version__
 
 import os as _os
 

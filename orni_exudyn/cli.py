@@ -17,7 +17,7 @@ import re
 import sys
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 from .errors import InputError, OrniError
 
 
@@ -136,7 +136,7 @@ def _fly(args) -> int:
     if args.out:   # run.json at once, the data so far every 0.5 s (a killed run keeps it)
         model.checkpoint_to(args.out)
     res = model.run()
-    files = res.write(args.out) if args.out else []
+    files = _write_flight(res, args.out) if args.out else []
     if args.animate and len(res.t) > 1:
         from .plots import animate_flight
 
@@ -155,6 +155,16 @@ def _fly(args) -> int:
     return _exit_status(res.status, "flight")
 
 
+def _write_flight(res, out) -> list[str]:
+    """The flight's files (FlightResult.write) and its figure flight.png."""
+    files = res.write(out)
+    if len(res.t) > 1:
+        from .plots import plot_flight
+
+        files.append(str(plot_flight(res, Path(out) / "flight.png")))
+    return files
+
+
 def _tethered(args) -> int:
     from .flight import DEFAULT_DT
     from .tunnel import tethered, tethered_summary
@@ -164,7 +174,7 @@ def _tethered(args) -> int:
                     progress=True, **_designs(args))
     s = tethered_summary(m, r)
     if args.out:
-        s["files"] = r.write(args.out)
+        s["files"] = _write_flight(r, args.out)
     if args.json:
         print(json.dumps(s, indent=1))
     else:
@@ -175,13 +185,14 @@ def _tethered(args) -> int:
 
 
 def _fsi_compare(args) -> int:
-    from .tunnel import FSI_COMPARE_SPEED, fsi_compare, write_fsi_figures
+    from .plots import write_fsi_figures
+    from .tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
 
     speed = FSI_COMPARE_SPEED if args.speed is None else args.speed
     res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True,
                                     **_designs(args))
     if args.out:
-        res["files"] = write_fsi_figures(res, runs, series, args.out)
+        res["files"] = write_fsi_figures(res, fsi_snapshots(runs), series, args.out)
         p = Path(args.out) / "fsi_compare.json"
         p.write_text(json.dumps(res, indent=1))
         res["files"].append(str(p))
@@ -252,6 +263,10 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
         s["method"] = "time"
     if out and res is not None:
         s["files"] = write_trim(out, s, res)
+        if len(res.t) > 1:   # Fig. 7 with the trim values (the main job's flight.png)
+            from .plots import plot_fig7
+
+            s["files"].append(str(plot_fig7(res, s, Path(out) / "flight.png")))
     if as_json:
         print(json.dumps({k: v for k, v in s.items() if k not in ("options",)}, indent=1,
                          default=str))
@@ -280,7 +295,11 @@ def _sweep(args) -> int:
                     config_overrides=_designs(args) or None)
     finally:
         if out and pts:
+            from .plots import plot_sweep_figures
+            from .sweep import load_windows
+
             files = write_sweep(out, pts)
+            files += plot_sweep_figures(out, pts, load_windows(out, pts))
             if not args.json:
                 for f_ in files:
                     print(f"  wrote {f_}")
@@ -348,7 +367,8 @@ def _designs(args) -> dict:
 
 def _animate(args) -> int:
     from .plots import animate_flight, check_animation_path
-    from .results import load_run, run_wings
+    from .results import load_run
+    from .wingmodel import run_wings
 
     d = Path(args.run_dir)
     if not d.is_dir():

@@ -27,7 +27,6 @@ that the two paths agree).
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

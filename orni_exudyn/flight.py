@@ -27,6 +27,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,6 +41,9 @@ from .kinematics import Flapping, smoothstep5
 from .vehicle import (LAUNCH_SETTINGS, VEHICLE_SETTINGS, box_inertia, check_settings,
                       pitch_from_rotation, rot_x, rot_y)
 from .wingmodel import ReducedWing, mirror_wing, reduce_wing
+
+if TYPE_CHECKING:
+    from .results import FlightResult
 
 DOF_MODES = ("longitudinal", "6dof", "tethered")
 LINEAR_SOLVERS = ("EigenDense", "EXUdense", "EigenSparse")
@@ -433,7 +437,8 @@ class FlightModel:
         final write replaces them."""
         from dataclasses import asdict
 
-        from .results import FlightResult, write_json_atomic
+        from .recording import flight_result
+        from .results import write_json_atomic
 
         d = Path(out_dir)
         d.mkdir(parents=True, exist_ok=True)
@@ -446,10 +451,10 @@ class FlightModel:
             if t < nxt[0]:
                 return
             nxt[0] = t + max(every_s, 0.2 * t)   # O(n log n) writing for long runs
-            r = FlightResult.from_model(model, time.perf_counter() - model._t_wall0)
+            r = flight_result(model, time.perf_counter() - model._t_wall0)
             r.status.update({"ok": None, "running": True, "partial": True,
                              "reason": f"checkpoint at t = {float(r.t[-1]):.3f} s"})
-            r.write(d, figure=False)
+            r.write(d)
 
         self.load_hooks.append(hook)
 
@@ -530,7 +535,7 @@ class FlightModel:
         return ok
 
     def run(self) -> "FlightResult":
-        from .results import FlightResult
+        from .recording import flight_result
 
         ss = self.simulation_settings()
         self._t_wall0 = time.perf_counter()
@@ -539,4 +544,4 @@ class FlightModel:
         wall = time.perf_counter() - self._t_wall0
         if not ok and self.stop_reason is None and self.finish_reason is None:
             self.stop_reason = "solver failure (Newton did not converge)"
-        return FlightResult.from_model(self, wall)
+        return flight_result(self, wall)

@@ -176,7 +176,7 @@ class PeriodMap:
         """Set Exudyn's initial configuration to state ``s`` with the slow states ``y`` (default
         s.y) and the tail angle (default s.tail_angle_deg), consistent with every joint at t0."""
         m = self.model
-        mbs, sd = m.mbs, m.mbs.systemData
+        sd = m.mbs.systemData
         y = s.y if y is None else np.asarray(y, float)
         de = s.tail_angle_deg if tail_angle_deg is None else float(tail_angle_deg)
         self.set_tail_angle(de)
@@ -285,9 +285,9 @@ class PeriodMap:
         return out
 
     def _result(self, wall: float):
-        from .results import FlightResult
+        from .recording import flight_result
 
-        return FlightResult.from_model(self.model, wall)
+        return flight_result(self.model, wall)
 
     def warmup(self, duration_s: float | None = None,
                tail_angle_deg: float | None = None) -> OrbitState:

@@ -163,51 +163,37 @@ def plot_fsi_histories(res, series, path: Path) -> Path:
     return Path(path)
 
 
-def plot_fsi_deformed(res, runs, path: Path) -> Path:
+def plot_fsi_deformed(res, snapshots: dict, path: Path) -> Path:
     """Fig. 5: the deformed left wing at mid-downstroke (kappa = kappa_mean, decreasing), FSI on
-    and off, with the nodal air forces of the FSI-on run (exact: wing frame = A_fus R_x(kappa)).
-    Both panels share the axis limits (equal scales in x, y, z), so the deflections compare
-    directly; the arrows' scale is stated in the title."""
+    and off, with the nodal air forces of the FSI-on run. ``snapshots`` (``tunnel.
+    fsi_snapshots``): per run "on"/"off" the deformed and undeformed nodes (G), the triangles,
+    the time, kappa and, for FSI on, the loaded nodes and their forces. Both panels share the
+    axis limits (equal scales in x, y, z), so the deflections compare directly; the arrows'
+    scale is stated in the title."""
     plt = _plt()
-    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
 
-    from .vehicle import rot_x, rot_y
-
-    shapes = {}
-    for key in ("on", "off"):
-        m, r = runs[key]
-        ph = np.array([m.flap.phase(x) for x in r.t])
-        target = np.floor(ph[-1]) - 0.5        # mid-downstroke of the last complete cycle
-        j = int(np.argmin(np.abs(ph - target)))
-        rw = m.main
-        q = np.array([r[f"q_left_{k + 1}"][j] for k in range(rw.n_modes)])
-        N = rw.n_nodes
-        u = (rw.phi.reshape(N, 6, -1)[:, :3, :] @ q)
-        A = rot_y(-np.radians(r.config["tether_pitch_deg"])) @ rot_x(
-            np.radians(r["kappa_cmd_deg"][j]))
-        shapes[key] = (m, r, j, rw, (rw.mesh.nodes + u) @ A.T, rw.mesh.nodes @ A.T)
-    allX = np.vstack([np.vstack([v[4], v[5]]) for v in shapes.values()])
+    allX = np.vstack([np.vstack([v["X"], v["X0"]]) for v in snapshots.values()])
     c = 0.5 * (allX.max(0) + allX.min(0))
     h = 0.5 * float((allX.max(0) - allX.min(0)).max()) * 1.05
     fig = plt.figure(figsize=(12, 6))
     for i, key in enumerate(("on", "off")):
-        m, r, j, rw, X, X0 = shapes[key]
+        sn = snapshots[key]
+        X, X0, tri = sn["X"], sn["X0"], sn["triangles"]
         ax = fig.add_subplot(1, 2, i + 1, projection="3d")
-        ax.plot_trisurf(X[:, 0], X[:, 1], X[:, 2], triangles=rw.mesh.triangles, color="tab:blue",
+        ax.plot_trisurf(X[:, 0], X[:, 1], X[:, 2], triangles=tri, color="tab:blue",
                         alpha=0.6, linewidth=0)
-        ax.plot_trisurf(X0[:, 0], X0[:, 1], X0[:, 2], triangles=rw.mesh.triangles, color="0.8",
+        ax.plot_trisurf(X0[:, 0], X0[:, 1], X0[:, 2], triangles=tri, color="0.8",
                         alpha=0.25, linewidth=0)
         extra = ""
-        if key == "on" and m.aero is not None and m.aero.strip_F_left:
-            k = min(j, len(m.aero.strip_F_left) - 1)
-            F = m.aero.strip_F_left[k]
-            Xn = X[m.aero.wings["left"]["nodes"]]
+        if sn.get("forces") is not None:
+            F = sn["forces"]
+            Xn = X[sn["force_nodes"]]
             fmax = max(float(np.abs(F).max()), 1e-12)
-            s = 0.05 / fmax
-            ax.quiver(Xn[:, 0], Xn[:, 1], Xn[:, 2], s * F[:, 0], s * F[:, 1], s * F[:, 2],
+            sc = 0.05 / fmax
+            ax.quiver(Xn[:, 0], Xn[:, 1], Xn[:, 2], sc * F[:, 0], sc * F[:, 1], sc * F[:, 2],
                       color="tab:red", linewidth=0.6)
             extra = f"\narrows: 0.05 m = {fmax * 1e3:.1f} mN (largest nodal force)"
-        ax.set_title(f"FSI {key}: t = {r.t[j]:.3f} s, κ = {r['kappa_cmd_deg'][j]:.1f}° "
+        ax.set_title(f"FSI {key}: t = {sn['t']:.3f} s, κ = {sn['kappa_deg']:.1f}° "
                      f"(downstroke){extra}", fontsize=9)
         ax.set_xlim(c[0] - h, c[0] + h)
         ax.set_ylim(c[1] - h, c[1] + h)
@@ -262,27 +248,21 @@ def plot_phase_portraits(windows: dict, path, x="pitch_deg", y="pitch_rate_deg_s
     return _save(fig, path)
 
 
-def _windows(d, ok):
-    from .sweep import load_window
-
-    wins = {p["frequency_hz"]: load_window(d, p["frequency_hz"]) for p in ok}
-    return {f: w for f, w in wins.items() if w is not None}
-
-
-def plot_fig9(out_dir, points) -> str | None:
-    """Fig. 9: pitch phase portraits (theta vs theta-dot) of the converged trims."""
+def plot_fig9(out_dir, points, windows: dict) -> str | None:
+    """Fig. 9: pitch phase portraits (theta vs theta-dot) of the converged trims; ``windows``:
+    frequency -> last-window series (``sweep.load_windows``)."""
     d = Path(out_dir)
-    wins = _windows(d, [p for p in points if p.get("converged")])
+    wins = windows
     if not wins:
         return None
     return plot_phase_portraits(wins, d / "fig9_pitch_phase_portraits.png",
                                 title="Fig. 9: pitch phase portraits of the trims (last 10 cycles)")
 
 
-def plot_fig10(out_dir, points) -> str | None:
+def plot_fig10(out_dir, points, windows: dict) -> str | None:
     """Fig. 10: tail-tip aeroelastic response portraits (dz vs its rate)."""
     d = Path(out_dir)
-    wins = _windows(d, [p for p in points if p.get("converged")])
+    wins = windows
     if not wins:
         return None
     return plot_phase_portraits(
@@ -309,7 +289,7 @@ def _mark_unconverged(ax, points, key):
                 clip_on=False, label="failed (no value)")
 
 
-def plot_fig11(out_dir, points) -> str | None:
+def plot_fig11(out_dir, points, windows: dict | None = None) -> str | None:
     """Fig. 11: peak-to-peak pitch and aeroelastic tail angle vs frequency (hollow grey:
     points whose trim search did not converge, their last window)."""
     ok = [p for p in points if p.get("converged")]
@@ -330,7 +310,7 @@ def plot_fig11(out_dir, points) -> str | None:
     return _save(fig, Path(out_dir) / "fig11_peak_to_peak.png")
 
 
-def plot_fig12(out_dir, points) -> str | None:
+def plot_fig12(out_dir, points, windows: dict | None = None) -> str | None:
     """Fig. 12: mean trimmed states vs frequency (hollow grey: not converged)."""
     ok = [p for p in points if p.get("converged")]
     if not points:
@@ -353,9 +333,11 @@ def plot_fig12(out_dir, points) -> str | None:
     return _save(fig, Path(out_dir) / "fig12_means.png")
 
 
-def plot_sweep_figures(out_dir, points: list[dict]) -> list[str]:
-    """Figs. 9-12 from a sweep (converged points only)."""
-    out = [fn(out_dir, points) for fn in (plot_fig9, plot_fig10, plot_fig11, plot_fig12)]
+def plot_sweep_figures(out_dir, points: list[dict], windows: dict) -> list[str]:
+    """Figs. 9-12 of a sweep into ``out_dir``: the portraits of the converged points'
+    ``windows`` (frequency -> series), the values of every point."""
+    out = [fn(out_dir, points, windows) for fn in (plot_fig9, plot_fig10, plot_fig11,
+                                                   plot_fig12)]
     return [p for p in out if p]
 
 
@@ -475,6 +457,14 @@ def check_animation_path(path) -> Path:
     if p.parent and not p.parent.exists():
         raise InputError(f"the folder {str(p.parent)!r} does not exist", "--animate")
     return p
+
+
+def write_fsi_figures(res, snapshots, series, out_dir) -> list[str]:
+    """Figs. 5 and 6 of ``tunnel.fsi_compare`` into ``out_dir``."""
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    return [str(plot_fsi_histories(res, series, d / "fig6_fsi_time_histories.png")),
+            str(plot_fsi_deformed(res, snapshots, d / "fig5_fsi_deformed_wing.png"))]
 
 
 def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 2.0,

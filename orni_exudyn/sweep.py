@@ -101,16 +101,11 @@ def saved_points(out_dir, key: str) -> dict:
 
 
 def _source_hash() -> str:
-    """Hash of every module that takes part in a trim (all but the CLI, plots and this file):
-    a saved point made by other code is stale."""
-    root = Path(__file__).parent
-    h = hashlib.sha256()
-    for p in sorted(root.rglob("*.py")):
-        if p.name in ("cli.py", "plots.py", "sweep.py") or "__pycache__" in p.parts:
-            continue
-        h.update(p.relative_to(root).as_posix().encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()[:16]
+    """Hash of every module that takes part in a trim (versions.NOT_IN_A_TRIM aside): a saved
+    point made by other code is stale."""
+    from .versions import source_hash
+
+    return source_hash()[:16]
 
 
 def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
@@ -122,7 +117,7 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
     from .design import load_design
     from .trim import TRIM_LAUNCH_DEFAULTS, trim_options
     from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
-    from .wingmodel import versions
+    from .versions import versions
 
     launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
     from .vehicle_file import load_vehicle
@@ -348,8 +343,9 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
     return sorted((p for c in results for p in c), key=lambda p: p["frequency_hz"])
 
 
-def write_sweep(out_dir, points: list[dict], figures: bool = True) -> list[str]:
-    """sweep.csv (one row per frequency, issue keys) + sweep.json + Figs. 9-12 PNGs."""
+def write_sweep(out_dir, points: list[dict]) -> list[str]:
+    """sweep.csv (one row per frequency, issue keys) + sweep.json (Figs. 9-12: the CLI draws
+    them with ``plots.plot_sweep_figures(out_dir, points, load_windows(out_dir, points))``)."""
     from .results import write_rows_csv
 
     d = Path(out_dir)
@@ -359,11 +355,14 @@ def write_sweep(out_dir, points: list[dict], figures: bool = True) -> list[str]:
     pj = d / "sweep.json"
     pj.write_text(json.dumps(points, indent=1, default=str))
     files.append(str(pj))
-    if figures:
-        from .plots import plot_sweep_figures
-
-        files += plot_sweep_figures(d, points)
     return files
+
+
+def load_windows(out_dir, points: list[dict]) -> dict:
+    """frequency -> last-window series of the converged points that have one saved."""
+    wins = {p["frequency_hz"]: load_window(out_dir, p["frequency_hz"])
+            for p in points if p.get("converged")}
+    return {f: w for f, w in wins.items() if w is not None}
 
 
 def load_window(out_dir, f: float) -> dict | None:

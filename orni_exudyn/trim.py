@@ -374,7 +374,7 @@ def default_initial_tail(frequency_hz: float) -> float:
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     """The trim object (``--json``): issue keys first, then residuals, search log, versions."""
-    from .wingmodel import versions
+    from .versions import versions
 
     out = {"frequency_hz": res.frequency_hz}
     flight_ok = res.status["ok"]
@@ -433,15 +433,12 @@ def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     return out
 
 
-def write_trim(out_dir, summary: dict, res, figure: bool = True) -> list[str]:
-    """trim.json (trim object + parameters) and the flight's time series / figure."""
+def write_trim(out_dir, summary: dict, res) -> list[str]:
+    """trim.json (trim object + parameters) and the flight's files (``FlightResult.write``);
+    the CLI adds Fig. 7 (``plots.plot_fig7``) as flight.png."""
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
-    files = res.write(d, figure=False)
-    if figure and len(res.t) > 1:   # Fig. 7 with the trim values (the main job's flight.png)
-        from .plots import plot_fig7
-
-        files.append(str(plot_fig7(res, summary, d / "flight.png")))
+    files = res.write(d)
     p = d / "trim.json"
     p.write_text(json.dumps({"trim": summary, "parameters": res.config,
                              "designs": res.extra.get("designs"),

@@ -203,7 +203,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     ``evaluator``: an :class:`Evaluator` to reuse (a sweep keeps its worker processes and
     their models); by default one with ``workers`` processes is made and closed here."""
     from .trim import check_trim_inputs, default_initial_tail
-    from .wingmodel import versions
+    from .versions import versions
 
     vehicle = check_trim_inputs(frequency_hz, vehicle)
     o = shooting_options(options)

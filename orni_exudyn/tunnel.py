@@ -3,7 +3,6 @@ FSI on/off comparison of the paper's Sec. II.D (Figs. 5-6)."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -55,7 +54,7 @@ def tethered_summary(m, r) -> dict:
             s = r.stats(name)
             out[f"mean_{key}"] = s["mean"]
             out[f"p2p_{key}"] = s["p2p"]
-    from .wingmodel import versions
+    from .versions import versions
 
     out["versions"] = versions()
     return out
@@ -122,16 +121,35 @@ def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
                     "twist_phase_deg_fsi_on": 65.0, "twist_phase_deg_fsi_off": 160.0,
                     "max_twist_strip": 19}
     res["wall_time_s"] = sum(r.wall_time_s for _, r in runs.values())
-    from .wingmodel import versions
+    from .versions import versions
 
     res["versions"] = versions()
     return res, runs, series
 
 
-def write_fsi_figures(res, runs, series, out_dir) -> list[str]:
-    from .plots import plot_fsi_deformed, plot_fsi_histories
+def fsi_snapshots(runs) -> dict:
+    """Fig. 5's data from the two runs of :func:`fsi_compare`: per run "on" / "off" the left
+    wing at mid-downstroke of the last complete cycle (kappa = kappa_mean, decreasing) in the
+    global frame G (exact: wing frame = A_fus R_x(kappa)), deformed (``X``) and undeformed
+    (``X0``), its ``triangles``, ``t``, ``kappa_deg`` and, for FSI on, the nodal air forces
+    (``forces`` on the ``force_nodes``) of that step."""
+    from .vehicle import rot_x, rot_y
 
-    d = Path(out_dir)
-    d.mkdir(parents=True, exist_ok=True)
-    return [str(plot_fsi_histories(res, series, d / "fig6_fsi_time_histories.png")),
-            str(plot_fsi_deformed(res, runs, d / "fig5_fsi_deformed_wing.png"))]
+    out = {}
+    for key in ("on", "off"):
+        m, r = runs[key]
+        ph = np.array([m.flap.phase(x) for x in r.t])
+        j = int(np.argmin(np.abs(ph - (np.floor(ph[-1]) - 0.5))))
+        rw = m.main
+        q = np.array([r[f"q_left_{k + 1}"][j] for k in range(rw.n_modes)])
+        u = rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :] @ q
+        A_GW = rot_y(-np.radians(r.config["tether_pitch_deg"])) @ rot_x(
+            np.radians(r["kappa_cmd_deg"][j]))
+        sn = {"X": (rw.mesh.nodes + u) @ A_GW.T, "X0": rw.mesh.nodes @ A_GW.T,
+              "triangles": rw.mesh.triangles, "t": float(r.t[j]),
+              "kappa_deg": float(r["kappa_cmd_deg"][j]), "forces": None}
+        if key == "on" and m.aero is not None and m.aero.strip_F_left:
+            sn["forces"] = np.asarray(m.aero.strip_F_left[min(j, len(m.aero.strip_F_left) - 1)])
+            sn["force_nodes"] = np.asarray(m.aero.wings["left"]["nodes"])
+        out[key] = sn
+    return out

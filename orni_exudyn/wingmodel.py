@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from . import __version__
+from .versions import code_version_hash, versions  # noqa: F401 - versions: re-exported
 from .design import Design, load_design
 from .errors import DesignError, InputError
 from .fem.mesh import Mesh
@@ -25,9 +25,6 @@ from .fem.model import build_fe_model, mass_properties, rigid_body_modes
 from .reduction import craig_bampton
 
 CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
-_CODE_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
-               "fem/planform.py", "fem/model.py", "reduction.py", "wingmodel.py", "bridge.py",
-               "design.py", "elastic_axis.py", "fem/exchange.py")
 
 
 @dataclass
@@ -161,45 +158,6 @@ class ReducedWing:
         }
 
 
-def versions() -> dict:
-    """Versions of everything that made a result (written with every output)."""
-    import platform
-
-    import scipy
-
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:   # the optional compiled coupling kernel (extra [fast])
-        numba = version("numba")
-    except PackageNotFoundError:
-        numba = None
-    return {"orni_exudyn": __version__, "exudyn": _exudyn_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "numba": numba, "python": platform.python_version(),
-            "code_hash": code_version_hash()[:16]}
-
-
-def code_version_hash() -> str:
-    here = Path(__file__).resolve().parent
-    h = hashlib.sha256(f"{__version__}|{CACHE_FORMAT}".encode())
-    for f in _CODE_FILES:
-        h.update(f.encode())
-        h.update((here / f).read_bytes())
-    import scipy
-
-    h.update(f"numpy={np.__version__}|scipy={scipy.__version__}|exudyn={_exudyn_version()}"
-             .encode())
-    return h.hexdigest()
-
-
-def _exudyn_version() -> str:
-    try:
-        from importlib.metadata import version
-
-        return version("exudyn")
-    except Exception:  # noqa: BLE001 - exudyn not installed: reduction still works
-        return "none"
-
-
 def cache_dir() -> Path:
     d = os.environ.get("ORNI_EXUDYN_CACHE_DIR")
     return Path(d) if d else Path.home() / ".cache" / "orni-exudyn"
@@ -207,14 +165,19 @@ def cache_dir() -> Path:
 
 def cache_key(design: Design, n_modes: int) -> str:
     blob = json.dumps({"design": design.content_hash(), "n_modes": int(n_modes),
-                       "code": code_version_hash()}, sort_keys=True)
+                       "code": code_version_hash(), "format": CACHE_FORMAT}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
 def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedWing:
     n_modes = design.reduction["n_modes"] if n_modes is None else n_modes
     t0 = time.perf_counter()
-    fe = build_fe_model(design)
+    if design.fe:   # an FE tool's export: matrices and tables from its files
+        from .fem.exchange import build_imported_fe_model
+
+        fe = build_imported_fe_model(design)
+    else:
+        fe = build_fe_model(design)
     t1 = time.perf_counter()
     boundary = np.unique(np.concatenate(
         [fe.mesh.node_sets[n] for n in design.reduction["interfaces"]]))
@@ -436,3 +399,27 @@ def mirror_wing(rw: ReducedWing) -> ReducedWing:
 
     out.cms_data = ffrf_interface_data(out)
     return out
+
+
+def run_wings(res) -> dict:
+    """The reduced wings (left, right, tail) a saved run flew, from its recorded designs;
+    refuses (InputError naming RUN_DIR) a design whose content changed since the run."""
+    from .errors import InputError
+
+    rec = res.extra.get("designs") or {}
+    out = {}
+    for key, name in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
+        r = rec.get(key) or {}
+        src = r.get("source") or res.config.get(name) or key
+        try:
+            d = load_design(src)
+        except DesignError as e:
+            raise InputError(f"the run's {key} cannot be loaded ({e})", "RUN_DIR") from None
+        if r.get("content_hash") and d.content_hash() != r["content_hash"]:
+            raise InputError(f"the {key} design {src} changed since the run (content hash "
+                             f"{d.content_hash()[:12]}, the run's {r['content_hash'][:12]})",
+                             "RUN_DIR")
+        n = sum(1 for k in res.series if k.startswith(f"q_{'left' if key == 'main_wing' else 'tail'}_"))
+        out[key] = reduce_wing(d, n_modes=n or None)
+    return {"left": out["main_wing"], "right": mirror_wing(out["main_wing"]),
+            "tail": out["tail_wing"]}

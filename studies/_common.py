@@ -23,7 +23,7 @@ def run_sweep(a):
 
     pts = sweep(parse_frequencies(a.frequencies), workers=a.workers, out_dir=a.sweep_dir,
                 progress=True, method=getattr(a, "method", "shooting"))
-    files = write_sweep(a.sweep_dir, pts, figures=False)
+    files = write_sweep(a.sweep_dir, pts)
     return pts, files, Path(a.sweep_dir)
 
 
@@ -31,7 +31,9 @@ def figure_main(doc: str, plot_fn) -> None:
     """main() of a Figs. 9-12 script: run/resume the sweep, draw one figure, print where."""
     a = sweep_args(doc.splitlines()[0])
     pts, files, d = run_sweep(a)
-    fig = plot_fn(d, pts)
+    from orni_exudyn.sweep import load_windows
+
+    fig = plot_fn(d, pts, load_windows(d, pts))
     for f in files + ([fig] if fig else []):
         print(f"wrote {f}")
     bad = [p["frequency_hz"] for p in pts if not p["converged"]]

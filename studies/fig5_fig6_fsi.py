@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare, write_fsi_figures
+from orni_exudyn.plots import write_fsi_figures
+from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
 
 
 def main():
@@ -25,7 +26,7 @@ def main():
     a = ap.parse_args()
     res, runs, series = fsi_compare(a.frequency, a.pitch, a.speed)
     out = Path(a.out)
-    files = write_fsi_figures(res, runs, series, out)
+    files = write_fsi_figures(res, fsi_snapshots(runs), series, out)
     on, off = series["on"], series["off"]
     tw_on = np.interp(on["t"], on["t_tw"], on["twist"])
     tw_off = np.interp(off["t"], off["t_tw"], off["twist"])

@@ -20,7 +20,7 @@ def main():
     ap.add_argument("--out", default="results/studies/fig7")
     a = ap.parse_args()
     s, res = trim(a.frequency, progress=True)
-    files = write_trim(a.out, s, res, figure=False)
+    files = write_trim(a.out, s, res)
     files.append(plot_fig7(res, s, Path(a.out) / "fig7_trimmed_flight.png"))
     for f in files:
         print(f"wrote {f}")

@@ -22,7 +22,8 @@ def run_dir(tmp_path_factory):
 
 
 def test_a_saved_run_reloads_with_its_frames(run_dir):
-    from orni_exudyn.results import load_run, run_wings
+    from orni_exudyn.results import load_run
+    from orni_exudyn.wingmodel import run_wings
 
     r = load_run(run_dir / "run")
     n = len(r.t)
@@ -84,7 +85,7 @@ def test_a_reloaded_run_has_the_same_cycles_and_statistics(tmp_path):
     from orni_exudyn.results import load_run
 
     r = FlightModel(FlightConfig(frequency_hz=12, duration=0.5, aero=False)).run()
-    r.write(tmp_path, figure=False)
+    r.write(tmp_path)
     back = load_run(tmp_path)
     assert back.cycle_starts == pytest.approx(r.cycle_starts, abs=1e-12)
     for k in ("pitch_deg", "vx_mps"):   # the CSV keeps 9 significant digits

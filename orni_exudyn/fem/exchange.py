@@ -177,7 +177,7 @@ def load_fe_export(path):
     Reads and checks the node table, elements, sets and DOF map (cheap); the matrices are
     checked when the FE model is built (:func:`build_imported_fe_model`), but their content
     hashes enter the design's content hash here."""
-    from ..design import SCHEMA, Design, _check_table
+    from ..design_schema import SCHEMA, Design, _check_table
 
     p = Path(path)
     manifest = p / MANIFEST if p.is_dir() else p
@@ -250,7 +250,7 @@ def load_fe_export(path):
     if "dof_map" in files:
         eq = _read_dof_map(files["dof_map"], index, src)
     calibrations = []
-    from ..design import CALIBRATION_SCHEMA
+    from ..design_schema import CALIBRATION_SCHEMA
 
     for i, c in enumerate(raw.get("calibrations", [])):
         calibrations.append(_check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", src))

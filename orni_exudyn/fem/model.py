@@ -42,10 +42,8 @@ def stiffener_section(st: dict) -> dict:
 
 
 def build_fe_model(design) -> FEModel:
-    if getattr(design, "fe", None):   # an FE tool's export: matrices and tables from files
-        from .exchange import build_imported_fe_model
-
-        return build_imported_fe_model(design)
+    """The FE model the mesher and the element kernels give for a design file (an FE tool's
+    export is read by ``exchange.build_imported_fe_model``; ``wingmodel`` takes either)."""
     mesh = generate_mesh(design)
     X = mesh.nodes
     asmK, asmM = SparseAssembler(len(X)), SparseAssembler(len(X))

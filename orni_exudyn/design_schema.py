@@ -1,0 +1,364 @@
+"""Wing design files: the schema and the validated design (plain data).
+
+A design is one TOML file in ``fem_models/`` (or anywhere, given by path). Every setting is
+declared once below with its type, default and description (SHARPy-style); unknown keys,
+wrong types and non-physical values raise :class:`~orni_exudyn.errors.DesignError` naming the
+field. The code reads nothing else to build a wing. Loading by name or path, and FE exports,
+are in ``design.py``.
+
+Coordinates are in the *wing reference frame* (AXES.md): x_W forward (along the flapping
+axis), y_W spanwise outward (for a ``symmetric`` planform: to the left), z_W normal, units m.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import DesignError
+
+REQUIRED = object()
+
+PLANFORM_FAMILIES = ("quarter_ellipse", "rectangle", "triangle")
+SECTION_SHAPES = ("rod", "strip")
+
+
+def _positive(v):
+    return v > 0 and math.isfinite(v)
+
+
+def _nonneg(v):
+    return v >= 0 and math.isfinite(v)
+
+
+def _poisson(v):
+    return -1.0 < v < 0.5
+
+
+#: largest mesh a design may ask for (nodes; a dense Craig-Bampton of 6 DOF per node)
+MAX_MESH_NODES = 50_000
+
+# key: (type, default, check or None, description)
+SCHEMA: dict[str, dict[str, tuple]] = {
+    "design": {
+        "name": (str, REQUIRED, None, "design name used in outputs and caches"),
+        "description": (str, "", None, "free text"),
+        "role": (str, "wing", lambda v: v in ("main_wing", "tail_wing", "wing"),
+                 "main_wing | tail_wing | wing (informative)"),
+        "notes": (list, [], None, "list of strings: documented modelling choices"),
+    },
+    "planform": {
+        "family": (str, REQUIRED, lambda v: v in PLANFORM_FAMILIES,
+                   "quarter_ellipse | rectangle | triangle"),
+        "span": (float, REQUIRED, _positive,
+                 "root-to-tip length (m); for a symmetric planform the full tip-to-tip span"),
+        "root_chord": (float, REQUIRED, _positive, "chord at the root / centreline (m)"),
+        "symmetric": (bool, False, None,
+                      "true: planform mirrored about y=0 (tail wing); false: y from 0 to span"),
+        "straight_edge": (str, "leading", lambda v: v in ("leading", "trailing"),
+                          "which edge is straight (x = 0 line for 'leading', x = -root_chord "
+                          "for 'trailing')"),
+    },
+    "skin": {
+        "material": (str, REQUIRED, None, "material name"),
+        "thickness": (float, REQUIRED, _positive, "skin thickness (m)"),
+        "nonstructural_mass": (float, 0.0, _nonneg,
+                               "areal mass without stiffness (kg/m^2): seams, glue, film"),
+        "drill_factor": (float, 1e-3, _positive, "drilling-stabilisation factor of the shell"),
+    },
+    "mesh": {
+        "size": (float, REQUIRED, _positive, "target element edge length (m)"),
+    },
+    "reduction": {
+        "n_modes": (int, REQUIRED, lambda v: v > 0, "fixed-interface normal modes kept"),
+        "interfaces": (list, [], None,
+                       "interface sets clamped together as one rigid interface (default: all)"),
+    },
+    "aero": {
+        "n_strips": (int, 27, lambda v: 0 < v <= 200,
+                     "number of equal aerodynamic strips (at most 200)"),
+        "elastic_axis": (list, [], None, "stiffener names forming the elastic axis"),
+    },
+}
+
+MATERIAL_SCHEMA = {
+    "E": (float, REQUIRED, _positive, "Young's modulus (Pa)"),
+    "nu": (float, REQUIRED, _poisson, "Poisson ratio"),
+    "rho": (float, REQUIRED, _positive, "density (kg/m^3)"),
+    "note": (str, "", None, "source of the values"),
+}
+
+STIFFENER_SCHEMA = {
+    "name": (str, REQUIRED, None, "stiffener name (e.g. LE1)"),
+    "material": (str, REQUIRED, None, "material name"),
+    "section": (str, REQUIRED, lambda v: v in SECTION_SHAPES, "rod | strip"),
+    "thickness": (float, REQUIRED, _positive,
+                  "rod: diameter; strip: dimension normal to the wing (m)"),
+    "width": (float, None, _positive, "strip: in-plane width (m)"),
+    "points": (list, REQUIRED, None, "polyline [[x, y], ...] in the wing reference frame (m)"),
+    "nonstructural_mass": (float, 0.0, _nonneg,
+                           "line mass without stiffness (kg/m): sleeve, glue, fittings"),
+}
+
+INTERFACE_SCHEMA = {
+    "name": (str, REQUIRED, None, "interface name (J1, J2, J3)"),
+    "point": (list, None, None, "[x, y]: nodes within 'radius' of this point"),
+    "radius": (float, None, _positive, "selection radius around 'point' (m)"),
+    "segment": (list, None, None, "[[x, y], [x, y]]: nodes within 'tolerance' of the segment"),
+    "tolerance": (float, None, _positive, "selection distance from 'segment' (m)"),
+}
+
+CALIBRATION_SCHEMA = {
+    "field": (str, REQUIRED, None, "dotted path of the calibrated value"),
+    "target": (str, REQUIRED, None, "what it is chosen to hit"),
+    "note": (str, "", None, "how it was chosen"),
+}
+
+
+def _check_table(table: dict, schema: dict, path: str, source: str) -> dict:
+    if not isinstance(table, dict):
+        raise DesignError("must be a table", path, source)
+    out = {}
+    for key in table:
+        if key not in schema:
+            raise DesignError(f"unknown key (allowed: {', '.join(schema)})",
+                              f"{path}.{key}", source)
+    for key, (typ, default, check, _desc) in schema.items():
+        fpath = f"{path}.{key}"
+        if key not in table:
+            if default is REQUIRED:
+                raise DesignError("missing required value", fpath, source)
+            out[key] = copy.deepcopy(default)
+            continue
+        v = table[key]
+        if typ is float and isinstance(v, int) and not isinstance(v, bool):
+            v = float(v)
+        if typ is int and isinstance(v, bool) or not isinstance(v, typ):
+            raise DesignError(f"expected {typ.__name__}, got {type(v).__name__} {v!r}",
+                              fpath, source)
+        if check is not None and not check(v):
+            raise DesignError(f"non-physical or not allowed value {v!r}", fpath, source)
+        out[key] = v
+    return out
+
+
+def _point2(v, fpath, source):
+    if (not isinstance(v, list) or len(v) != 2
+            or not all(isinstance(c, (int, float)) and not isinstance(c, bool)
+                       and math.isfinite(c) for c in v)):
+        raise DesignError(f"expected [x, y] of two finite numbers, got {v!r}", fpath, source)
+    return [float(v[0]), float(v[1])]
+
+
+@dataclass
+class Design:
+    """A validated wing design (plain data; see SCHEMA for the meaning of every value)."""
+
+    source: str
+    design: dict
+    planform: dict
+    materials: dict[str, dict]
+    skin: dict
+    stiffeners: list[dict]
+    interfaces: list[dict]
+    mesh: dict
+    reduction: dict
+    aero: dict
+    calibrations: list[dict] = field(default_factory=list)
+    # an FE export (fem/exchange.py): its [fe] table, the sets and the files' sha256; the
+    # structure comes from those files, not from materials/skin/stiffeners/mesh
+    fe: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.design["name"]
+
+    def to_dict(self) -> dict:
+        d = {k: copy.deepcopy(getattr(self, k)) for k in (
+            "design", "planform", "materials", "skin", "stiffeners", "interfaces", "mesh",
+            "reduction", "aero", "calibrations")}
+        if self.fe:   # only then: the built-in designs' content hashes stay as they were
+            d["fe"] = copy.deepcopy(self.fe)
+        return d
+
+    def content_hash(self) -> str:
+        """sha256 of the canonical JSON of the validated content (not of the file text)."""
+        blob = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def with_overrides(self, **sections) -> "Design":
+        """A copy with some section values replaced, e.g. ``reduction={'n_modes': 10}``."""
+        if self.fe:   # an FE export: only the design/planform/reduction/aero tables
+            out = copy.copy(self)
+            for sec, vals in sections.items():
+                if sec not in ("design", "planform", "reduction", "aero"):
+                    raise DesignError("an FE export's structure is fixed by its files", sec,
+                                      self.source)
+                setattr(out, sec, {**getattr(self, sec), **vals})
+            return out
+        d = self.to_dict()
+        for sec, vals in sections.items():
+            d[sec].update(vals)
+        return validate(_to_raw(d), self.source)
+
+
+def _to_raw(d: dict) -> dict:
+    raw = {k: d[k] for k in ("design", "planform", "skin", "mesh", "reduction", "aero")}
+    raw["materials"] = d["materials"]
+    raw["stiffeners"] = [{k: v for k, v in s.items() if v is not None} for s in d["stiffeners"]]
+    raw["interfaces"] = [{k: v for k, v in s.items() if v is not None} for s in d["interfaces"]]
+    raw["calibrations"] = d["calibrations"]
+    return raw
+
+
+TOP_KEYS = ("design", "planform", "materials", "skin", "stiffeners", "interfaces", "mesh",
+            "reduction", "aero", "calibrations")
+
+
+def validate(raw: dict, source: str = "<design>") -> Design:
+    """Validate a raw (parsed TOML) design; raise DesignError naming the field."""
+    for key in raw:
+        if key not in TOP_KEYS:
+            raise DesignError(f"unknown section (allowed: {', '.join(TOP_KEYS)})", key, source)
+    for key in ("design", "planform", "materials", "skin", "mesh", "reduction", "interfaces"):
+        if key not in raw:
+            raise DesignError("missing required section", key, source)
+    sec = {name: _check_table(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
+
+    materials = {}
+    if not isinstance(raw["materials"], dict) or not raw["materials"]:
+        raise DesignError("needs at least one material table", "materials", source)
+    for mname, mt in raw["materials"].items():
+        materials[mname] = _check_table(mt, MATERIAL_SCHEMA, f"materials.{mname}", source)
+
+    def _material(name, fpath):
+        if name not in materials:
+            raise DesignError(f"unknown material {name!r} (defined: {', '.join(materials)})",
+                              fpath, source)
+
+    _material(sec["skin"]["material"], "skin.material")
+
+    stiffeners = []
+    raw_st = raw.get("stiffeners", [])
+    if not isinstance(raw_st, list):
+        raise DesignError("must be an array of tables [[stiffeners]]", "stiffeners", source)
+    names = set()
+    for i, st in enumerate(raw_st):
+        p = f"stiffeners[{i}]"
+        s = _check_table(st, STIFFENER_SCHEMA, p, source)
+        p = f"stiffeners.{s['name']}"
+        if s["name"] in names:
+            raise DesignError("duplicate stiffener name", p + ".name", source)
+        names.add(s["name"])
+        _material(s["material"], p + ".material")
+        if s["section"] == "strip" and s["width"] is None:
+            raise DesignError("a strip section needs 'width'", p + ".width", source)
+        if s["section"] == "rod" and s["width"] is not None:
+            raise DesignError("a rod section takes no 'width' (thickness = diameter)",
+                              p + ".width", source)
+        if len(s["points"]) < 2:
+            raise DesignError("a polyline needs at least two points", p + ".points", source)
+        s["points"] = [_point2(q, f"{p}.points[{j}]", source) for j, q in enumerate(s["points"])]
+        stiffeners.append(s)
+
+    interfaces = []
+    if not isinstance(raw["interfaces"], list) or not raw["interfaces"]:
+        raise DesignError("needs at least one [[interfaces]] table", "interfaces", source)
+    inames = set()
+    for i, it in enumerate(raw["interfaces"]):
+        s = _check_table(it, INTERFACE_SCHEMA, f"interfaces[{i}]", source)
+        p = f"interfaces.{s['name']}"
+        if s["name"] in inames:
+            raise DesignError("duplicate interface name", p + ".name", source)
+        inames.add(s["name"])
+        if (s["point"] is None) == (s["segment"] is None):
+            raise DesignError("give exactly one of 'point' (+ radius) or 'segment' (+ tolerance)",
+                              p, source)
+        if s["point"] is not None:
+            s["point"] = _point2(s["point"], p + ".point", source)
+            if s["radius"] is None:
+                raise DesignError("'point' needs 'radius'", p + ".radius", source)
+        else:
+            seg = s["segment"]
+            if not isinstance(seg, list) or len(seg) != 2:
+                raise DesignError("expected [[x, y], [x, y]]", p + ".segment", source)
+            s["segment"] = [_point2(q, f"{p}.segment[{j}]", source) for j, q in enumerate(seg)]
+            if s["tolerance"] is None:
+                raise DesignError("'segment' needs 'tolerance'", p + ".tolerance", source)
+        interfaces.append(s)
+
+    red = sec["reduction"]
+    if not red["interfaces"]:
+        red["interfaces"] = [s["name"] for s in interfaces]
+    for n in red["interfaces"]:
+        if n not in inames:
+            raise DesignError(f"unknown interface {n!r} (defined: {', '.join(sorted(inames))})",
+                              "reduction.interfaces", source)
+    for n in sec["aero"]["elastic_axis"]:
+        if n not in names:
+            raise DesignError(f"unknown stiffener {n!r}", "aero.elastic_axis", source)
+
+    calibrations = []
+    for i, c in enumerate(raw.get("calibrations", [])):
+        c = _check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", source)
+        calibrations.append(c)
+
+    d = Design(source=source, design=sec["design"], planform=sec["planform"],
+               materials=materials, skin=sec["skin"], stiffeners=stiffeners,
+               interfaces=interfaces, mesh=sec["mesh"], reduction=red, aero=sec["aero"],
+               calibrations=calibrations)
+    # geometric checks need the planform
+    from .fem.planform import Planform  # local import: planform imports nothing from here
+
+    pf = Planform.from_design(d)
+    if not d.design["name"].strip():
+        raise DesignError("must not be empty", "design.name", source)
+    # node count of the mesh before building it: about one node per sqrt(3)/2 size^2 of area
+    n_est = pf.area() / (0.866 * d.mesh["size"] ** 2)
+    if n_est > MAX_MESH_NODES:
+        raise DesignError(f"a {d.mesh['size']:g} m mesh of this {pf.area():.3g} m^2 planform "
+                          f"has about {n_est:.2g} nodes (at most {MAX_MESH_NODES}; the "
+                          "default wing: 958)", "mesh.size", source)
+    for s in stiffeners:
+        pts = np.asarray(s["points"], float)
+        if float(np.hypot(*np.diff(pts, axis=0).T).sum()) <= 1e-9:
+            raise DesignError("the stiffener has zero length", f"stiffeners.{s['name']}.points",
+                              source)
+    for s in stiffeners:
+        for j, (x, y) in enumerate(s["points"]):
+            if not pf.contains(x, y, tol=1e-6):
+                raise DesignError(f"point ({x:g}, {y:g}) lies outside the planform",
+                                  f"stiffeners.{s['name']}.points[{j}]", source)
+    for it in interfaces:
+        pts = [it["point"]] if it["point"] is not None else it["segment"]
+        for x, y in pts:
+            if not pf.contains(x, y, tol=max(it["radius"] or 0, it["tolerance"] or 0)):
+                raise DesignError(f"({x:g}, {y:g}) lies outside the planform",
+                                  f"interfaces.{it['name']}", source)
+    for c in calibrations:
+        _resolve_field(d, c["field"], source)
+    return d
+
+
+def _resolve_field(d: Design, dotted: str, source: str):
+    """Return the value at a dotted path like 'skin.nonstructural_mass' or
+    'stiffeners.STIF1.width'; raise DesignError if it does not exist."""
+    parts = dotted.split(".")
+    obj: Any = d.to_dict()
+    try:
+        for p in parts:
+            if isinstance(obj, list):
+                obj = next(s for s in obj if s.get("name") == p)
+            else:
+                obj = obj[p]
+    except (KeyError, StopIteration, TypeError):
+        raise DesignError(f"calibrated field {dotted!r} does not exist", "calibrations.field",
+                          source) from None
+    return obj
+
+

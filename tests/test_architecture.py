@@ -1,0 +1,173 @@
+"""The package's import structure (issue #14): every import, those inside functions
+included, follows the layers; no circle; Exudyn only on the Exudyn side; kernels free of it.
+
+Layers, lowest first (a module imports only modules of its own or a lower layer):
+
+0. kernels: version, errors, settings tables, designs and their schema, FE, reduction, the
+   aerodynamic kernels, kinematics, rotations, elastic axis, analysis and the shooting kernel;
+1. results as plain data (``results``: FlightResult, files) and the vehicle file;
+2. the Exudyn side: bridge, wing model (FE -> CB -> Exudyn interface data, cache), flight
+   model, coupling shell, recording, tunnel, orbit, disturbance;
+3. trim; 4. sweep; 5. figures (``plots``: data in, files out); 6. the CLI.
+The package ``__init__`` (the public facade) is not a layer.
+"""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PKG = Path(__file__).resolve().parents[1] / "orni_exudyn"
+
+LAYERS = {
+    0: ["_version", "versions", "errors", "design_schema", "design", "fem", "reduction", "aero",
+        "kinematics", "rotations", "elastic_axis", "analysis", "shooting", "vehicle"],
+    1: ["results", "vehicle_file"],
+    2: ["bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
+        "disturbance"],
+    3: ["trim", "trim_shooting"],
+    4: ["sweep"],
+    5: ["plots"],
+    6: ["cli"],
+}
+EXUDYN_SIDE = {"bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
+               "disturbance"}
+# optional dependencies whose import may stay inside a function
+OPTIONAL = {"numba", "matplotlib", "mpl_toolkits", "PIL"}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for p in PKG.rglob("*.py"):
+        if "__pycache__" in p.parts:
+            continue
+        parts = p.relative_to(PKG).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = p
+    return out
+
+
+def _layer(mod: str) -> int | None:
+    top = mod.split(".")[0]
+    for k, names in LAYERS.items():
+        if top in names:
+            return k
+    return None
+
+
+def _imports(mod: str, path: Path, mods: dict):
+    """(target module inside the package or None, external top-level name, line) of every
+    import statement, anywhere in the file."""
+    is_pkg = path.name == "__init__.py"
+    base = mod.split(".") if is_pkg else mod.split(".")[:-1]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                name = a.name
+                if name.startswith("orni_exudyn"):
+                    yield name[len("orni_exudyn."):] or "", None, node.lineno
+                else:
+                    yield None, name.split(".")[0], node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level == 0:
+                if (node.module or "").startswith("orni_exudyn"):
+                    tgt = node.module[len("orni_exudyn."):]
+                else:
+                    yield None, (node.module or "").split(".")[0], node.lineno
+                    continue
+            else:
+                b = base[:len(base) - (node.level - 1)] if node.level > 1 else base
+                tgt = ".".join(b + ([node.module] if node.module else []))
+            for a in node.names:
+                cand = f"{tgt}.{a.name}" if tgt else a.name
+                yield (cand if cand in mods else tgt), None, node.lineno
+
+
+def _graph():
+    mods = _modules()
+    edges, external = {}, {}
+    for m, p in mods.items():
+        es, ex = set(), []
+        for tgt, ext, line in _imports(m, p, mods):
+            if tgt is not None and tgt in mods and tgt != m:
+                es.add(tgt)
+            elif ext:
+                ex.append((ext, line))
+        edges[m], external[m] = es, ex
+    return mods, edges, external
+
+
+def test_every_module_has_a_layer():
+    mods, _, _ = _graph()
+    missing = [m for m in mods if m and _layer(m) is None]
+    assert not missing, f"modules without a layer in LAYERS: {missing}"
+
+
+def test_no_import_circle():
+    mods, edges, _ = _graph()
+    edges = {m: {t for t in es if t} for m, es in edges.items() if m}
+    state, stack, cycles = {}, [], []
+
+    def visit(v):
+        state[v] = 1
+        stack.append(v)
+        for w in sorted(edges[v]):
+            if state.get(w) == 1:
+                cycles.append(stack[stack.index(w):] + [w])
+            elif w not in state:
+                visit(w)
+        stack.pop()
+        state[v] = 2
+
+    for v in sorted(edges):
+        if v not in state:
+            visit(v)
+    assert not cycles, "import circles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def test_imports_follow_the_layers():
+    mods, edges, _ = _graph()
+    bad = []
+    for m, es in edges.items():
+        if not m:
+            continue
+        for t in es:
+            if t and _layer(t) > _layer(m):
+                bad.append(f"{m} (layer {_layer(m)}) imports {t} (layer {_layer(t)})")
+    assert not bad, "\n".join(sorted(bad))
+
+
+def test_exudyn_only_on_the_exudyn_side():
+    mods, _, external = _graph()
+    bad = [f"{m}:{line}" for m, ex in external.items() for name, line in ex
+           if name == "exudyn" and m.split(".")[0] not in EXUDYN_SIDE]
+    assert not bad, f"Exudyn imported outside the Exudyn side: {bad}"
+
+
+def test_only_optional_dependencies_are_imported_inside_functions():
+    """Package-internal imports may stay inside functions (they are checked above);
+    external ones only for optional dependencies, or the standard library and core numerical
+    stack when they are cheap to defer."""
+    core = {"numpy", "scipy", "exudyn"}
+    bad = []
+    for m, p in _modules().items():
+        tree = ast.parse(p.read_text())
+        for fn in ast.walk(tree):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, (ast.Import, ast.ImportFrom)) and not getattr(node, "level", 0):
+                    names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                             else [node.module or ""])
+                    for n in names:
+                        top = n.split(".")[0]
+                        if top in OPTIONAL or top == "orni_exudyn":
+                            continue
+                        if top in core and m.split(".")[0] in EXUDYN_SIDE | {"fem", "aero"}:
+                            continue
+                        import sys
+
+                        if top in sys.stdlib_module_names or top in core:
+                            continue
+                        bad.append(f"{m}:{node.lineno} imports {n} inside a function")
+    assert not bad, "\n".join(bad)
