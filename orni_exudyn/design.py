@@ -6,13 +6,12 @@ re-exported here (``from orni_exudyn.design import Design, SCHEMA, validate``).
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from .design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA,  # noqa: F401
                             MAX_MESH_NODES, PLANFORM_FAMILIES, REQUIRED, SCHEMA,
                             SECTION_SHAPES, STIFFENER_SCHEMA, TOP_KEYS, Design, _check_table,
-                            _resolve_field, _to_raw, validate)
+                            _resolve_field, _to_raw, read_toml, validate)
 from .errors import DesignError
 
 __all__ = ["CALIBRATION_SCHEMA", "INTERFACE_SCHEMA", "MATERIAL_SCHEMA", "MAX_MESH_NODES",
@@ -64,12 +63,4 @@ def load_design(name_or_path: str | Path) -> Design:
         p = cand
     if not p.exists():
         raise DesignError(f"file not found: {p}", "design")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise DesignError(f"cannot read {p}: {e}", "design") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise DesignError(f"malformed TOML: {e}", None, str(p)) from None
-    return validate(raw, str(p))
+    return validate(read_toml(p), str(p))

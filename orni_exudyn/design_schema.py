@@ -15,6 +15,7 @@ import copy
 import hashlib
 import json
 import math
+import tomllib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -118,6 +119,19 @@ CALIBRATION_SCHEMA = {
     "target": (str, REQUIRED, None, "what it is chosen to hit"),
     "note": (str, "", None, "how it was chosen"),
 }
+
+
+def read_toml(path, source: str | None = None, field: str | None = "design") -> dict:
+    """A TOML file as a dict; DesignError (naming ``field`` / ``source``) when it cannot be
+    read or parsed."""
+    try:
+        text = open(path, encoding="utf-8").read()
+    except (OSError, UnicodeDecodeError) as e:
+        raise DesignError(f"cannot read {path}: {e}", field, source) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise DesignError(f"malformed TOML: {e}", None, source or str(path)) from None
 
 
 def _check_table(table: dict, schema: dict, path: str, source: str) -> dict:

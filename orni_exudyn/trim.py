@@ -372,6 +372,14 @@ def default_initial_tail(frequency_hz: float) -> float:
     return float(np.clip(16.5 + 1.3 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
+def speed_pitch_statistics(res, n: int) -> dict:
+    """Trim-object keys of the last ``n`` cycles: mean and p2p forward speed, mean, rms and
+    p2p pitch."""
+    v, p = res.stats("vx_mps", n), res.stats("pitch_deg", n)
+    return {"mean_speed_mps": v["mean"], "p2p_speed_mps": v["p2p"], "mean_pitch_deg": p["mean"],
+            "rms_pitch_deg": p["rms"], "p2p_pitch_deg": p["p2p"]}
+
+
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     """The trim object (``--json``): issue keys first, then residuals, search log, versions."""
     from .versions import versions
@@ -387,14 +395,7 @@ def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     out["converged"] = bool(oc["converged"])
     out["reason"] = oc["reason"]
     out["tail_angle_deg"] = float(search.tail_deg)
-    for name, key in (("vx_mps", "speed_mps"), ("pitch_deg", "pitch_deg")):
-        s = res.stats(name, n)
-        out[f"mean_{key}"] = s["mean"]
-        if key == "pitch_deg":
-            out["rms_pitch_deg"] = s["rms"]
-            out["p2p_pitch_deg"] = s["p2p"]
-        else:
-            out["p2p_speed_mps"] = s["p2p"]
+    out.update(speed_pitch_statistics(res, n))
     tw = res.t[w]
     z = res["z_m"][w]
     out["mean_climb_rate_mps"] = float((z[-1] - z[0]) / (tw[-1] - tw[0])) if len(tw) > 1 else 0.0

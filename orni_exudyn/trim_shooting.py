@@ -49,6 +49,7 @@ from .errors import InputError
 from .orbit import OrbitState, PeriodMap
 from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
                        time_to_decay)
+from .trim import speed_pitch_statistics
 from .vehicle import check_settings
 
 #: name: (default, check, unit, description) -- declared once, as TRIM_SETTINGS
@@ -406,14 +407,7 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
     res = fl.get("result")
     n = o["window_cycles"]
     if res is not None:
-        for name, key in (("vx_mps", "speed_mps"), ("pitch_deg", "pitch_deg")):
-            s = res.stats(name, n)
-            out[f"mean_{key}"] = s["mean"]
-            if key == "pitch_deg":
-                out["rms_pitch_deg"] = s["rms"]
-                out["p2p_pitch_deg"] = s["p2p"]
-            else:
-                out["p2p_speed_mps"] = s["p2p"]
+        out.update(speed_pitch_statistics(res, n))
         z = res["z_m"]
         out["mean_climb_rate_mps"] = float((z[-1] - z[0]) / (res.t[-1] - res.t[0]))
         out["p2p_tail_tip_m"] = res.stats("tail_tip_dz_m", n)["p2p"]

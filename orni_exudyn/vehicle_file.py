@@ -28,7 +28,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -177,13 +176,9 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
     if key in _CACHE:
         return copy.deepcopy(_CACHE[key])
     src = key[0]   # the absolute path: results record where the vehicle came from
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as e:
-        raise DesignError(f"cannot read: {e}", None, src) from None
-    except tomllib.TOMLDecodeError as e:
-        raise DesignError(f"malformed TOML: {e}", None, src) from None
-    v = validate_vehicle(raw, src, p.parent)
+    from .design_schema import read_toml
+
+    v = validate_vehicle(read_toml(p, src, None), src, p.parent)
     _CACHE[key] = copy.deepcopy(v)
     return v
 

@@ -82,6 +82,17 @@ __all__ = ["section_properties", "beam_local_frame", "beam_matrices", "beam_loca
 
 
 # --------------------------------------------------------------------------- sections
+def _positive_length(value, name: str) -> float:
+    """``value`` as a positive finite float, or ValueError naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return v
+
+
 def section_properties(shape: str, thickness: float, width: float | None = None) -> dict:
     """Cross-section properties of a solid rod or a solid rectangular strip.
 
@@ -101,12 +112,7 @@ def section_properties(shape: str, thickness: float, width: float | None = None)
     if not isinstance(shape, str):
         raise ValueError(f"section shape must be a string ('rod' or 'strip'), got {shape!r}")
     key = shape.strip().lower()
-    try:
-        t = float(thickness)
-    except (TypeError, ValueError):
-        raise ValueError(f"thickness must be a number, got {thickness!r}") from None
-    if not np.isfinite(t) or t <= 0.0:
-        raise ValueError(f"thickness must be a positive finite number, got {thickness!r}")
+    t = _positive_length(thickness, "thickness")
 
     if key == "rod":
         d = t
@@ -117,12 +123,7 @@ def section_properties(shape: str, thickness: float, width: float | None = None)
     if key == "strip":
         if width is None:
             raise ValueError("section shape 'strip' requires a width (dimension along local y)")
-        try:
-            w = float(width)
-        except (TypeError, ValueError):
-            raise ValueError(f"width must be a number, got {width!r}") from None
-        if not np.isfinite(w) or w <= 0.0:
-            raise ValueError(f"width must be a positive finite number, got {width!r}")
+        w = _positive_length(width, "width")
         A = w * t
         Iy = w * t**3 / 12.0
         Iz = t * w**3 / 12.0

@@ -36,7 +36,6 @@ naming the manifest field.
 """
 from __future__ import annotations
 
-import copy
 import hashlib
 import tomllib
 from pathlib import Path
@@ -44,6 +43,8 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
+from ..design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _check_table,
+                             read_toml)
 from ..errors import DesignError
 
 MANIFEST = "wing.toml"
@@ -53,7 +54,6 @@ _DOF_ALIASES = {**{str(i + 1): i for i in range(6)},
                 **{k: i for i, k in enumerate(("T1", "T2", "T3", "R1", "R2", "R3"))},
                 **{k: i for i, k in enumerate(DOF_LABELS)}}
 SYMMETRY_TOLERANCE = 1e-9   # max |A - A^T| / max |A| accepted as symmetric (file rounding)
-_REQ = object()
 
 
 def _dof_order_ok(v) -> bool:
@@ -65,10 +65,10 @@ def _dof_order_ok(v) -> bool:
 FE_SCHEMA = {
     "format": (str, "matrix-market", lambda v: v == "matrix-market",
                "file format of the matrices (matrix-market)"),
-    "stiffness": (str, _REQ, None, "stiffness matrix file (.mtx, N/m, N, N m), unconstrained"),
-    "mass": (str, _REQ, None, "mass matrix file (.mtx, kg, kg m, kg m^2), consistent or lumped"),
-    "nodes": (str, _REQ, None, "node table: CSV id, x, y, z (m, wing reference frame W)"),
-    "shells": (str, _REQ, None, "skin triangles: CSV n1, n2, n3 (node ids, counter-clockwise "
+    "stiffness": (str, REQUIRED, None, "stiffness matrix file (.mtx, N/m, N, N m), unconstrained"),
+    "mass": (str, REQUIRED, None, "mass matrix file (.mtx, kg, kg m, kg m^2), consistent or lumped"),
+    "nodes": (str, REQUIRED, None, "node table: CSV id, x, y, z (m, wing reference frame W)"),
+    "shells": (str, REQUIRED, None, "skin triangles: CSV n1, n2, n3 (node ids, counter-clockwise "
                "about +z_W)"),
     "beams": (str, "", None, "beam elements: CSV n1, n2, part (optional)"),
     "dof_order": (list, list(DOF_LABELS), _dof_order_ok,
@@ -177,19 +177,12 @@ def load_fe_export(path):
     Reads and checks the node table, elements, sets and DOF map (cheap); the matrices are
     checked when the FE model is built (:func:`build_imported_fe_model`), but their content
     hashes enter the design's content hash here."""
-    from ..design_schema import SCHEMA, Design, _check_table
-
     p = Path(path)
     manifest = p / MANIFEST if p.is_dir() else p
     src = str(manifest)
     if not manifest.is_file():
         raise DesignError(f"no {MANIFEST} manifest in {p}", "design", None)
-    try:
-        raw = tomllib.loads(manifest.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as e:
-        raise DesignError(f"cannot read: {e}", None, src) from None
-    except tomllib.TOMLDecodeError as e:
-        raise DesignError(f"malformed TOML: {e}", None, src) from None
+    raw = read_toml(manifest, src, None)
     for key in raw:
         if key not in _MANIFEST_KEYS:
             raise DesignError(f"unknown section (allowed: {', '.join(_MANIFEST_KEYS)})", key, src)
@@ -250,8 +243,6 @@ def load_fe_export(path):
     if "dof_map" in files:
         eq = _read_dof_map(files["dof_map"], index, src)
     calibrations = []
-    from ..design_schema import CALIBRATION_SCHEMA
-
     for i, c in enumerate(raw.get("calibrations", [])):
         calibrations.append(_check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", src))
     # stiffener polylines of the beam parts (nodes by y): plots and the EA diagnostics
@@ -273,27 +264,7 @@ def load_fe_export(path):
 
 
 def _check_fe_table(table, src) -> dict:
-    if not isinstance(table, dict):
-        raise DesignError("must be a table", "fe", src)
-    for k in table:
-        if k not in FE_SCHEMA:
-            raise DesignError(f"unknown key (allowed: {', '.join(FE_SCHEMA)})", f"fe.{k}", src)
-    out = {}
-    for k, (typ, default, check, desc) in FE_SCHEMA.items():
-        if k not in table:
-            if default is _REQ:
-                raise DesignError(f"missing required value ({desc})", f"fe.{k}", src)
-            out[k] = copy.deepcopy(default)
-            continue
-        v = table[k]
-        if typ is float and isinstance(v, int) and not isinstance(v, bool):
-            v = float(v)
-        if not isinstance(v, typ) or isinstance(v, bool):
-            raise DesignError(f"expected {typ.__name__}, got {type(v).__name__} {v!r}",
-                              f"fe.{k}", src)
-        if check is not None and not check(v):
-            raise DesignError(f"not allowed: {v!r} ({desc})", f"fe.{k}", src)
-        out[k] = v
+    out = _check_table(table, FE_SCHEMA, "fe", src)
     out["dof_order"] = [DOF_LABELS[_DOF_ALIASES[str(x).upper()]] for x in out["dof_order"]]
     return out
 
