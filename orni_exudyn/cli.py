@@ -420,7 +420,7 @@ def _vehicle(args) -> int:
             continue
         print(f"  [{sec}]")
         for k, v in table.items():
-            unit = VEHICLE_FILE_SCHEMA[f"{sec}.{k}"][2]
+            unit = VEHICLE_FILE_SCHEMA[f"{sec}.{k}"][0].unit
             print(f"    {k:22s} {json.dumps(v):>24s}  {'' if unit == '-' else unit}")
     return 0
 

@@ -35,29 +35,30 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .settings import S
 from .vehicle import check_settings, pitch_from_rotation
 
-#: name: (default, check, unit, description) -- declared once (SHARPy style)
+#: name: Setting (settings.py) -- declared once (SHARPy style)
 TRIM_SETTINGS = {
-    "window_cycles": (10, lambda v: v >= 2 and v == int(v), "cycles",
-                      "cycles per window for the means (paper: 10)"),
-    "climb_tol_mps": (0.01, lambda v: v > 0, "m/s",
-                      "level-flight tolerance on |mean climb rate| and on its window change"),
-    "speed_tol_mps": (0.02, lambda v: v > 0, "m/s", "Eq. 15: change of mean speed between "
-                      "consecutive windows"),
-    "pitch_tol_deg": (0.2, lambda v: v > 0, "deg", "Eq. 15: change of mean pitch between "
-                      "consecutive windows"),
-    "pitch_bound_deg": (45.0, lambda v: v > 0, "deg", "Eq. 16: C2 bound on |pitch - mean pitch|"),
-    "search_tol_mps": (0.03, lambda v: v > 0, "m/s", "freeze delta_e when the averaged "
-                       "climb-rate residual is below this"),
-    "settle_time_s": (1.5, lambda v: v >= 0, "s", "wait after each delta_e change"),
-    "eval_time_s": (2.5, lambda v: v > 0, "s", "averaging time of the climb-rate residual"),
-    "max_time_s": (60.0, lambda v: v > 0, "s", "simulated time limit of one trim search"),
-    "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
-    "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
-    "max_step_deg": (8.0, lambda v: v > 0, "deg", "largest delta_e change per secant step"),
-    "slope_guess_mps_per_deg": (-0.05, lambda v: v != 0, "m/s/deg", "d(climb rate)/d(delta_e) "
-                                "for the first step (the secant learns the true slope)"),
+    "window_cycles": S(10, "cycles", "cycles per window for the means (paper: 10)", lo=2),
+    "climb_tol_mps": S(0.01, "m/s", "level-flight tolerance on |mean climb rate| and on its "
+                       "window change", lo=0, lo_open=True),
+    "speed_tol_mps": S(0.02, "m/s", "Eq. 15: change of mean speed between consecutive windows",
+                       lo=0, lo_open=True),
+    "pitch_tol_deg": S(0.2, "deg", "Eq. 15: change of mean pitch between consecutive windows",
+                       lo=0, lo_open=True),
+    "pitch_bound_deg": S(45.0, "deg", "Eq. 16: C2 bound on |pitch - mean pitch|", lo=0,
+                         lo_open=True),
+    "search_tol_mps": S(0.03, "m/s", "freeze delta_e when the averaged climb-rate residual is "
+                        "below this", lo=0, lo_open=True),
+    "settle_time_s": S(1.5, "s", "wait after each delta_e change", lo=0),
+    "eval_time_s": S(2.5, "s", "averaging time of the climb-rate residual", lo=0, lo_open=True),
+    "max_time_s": S(60.0, "s", "simulated time limit of one trim search", lo=0, lo_open=True),
+    "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
+    "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
+    "max_step_deg": S(8.0, "deg", "largest delta_e change per secant step", lo=0, lo_open=True),
+    "slope_guess_mps_per_deg": S(-0.05, "m/s/deg", "d(climb rate)/d(delta_e) for the first "
+                                 "step (the secant learns the true slope)", nonzero=True),
 }
 
 

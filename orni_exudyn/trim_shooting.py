@@ -49,39 +49,41 @@ from .errors import InputError
 from .orbit import OrbitState, PeriodMap
 from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
                        time_to_decay)
+from .settings import S
 from .trim import speed_pitch_statistics
 from .vehicle import check_settings
 
-#: name: (default, check, unit, description) -- declared once, as TRIM_SETTINGS
+#: name: Setting (settings.py) -- declared once, as TRIM_SETTINGS
+_POS = {"lo": 0, "lo_open": True}
 SHOOTING_SETTINGS = {
-    "warmup_s": (1.0, lambda v: v >= 0, "s", "flight from the hand launch before the first "
-                 "shooting iterate (cold start only): settles the elastic modes"),
-    "max_iterations": (25, lambda v: 1 <= v <= 200 and v == int(v), "1",
-                       "Newton iterations (accepted iterates) before giving up"),
-    "tol_speed_mps": (5e-3, lambda v: v > 0, "m/s", "periodicity of vx and vz over one period"),
-    "tol_pitch_rate_deg_s": (2.0, lambda v: v > 0, "deg/s", "periodicity of the pitch rate"),
-    "tol_pitch_deg": (0.05, lambda v: v > 0, "deg", "periodicity of the pitch"),
-    "tol_climb_mps": (3e-3, lambda v: v > 0, "m/s", "mean climb rate over the period"),
-    "tol_elastic": (0.05, lambda v: v > 0, "1", "periodicity of the modal coordinates and "
-                    "of the modal rates of every body (2-norm of the change / 2-norm)"),
-    "fd_speed_mps": (0.05, lambda v: v > 0, "m/s", "finite-difference step of vx and vz"),
-    "fd_pitch_rate_deg_s": (5.0, lambda v: v > 0, "deg/s", "finite-difference step of q"),
-    "fd_pitch_deg": (0.2, lambda v: v > 0, "deg", "finite-difference step of theta"),
-    "fd_tail_deg": (0.5, lambda v: v > 0, "deg", "finite-difference step of delta_e"),
-    "max_step_speed_mps": (1.5, lambda v: v > 0, "m/s", "largest Newton step of vx, vz"),
-    "max_step_pitch_rate_deg_s": (60.0, lambda v: v > 0, "deg/s", "largest Newton step of q"),
-    "max_step_pitch_deg": (4.0, lambda v: v > 0, "deg", "largest Newton step of theta"),
-    "max_step_tail_deg": (4.0, lambda v: v > 0, "deg", "largest Newton step of delta_e"),
-    "tail_min_deg": (-45.0, lambda v: -45 <= v <= 45, "deg", "lowest delta_e tried"),
-    "tail_max_deg": (45.0, lambda v: -45 <= v <= 45, "deg", "highest delta_e tried"),
-    "floquet_periods": (16, lambda v: 2 <= v <= 60 and v == int(v), "periods",
-                        "length of the perturbed flights for the monodromy"),
-    "floquet_skip_periods": (2, lambda v: 0 <= v <= 20 and v == int(v), "periods",
-                             "periods skipped before the monodromy fit (elastic settling)"),
-    "floquet_scale": (2.0, lambda v: v > 0, "1", "perturbations of the Floquet flights in "
-                      "units of the finite-difference steps (above the flights' noise floor)"),
-    "window_cycles": (10, lambda v: v >= 1 and v == int(v), "cycles",
-                      "periods flown on the orbit for the cycle statistics (paper: 10)"),
+    "warmup_s": S(1.0, "s", "flight from the hand launch before the first shooting iterate "
+                  "(cold start only): settles the elastic modes", lo=0),
+    "max_iterations": S(25, "1", "Newton iterations (accepted iterates) before giving up",
+                        lo=1, hi=200),
+    "tol_speed_mps": S(5e-3, "m/s", "periodicity of vx and vz over one period", **_POS),
+    "tol_pitch_rate_deg_s": S(2.0, "deg/s", "periodicity of the pitch rate", **_POS),
+    "tol_pitch_deg": S(0.05, "deg", "periodicity of the pitch", **_POS),
+    "tol_climb_mps": S(3e-3, "m/s", "mean climb rate over the period", **_POS),
+    "tol_elastic": S(0.05, "1", "periodicity of the modal coordinates and of the modal rates "
+                     "of every body (2-norm of the change / 2-norm)", **_POS),
+    "fd_speed_mps": S(0.05, "m/s", "finite-difference step of vx and vz", **_POS),
+    "fd_pitch_rate_deg_s": S(5.0, "deg/s", "finite-difference step of q", **_POS),
+    "fd_pitch_deg": S(0.2, "deg", "finite-difference step of theta", **_POS),
+    "fd_tail_deg": S(0.5, "deg", "finite-difference step of delta_e", **_POS),
+    "max_step_speed_mps": S(1.5, "m/s", "largest Newton step of vx, vz", **_POS),
+    "max_step_pitch_rate_deg_s": S(60.0, "deg/s", "largest Newton step of q", **_POS),
+    "max_step_pitch_deg": S(4.0, "deg", "largest Newton step of theta", **_POS),
+    "max_step_tail_deg": S(4.0, "deg", "largest Newton step of delta_e", **_POS),
+    "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
+    "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
+    "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy",
+                         lo=2, hi=60),
+    "floquet_skip_periods": S(2, "periods", "periods skipped before the monodromy fit "
+                              "(elastic settling)", lo=0, hi=20),
+    "floquet_scale": S(2.0, "1", "perturbations of the Floquet flights in units of the "
+                       "finite-difference steps (above the flights' noise floor)", **_POS),
+    "window_cycles": S(10, "cycles", "periods flown on the orbit for the cycle statistics "
+                       "(paper: 10)", lo=1),
 }
 
 SHOOTING_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}

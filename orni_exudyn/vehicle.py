@@ -1,8 +1,8 @@
 """Vehicle parameters (paper Sec. II.B, Fig. 3, Table 2) and the hand launch (Sec. III.A).
 
-Every parameter is declared once in :data:`VEHICLE_SETTINGS` / :data:`LAUNCH_SETTINGS` with
-its type, default, unit and description; :func:`check_settings` refuses non-physical values
-with one message that names the field.
+Every parameter is declared once in :data:`VEHICLE_SETTINGS` / :data:`LAUNCH_SETTINGS` as a
+``settings.Setting`` (default, unit, bounds, description); :func:`check_settings` refuses an
+out-of-range value with one message that names the field and the allowed range.
 
 Geometry assumption (Fig. 3b has no dimensions): the body frame B has its origin at the
 **vehicle** centre of gravity (all bodies, undeformed, wings at kappa_mean, tail at the
@@ -28,85 +28,55 @@ import math
 
 import numpy as np
 
-from .errors import InputError
+from .settings import S, check_table
 
 
-def _pos(v):
-    return v > 0 and math.isfinite(v)
-
-
-def _nonneg(v):
-    return v >= 0 and math.isfinite(v)
-
-
-def _finite(v):
-    return math.isfinite(v)
-
-
-def _vec3(v):
-    return len(v) == 3 and all(math.isfinite(c) for c in v)
-
-
-# name: (default, check, unit, description)
+# name: Setting (settings.py: default, unit, description, bounds)
 VEHICLE_SETTINGS = {
-    "fuselage_mass": (0.07182, _pos, "kg", "rigid fuselage mass (Table 2 body mass)"),
-    "fuselage_length": (0.22, _pos, "m", "length of the uniform box used for the inertia"),
-    "fuselage_width": (0.03, _pos, "m", "width of the box"),
-    "fuselage_height": (0.04, _pos, "m", "height of the box"),
-    "J1": ((0.050, 0.0, 0.015), _vec3, "m", "left-wing driving point relative to the vehicle "
-           "CG, body frame (the right wing's is mirrored); x calibrated: trims exist over "
-           "6.5-16 Hz inside |delta_e| < 45 deg"),
-    "J3": ((-0.160, 0.0, 0.0), _vec3, "m", "tail joint relative to the vehicle CG, body frame"),
-    "fuselage_drag_area_m2": (0.0, _nonneg, "m^2", "parasite drag area C_D S of fuselage, "
-                              "boom and fittings: drag 1/2 rho C_D S |v| v at the CG, against "
-                              "the CG velocity (0 = none, as in the paper)"),
-    "kappa_mean_deg": (10.0, lambda v: -60 <= v <= 60, "deg", "mean flapping angle (Eq. 2)"),
-    "kappa_amplitude_deg": (35.0, lambda v: 0 <= v <= 80, "deg", "flapping amplitude (Eq. 2)"),
-    "ramp_time": (0.25, _nonneg, "s", "C2 ramp of flapping amplitude and frequency"),
-    "tail_angle_deg": (0.0, lambda v: -45 <= v <= 45, "deg",
-                       "tail mean deflection delta_e, trailing edge up positive"),
-    "tail_ramp_time": (0.05, _nonneg, "s", "C2 ramp when delta_e is changed during a run"),
-    "structural_damping": (4e-4, _nonneg, "s",
-                           "stiffness-proportional modal damping beta (zeta_n = beta omega_n / 2)"),
-    "gravity": (9.81, _nonneg, "m/s^2", "gravitational acceleration (0 = no gravity)"),
+    "fuselage_mass": S(0.07182, "kg", "rigid fuselage mass (Table 2 body mass)", lo=0,
+                       lo_open=True),
+    "fuselage_length": S(0.22, "m", "length of the uniform box used for the inertia", lo=0,
+                         lo_open=True),
+    "fuselage_width": S(0.03, "m", "width of the box", lo=0, lo_open=True),
+    "fuselage_height": S(0.04, "m", "height of the box", lo=0, lo_open=True),
+    "J1": S((0.050, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
+            "CG, body frame (the right wing's is mirrored); x calibrated: trims exist over "
+            "6.5-16 Hz inside |delta_e| < 45 deg"),
+    "J3": S((-0.160, 0.0, 0.0), "m", "tail joint relative to the vehicle CG, body frame"),
+    "fuselage_drag_area_m2": S(0.0, "m^2", "parasite drag area C_D S of fuselage, boom and "
+                               "fittings: drag 1/2 rho C_D S |v| v at the CG, against the CG "
+                               "velocity (0 = none, as in the paper)", lo=0),
+    "kappa_mean_deg": S(10.0, "deg", "mean flapping angle (Eq. 2)", lo=-60, hi=60),
+    "kappa_amplitude_deg": S(35.0, "deg", "flapping amplitude (Eq. 2)", lo=0, hi=80),
+    "ramp_time": S(0.25, "s", "C2 ramp of flapping amplitude and frequency", lo=0),
+    "tail_angle_deg": S(0.0, "deg", "tail mean deflection delta_e, trailing edge up positive",
+                        lo=-45, hi=45),
+    "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
+    "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
+                            "(zeta_n = beta omega_n / 2)", lo=0),
+    "gravity": S(9.81, "m/s^2", "gravitational acceleration (0 = no gravity)", lo=0),
 }
 
 LAUNCH_SETTINGS = {
-    "launch_force": (0.5, _nonneg, "N", "hand-launch force magnitude at the CG"),
-    "launch_angle_deg": (10.0, lambda v: -90 <= v <= 90, "deg",
-                         "launch force direction above the x_G axis, in the x-z plane"),
-    "launch_time": (0.2, lambda v: 0 <= v <= 5.0, "s",
-                    "duration of the launch force (a hand launch: at most 5 s)"),
-    "launch_speed": (4.0, lambda v: 0 <= v <= 30, "m/s", "initial forward speed (all bodies)"),
-    "initial_pitch_deg": (0.0, lambda v: -60 <= v <= 60, "deg", "initial body pitch, nose up"),
-    "initial_altitude": (10.0, _finite, "m", "initial altitude of the vehicle CG"),
+    "launch_force": S(0.5, "N", "hand-launch force magnitude at the CG", lo=0),
+    "launch_angle_deg": S(10.0, "deg", "launch force direction above the x_G axis, in the x-z "
+                          "plane", lo=-90, hi=90),
+    "launch_time": S(0.2, "s", "duration of the launch force (a hand launch: at most 5 s)",
+                     lo=0, hi=5.0),
+    "launch_speed": S(4.0, "m/s", "initial forward speed (all bodies)", lo=0, hi=30),
+    "initial_pitch_deg": S(0.0, "deg", "initial body pitch, nose up", lo=-60, hi=60),
+    "initial_altitude": S(10.0, "m", "initial altitude of the vehicle CG"),
 }
 
 
 def defaults(table: dict) -> dict:
-    return {k: v[0] for k, v in table.items()}
+    return {k: v.default for k, v in table.items()}
 
 
 def check_settings(values: dict, table: dict) -> dict:
-    """Merge values over the defaults of `table`; refuse unknown or non-physical values."""
-    out = defaults(table)
-    for k, v in values.items():
-        if k not in table:
-            raise InputError(f"unknown setting (allowed: {', '.join(table)})", k)
-        default, check, unit, _ = table[k]
-        if isinstance(default, tuple):
-            try:
-                v = tuple(float(c) for c in v)
-            except (TypeError, ValueError):
-                raise InputError(f"expected 3 numbers, got {v!r}", k) from None
-        else:
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise InputError(f"expected a number, got {v!r}", k)
-            v = float(v)
-        if not check(v):
-            raise InputError(f"non-physical or out-of-range value {v!r} {unit}", k)
-        out[k] = v
-    return out
+    """Merge values over the defaults of `table`; refuse unknown or out-of-range values with
+    the allowed range (settings.check_table)."""
+    return check_table(values, table)
 
 
 def box_inertia(m: float, a: float, b: float, c: float) -> np.ndarray:

@@ -27,7 +27,6 @@ import copy
 import dataclasses
 import hashlib
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,30 +35,8 @@ from .errors import DesignError, InputError
 DEFAULT_VEHICLE_FILE = "default.vehicle.toml"
 VEHICLE_SUFFIX = ".vehicle.toml"
 
-# [mst] keys: MSTParams field -> (unit, description); rho and aspect_ratio are not vehicle keys
-MST_KEYS = {
-    "nu": ("m^2/s", "kinematic viscosity of air (friction drag Reynolds number)"),
-    "alpha0": ("rad", "zero-lift angle of the section (0: flat membrane at rest)"),
-    "eta_s": ("-", "leading-edge suction efficiency (DeLaurier 0.98)"),
-    "cmac": ("-", "section moment coefficient about the aerodynamic centre, nose up +"),
-    "alpha_stall": ("rad", "static stall angle on the leading-edge flow angle (13 deg)"),
-    "cd_cf": ("-", "post-stall cross-flow drag coefficient (Hoerner flat plate 1.98)"),
-    "friction": ("-", "turbulent: Cdf = 0.89/(log10 Re)^2.58 on both sides; none"),
-    "dynamic_stall": ("-", "MST-improved three-regime classification (paper: on)"),
-    "ds_ratio": ("-", "dynamic stall when V_res/|hdot| < ds_ratio (unverified stand-in)"),
-    "ds_factor": ("-", "in dynamic stall the attached model holds up to ds_factor*alpha_stall"),
-    "ds_suction": ("-", "keep the leading-edge suction in the dynamic-stall range"),
-    "separation": ("-", "false: always attached flow (analytic tests, linear studies)"),
-}
-# [tail_aero] keys: TailParams field -> (unit, description, check)
-TAIL_KEYS = {
-    "area": ("m^2", "tail area S (Table 2: 0.0072)", lambda v: v > 0),
-    "aspect_ratio": ("-", "tail aspect ratio (Table 2: 2)", lambda v: v > 0),
-    "chord": ("m", "mean aerodynamic chord (delta: 2/3 of the root chord)", lambda v: v > 0),
-    "oswald": ("-", "span efficiency e of the lift slope (0.8-0.85 for AR 2)",
-               lambda v: 0 < v <= 1),
-    "cd0": ("-", "profile drag coefficient (flat plate at Re ~ 3e4)", lambda v: v >= 0),
-}
+# [mst] / [tail_aero]: every declared field of MSTParams / TailParams except these
+NOT_VEHICLE_KEYS = {"mst": ("rho", "aspect_ratio"), "tail_aero": ("rho",)}
 # [section] -> VEHICLE_SETTINGS names (file key -> setting)
 _VEHICLE_SECTIONS = {
     "fuselage": {"mass": "fuselage_mass", "length": "fuselage_length",
@@ -75,30 +52,31 @@ _VEHICLE_SECTIONS = {
 
 
 def _schema() -> dict:
+    """"section.key" -> (Setting, target): target (where, name) with where one of vehicle
+    (VEHICLE_SETTINGS), air (both densities), aero_params, tail_params; None for [vehicle]."""
     from .aero.mst import MSTParams
     from .aero.tail import TailParams
+    from .settings import S, field_settings
     from .vehicle import VEHICLE_SETTINGS
 
-    s = {"vehicle.name": (str, None, "-", "vehicle name used in outputs", None),
-         "vehicle.description": (str, "", "-", "free text", None),
-         "vehicle.main_wing": (str, "main_wing", "-", "main-wing design: built-in name, "
-                               "design .toml or FE-export folder (relative to this file)", None),
-         "vehicle.tail_wing": (str, "tail_wing", "-", "tail design (as main_wing)", None)}
+    s = {"vehicle.name": (S("", "-", "vehicle name used in outputs (required)"), None),
+         "vehicle.description": (S("", "-", "free text"), None),
+         "vehicle.main_wing": (S("main_wing", "-", "main-wing design: built-in name, design "
+                                 ".toml or FE-export folder (relative to this file)"), None),
+         "vehicle.tail_wing": (S("tail_wing", "-", "tail design (as main_wing)"), None)}
     for sec, keys in _VEHICLE_SECTIONS.items():
         for k, name in keys.items():
-            default, _check, unit, desc = VEHICLE_SETTINGS[name]
-            typ = list if isinstance(default, tuple) else float
-            s[f"{sec}.{k}"] = (typ, default, unit, desc, ("vehicle", name))
-    mst = {f.name: f.default for f in dataclasses.fields(MSTParams)}
-    s["environment.air_density"] = (float, mst["rho"], "kg/m^3",
-                                    "air density of the strip theory and the tail (ISA sea level)",
-                                    ("air", "rho"))
-    for k, (unit, desc) in MST_KEYS.items():
-        d = mst[k]
-        s[f"mst.{k}"] = (type(d), d, unit, desc, ("aero_params", k))
-    tail = {f.name: f.default for f in dataclasses.fields(TailParams)}
-    for k, (unit, desc, _c) in TAIL_KEYS.items():
-        s[f"tail_aero.{k}"] = (float, tail[k], unit, desc, ("tail_params", k))
+            s[f"{sec}.{k}"] = (VEHICLE_SETTINGS[name], ("vehicle", name))
+    mst = field_settings(MSTParams)
+    r = mst["rho"]
+    s["environment.air_density"] = (dataclasses.replace(
+        r, description="air density of the strip theory and the tail (ISA sea level)"),
+        ("air", "rho"))
+    for sec, table, where in (("mst", mst, "aero_params"),
+                              ("tail_aero", field_settings(TailParams), "tail_params")):
+        for k, st in table.items():
+            if k not in NOT_VEHICLE_KEYS[sec]:
+                s[f"{sec}.{k}"] = (st, (where, k))
     return s
 
 
@@ -142,7 +120,7 @@ class Vehicle:
         """Every key of the schema with its value (``vehicle show``)."""
         out = {"vehicle": {"name": self.name, "description": self.description,
                            "main_wing": self.main_wing, "tail_wing": self.tail_wing}}
-        for key, (_t, _d, unit, _desc, target) in VEHICLE_FILE_SCHEMA.items():
+        for key, (_st, target) in VEHICLE_FILE_SCHEMA.items():
             sec, k = key.split(".")
             if target is None:
                 continue
@@ -184,10 +162,7 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
 
 
 def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
-    from .aero.mst import MSTParams
-    from .aero.tail import TailParams
     from .design import load_design
-    from .vehicle import VEHICLE_SETTINGS, check_settings
 
     sections = sorted({k.split(".")[0] for k in VEHICLE_FILE_SCHEMA})
     vals = {}
@@ -201,46 +176,29 @@ def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
             if key not in VEHICLE_FILE_SCHEMA:
                 allowed = [q.split(".")[1] for q in VEHICLE_FILE_SCHEMA if q.startswith(sec + ".")]
                 raise DesignError(f"unknown key (allowed: {', '.join(allowed)})", key, source)
-            typ, _d, unit, desc, _t = VEHICLE_FILE_SCHEMA[key]
-            if typ is float and isinstance(v, int) and not isinstance(v, bool):
-                v = float(v)
-            if isinstance(v, bool) != (typ is bool) or not isinstance(v, typ):
-                raise DesignError(f"expected {typ.__name__}, got {type(v).__name__} {v!r} "
-                                  f"({desc}, {unit})", key, source)
-            if typ is float and not math.isfinite(v):
-                raise DesignError(f"must be finite, got {v!r}", key, source)
-            vals[key] = v
-    if "vehicle.name" not in vals or not vals["vehicle.name"].strip():
+            st = VEHICLE_FILE_SCHEMA[key][0]
+            if st.kind == "float" and isinstance(v, str) or st.kind == "vec3" and not \
+                    isinstance(v, list):
+                raise DesignError(f"expected {'a number' if st.kind == 'float' else '3 numbers'}"
+                                  f", got {type(v).__name__} {v!r} ({st.description}, "
+                                  f"{st.unit})", key, source)
+            try:
+                vals[key] = st.coerce(v, key)
+            except InputError as e:
+                raise DesignError(e.message, key, source) from None
+    if not vals.get("vehicle.name", "").strip():
         raise DesignError("missing required value (vehicle name)", "vehicle.name", source)
-    get = lambda k: vals.get(k, VEHICLE_FILE_SCHEMA[k][1])  # noqa: E731
+    get = lambda k: vals.get(k, VEHICLE_FILE_SCHEMA[k][0].default)  # noqa: E731
     settings, aero, tail = {}, {}, {}
-    for key, (_t, _d, unit, _desc, target) in VEHICLE_FILE_SCHEMA.items():
+    for key, (_st, target) in VEHICLE_FILE_SCHEMA.items():
         if target is None:
             continue
         where, name = target
         v = get(key)
-        if where == "vehicle":
-            try:
-                settings.update(check_settings({name: v}, {name: VEHICLE_SETTINGS[name]}))
-            except InputError as e:
-                raise DesignError(e.message, key, source) from None
-        elif where == "air":
+        if where == "air":
             aero["rho"] = tail["rho"] = v
-        elif where == "aero_params":
-            aero[name] = v
         else:
-            if not TAIL_KEYS[name][2](v):
-                raise DesignError(f"non-physical value {v!r} {unit}", key, source)
-            tail[name] = v
-    try:
-        MSTParams(**aero)
-    except ValueError as e:
-        msg = str(e)
-        bad = next((k for k in aero if f"MSTParams.{k} " in msg), None)
-        field = ("environment.air_density" if bad == "rho" else f"mst.{bad}" if bad else "mst")
-        raise DesignError(msg.replace(f"MSTParams.{bad}", "value") if bad else msg, field,
-                          source) from None
-    TailParams(**tail)
+            {"vehicle": settings, "aero_params": aero, "tail_params": tail}[where][name] = v
     designs = {}
     for k in ("main_wing", "tail_wing"):
         s = get(f"vehicle.{k}")
@@ -259,11 +217,9 @@ def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
 
 def settings_table_markdown() -> str:
     """The schema as a Markdown table (README 'Vehicle file')."""
-    rows = ["| key | default | unit | description |", "|---|---|---|---|"]
-    for key, (typ, d, unit, desc, _t) in VEHICLE_FILE_SCHEMA.items():
-        dv = "required" if d is None else json.dumps(list(d) if isinstance(d, tuple) else d)
-        rows.append(f"| `{key}` | {dv} | {unit} | {desc} |")
-    return "\n".join(rows)
+    from .settings import markdown_table
+
+    return markdown_table({k: st for k, (st, _t) in VEHICLE_FILE_SCHEMA.items()})
 
 
 def write_vehicle_file(path, name: str = "default", description: str = "") -> Path:
@@ -272,7 +228,8 @@ def write_vehicle_file(path, name: str = "default", description: str = "") -> Pa
              "# Lengths m, masses kg, angles deg unless the key says rad; design paths relative",
              "# to this file.", ""]
     cur = None
-    for key, (typ, d, unit, desc, _t) in VEHICLE_FILE_SCHEMA.items():
+    for key, (st, _t) in VEHICLE_FILE_SCHEMA.items():
+        d, unit, desc = st.default, st.unit, st.description
         sec, k = key.split(".")
         if sec != cur:
             lines += ([""] if cur else []) + [f"[{sec}]"]

@@ -23,9 +23,10 @@ def test_the_shipped_vehicle_states_every_key_at_its_declared_default():
     raw = tomllib.loads(default_vehicle_path().read_text())
     flat = {f"{s}.{k}": v for s, t in raw.items() for k, v in t.items()}
     assert set(flat) == set(VEHICLE_FILE_SCHEMA)
-    for key, (_t, default, unit, desc, _target) in VEHICLE_FILE_SCHEMA.items():
+    for key, (st, _target) in VEHICLE_FILE_SCHEMA.items():
+        default, unit, desc = st.default, st.unit, st.description
         assert unit and desc, key
-        if default is not None and key not in ("vehicle.description",):
+        if key not in ("vehicle.name", "vehicle.description"):
             d = list(default) if isinstance(default, tuple) else default
             assert flat[key] == d, key
 
@@ -126,13 +127,13 @@ def test_a_vehicle_file_changes_a_tethered_flight_and_the_result_records_it(tmp_
 
 
 BAD = [  # (file text edit, field named, words)
-    ({"fuselage__mass": -1.0}, "fuselage.mass", "out-of-range"),
-    ({"geometry__J1": [0.05, 0.0]}, "geometry.J1", "out-of-range"),
-    ({"flapping__kappa_amplitude_deg": "35"}, "flapping.kappa_amplitude_deg", "expected float"),
+    ({"fuselage__mass": -1.0}, "fuselage.mass", "out of range (allowed: value > 0 kg)"),
+    ({"geometry__J1": [0.05, 0.0]}, "geometry.J1", "expected 3 finite numbers"),
+    ({"flapping__kappa_amplitude_deg": "35"}, "flapping.kappa_amplitude_deg", "expected a number"),
     ({"mst__eta_s": -0.5}, "mst.eta_s", ">= 0"),
     ({"mst__friction": "laminar"}, "mst.friction", "turbulent"),
     ({"environment__air_density": 0.0}, "environment.air_density", "> 0"),
-    ({"tail_aero__oswald": 1.5}, "tail_aero.oswald", "non-physical"),
+    ({"tail_aero__oswald": 1.5}, "tail_aero.oswald", "allowed: 0 < value <= 1"),
     ({"vehicle__main_wing": "no_such_wing.toml"}, "vehicle.main_wing", "not found"),
     ({"vehicle__name": ""}, "vehicle.name", "missing"),
 ]

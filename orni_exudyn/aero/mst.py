@@ -76,6 +76,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..settings import S, check_fields, declared
+
 __all__ = [
     "MSTParams",
     "theodorsen_exact",
@@ -98,67 +100,53 @@ _TWO_PI = 2.0 * math.pi
 class MSTParams:
     """Parameters of the strip model; every default is stated with its reason."""
 
-    rho: float = 1.225
+    rho: float = declared(S(1.225, "kg/m^3", "air density (ISA sea level)", lo=0, lo_open=True))
     """Air density, kg/m^3: ISA sea level, where the seed paper's ornithopter flies."""
-    nu: float = 1.5e-5
+    nu: float = declared(S(1.5e-5, "m^2/s", "kinematic viscosity of air (friction-drag "
+                           "Reynolds number)", lo=0, lo_open=True))
     """Kinematic viscosity, m^2/s: air at about 15-20 degC (value of the IsaacLab port)."""
-    aspect_ratio: float = 5.58
+    aspect_ratio: float = declared(S(5.58, "-", "full-span aspect ratio b^2/S of the wing pair "
+                                     "(from the main wing's planform)", lo=0, lo_open=True,
+                                     finite=False))
     """Full-span AR b^2/S of the wing PAIR (DeLaurier's AR): seed ornithopter, 0.54^2/0.0523."""
-    alpha0: float = 0.0
+    alpha0: float = declared(S(0.0, "rad", "zero-lift angle of the section (0: flat membrane at "
+                               "rest)"))
     """Zero-lift angle of the section, rad: 0 for the flat membrane wing at rest."""
-    eta_s: float = 0.98
+    eta_s: float = declared(S(0.98, "-", "leading-edge suction efficiency (DeLaurier 0.98)",
+                              lo=0))
     """Leading-edge suction efficiency: DeLaurier's value, used by every public code."""
-    cmac: float = 0.0
+    cmac: float = declared(S(0.0, "-", "section moment coefficient about the aerodynamic "
+                             "centre, nose up +"))
     """Section moment coefficient about the a.c., nose-up positive: 0 for a flat plate."""
-    alpha_stall: float = math.radians(13.0)
+    alpha_stall: float = declared(S(math.radians(13.0), "rad", "static stall angle on the "
+                                    "leading-edge flow angle (13 deg)", lo=0, lo_open=True))
     """Static stall angle on the leading-edge flow angle, rad: DeLaurier's 13 deg (LPT 110A)."""
-    cd_cf: float = 1.98
+    cd_cf: float = declared(S(1.98, "-", "post-stall cross-flow drag coefficient (Hoerner flat "
+                              "plate 1.98)", lo=0))
     """Post-stall cross-flow drag coefficient: Hoerner's high-AR flat plate, as DeLaurier."""
-    friction: str = "turbulent"
+    friction: str = declared(S("turbulent", "-", "skin friction: turbulent Cdf = 0.89/(log10 "
+                               "Re)^2.58 on both sides, or none", choices=("turbulent", "none")))
     """"turbulent": Cdf = 0.89/(log10 Re)^2.58 (both sides, DeLaurier); "none": no friction."""
-    dynamic_stall: bool = True
+    dynamic_stall: bool = declared(S(True, "-", "MST-improved three-regime classification "
+                                     "(paper: on)"))
     """MST-improved three-regime classification on (the seed paper uses MST improved)."""
-    ds_ratio: float = 2.0
+    ds_ratio: float = declared(S(2.0, "-", "dynamic stall when V_res/|hdot| < ds_ratio "
+                                 "(unverified stand-in)", lo=0, lo_open=True))
     """Dynamic stall when V_res/|hdot| < ds_ratio: unverified stand-in of note §2."""
-    ds_factor: float = 2.0
+    ds_factor: float = declared(S(2.0, "-", "in dynamic stall the attached model holds up to "
+                                  "ds_factor * alpha_stall (paper: double)", lo=1))
     """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""
-    ds_suction: bool = True
+    ds_suction: bool = declared(S(True, "-", "keep the leading-edge suction in the "
+                                  "dynamic-stall range"))
     """In the dynamic-stall range keep the leading-edge suction T_s (True, attached model
     unchanged) or drop it (False: the separated leading edge carries no suction, the
     attached normal force is kept). The paper does not say; see the README's sensitivity."""
-    separation: bool = True
+    separation: bool = declared(S(True, "-", "false: always attached flow (analytic tests, "
+                                  "linear studies)"))
     """False: always attached flow (for the analytic tests and linear studies)."""
 
-    def __post_init__(self):
-        def num(name):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-                raise ValueError(f"MSTParams.{name} must be a real number, got {v!r}")
-            return float(v)
-
-        for name in ("rho", "nu", "alpha_stall", "ds_ratio"):
-            v = num(name)
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"MSTParams.{name} must be finite and > 0, got {v!r}")
-        ar = num("aspect_ratio")
-        if not (ar > 0.0) or math.isnan(ar):
-            raise ValueError(f"MSTParams.aspect_ratio must be > 0 (math.inf allowed), got {ar!r}")
-        for name in ("alpha0", "cmac"):
-            if not math.isfinite(num(name)):
-                raise ValueError(f"MSTParams.{name} must be finite, got {getattr(self, name)!r}")
-        for name in ("eta_s", "cd_cf"):
-            v = num(name)
-            if not (math.isfinite(v) and v >= 0.0):
-                raise ValueError(f"MSTParams.{name} must be finite and >= 0, got {v!r}")
-        v = num("ds_factor")
-        if not (math.isfinite(v) and v >= 1.0):
-            raise ValueError(f"MSTParams.ds_factor must be finite and >= 1, got {v!r}")
-        if self.friction not in ("turbulent", "none"):
-            raise ValueError("MSTParams.friction must be 'turbulent' or 'none', "
-                             f"got {self.friction!r}")
-        for name in ("dynamic_stall", "separation", "ds_suction"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise ValueError(f"MSTParams.{name} must be a bool, got {getattr(self, name)!r}")
+    def __post_init__(self):   # every field against its declaration (settings.py)
+        check_fields(self, "aero_params.")
 
 
 _DEFAULT = MSTParams()

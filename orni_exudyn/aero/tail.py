@@ -33,15 +33,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..settings import S, check_fields, declared
+
 
 @dataclass(frozen=True)
 class TailParams:
-    rho: float = 1.225          # air density (kg/m^3)
-    area: float = 0.0072        # tail area S (Table 2), m^2
-    aspect_ratio: float = 2.0   # tail AR (Table 2)
-    chord: float = 0.08         # mean aerodynamic chord of the delta, 2/3 of the root chord (m)
-    oswald: float = 0.8         # span efficiency e (note §5: 0.8-0.85 for the lift slope of AR 2)
-    cd0: float = 0.02           # profile drag coefficient (flat plate, Re ~ 3e4)
+    rho: float = declared(S(1.225, "kg/m^3", "air density", lo=0, lo_open=True))
+    area: float = declared(S(0.0072, "m^2", "tail area S (Table 2: 0.0072)", lo=0,
+                             lo_open=True))
+    aspect_ratio: float = declared(S(2.0, "-", "tail aspect ratio (Table 2: 2)", lo=0,
+                                     lo_open=True))
+    chord: float = declared(S(0.08, "m", "mean aerodynamic chord (delta: 2/3 of the root "
+                              "chord)", lo=0, lo_open=True))
+    oswald: float = declared(S(0.8, "-", "span efficiency e of the lift slope (note §5: "
+                               "0.8-0.85 for AR 2)", lo=0, hi=1, lo_open=True))
+    cd0: float = declared(S(0.02, "-", "profile drag coefficient (flat plate at Re ~ 3e4)",
+                            lo=0))
+
+    def __post_init__(self):   # every field against its declaration (settings.py)
+        check_fields(self, "tail_params.")
 
 
 def tail_loads(U, w_B, q, theta, delta_e, delta_e_dot, l_x, p: TailParams = TailParams()) -> dict:
