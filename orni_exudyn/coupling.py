@@ -131,7 +131,7 @@ class AeroCoupling:
 
         self._kernel, self.kernel_name = coupling_kernel_function(
             getattr(model.cfg, "coupling_kernel", "numpy"))
-        self.use_camber = True
+        self.use_camber = model.cfg.strip_camber
         self.use_moment = model.cfg.strip_couple
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
         # stiffener node when the axis is on the leading edge; aero/strips.py), both on

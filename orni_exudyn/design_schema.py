@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DesignError
+from .settings import S, Setting, SettingError
 
 REQUIRED = object()
 
@@ -29,95 +30,86 @@ PLANFORM_FAMILIES = ("quarter_ellipse", "rectangle", "triangle")
 SECTION_SHAPES = ("rod", "strip")
 
 
-def _positive(v):
-    return v > 0 and math.isfinite(v)
-
-
-def _nonneg(v):
-    return v >= 0 and math.isfinite(v)
-
-
-def _poisson(v):
-    return -1.0 < v < 0.5
-
-
 #: largest mesh a design may ask for (nodes; a dense Craig-Bampton of 6 DOF per node)
 MAX_MESH_NODES = 50_000
 
-# key: (type, default, check or None, description)
-SCHEMA: dict[str, dict[str, tuple]] = {
+_POS = {"lo": 0, "lo_open": True}
+_NONNEG = {"lo": 0}
+
+# section: key: Setting (settings.py; default REQUIRED = must be given, None = optional)
+SCHEMA: dict[str, dict[str, Setting]] = {
     "design": {
-        "name": (str, REQUIRED, None, "design name used in outputs and caches"),
-        "description": (str, "", None, "free text"),
-        "role": (str, "wing", lambda v: v in ("main_wing", "tail_wing", "wing"),
-                 "main_wing | tail_wing | wing (informative)"),
-        "notes": (list, [], None, "list of strings: documented modelling choices"),
+        "name": S(REQUIRED, "-", "design name used in outputs and caches", kind="str"),
+        "description": S("", "-", "free text"),
+        "role": S("wing", "-", "informative: main_wing, tail_wing or wing",
+                  choices=("main_wing", "tail_wing", "wing")),
+        "notes": S([], "-", "list of strings: documented modelling choices", kind="list"),
     },
     "planform": {
-        "family": (str, REQUIRED, lambda v: v in PLANFORM_FAMILIES,
-                   "quarter_ellipse | rectangle | triangle"),
-        "span": (float, REQUIRED, _positive,
-                 "root-to-tip length (m); for a symmetric planform the full tip-to-tip span"),
-        "root_chord": (float, REQUIRED, _positive, "chord at the root / centreline (m)"),
-        "symmetric": (bool, False, None,
-                      "true: planform mirrored about y=0 (tail wing); false: y from 0 to span"),
-        "straight_edge": (str, "leading", lambda v: v in ("leading", "trailing"),
-                          "which edge is straight (x = 0 line for 'leading', x = -root_chord "
-                          "for 'trailing')"),
+        "family": S(REQUIRED, "-", "planform family", kind="str", choices=PLANFORM_FAMILIES),
+        "span": S(REQUIRED, "m", "root-to-tip length; for a symmetric planform the full "
+                  "tip-to-tip span", kind="float", **_POS),
+        "root_chord": S(REQUIRED, "m", "chord at the root / centreline", kind="float", **_POS),
+        "symmetric": S(False, "-", "true: planform mirrored about y=0 (tail wing); false: y from "
+                       "0 to span"),
+        "straight_edge": S("leading", "-", "which edge is straight (x = 0 line for 'leading', "
+                           "x = -root_chord for 'trailing')", choices=("leading", "trailing")),
     },
     "skin": {
-        "material": (str, REQUIRED, None, "material name"),
-        "thickness": (float, REQUIRED, _positive, "skin thickness (m)"),
-        "nonstructural_mass": (float, 0.0, _nonneg,
-                               "areal mass without stiffness (kg/m^2): seams, glue, film"),
-        "drill_factor": (float, 1e-3, _positive, "drilling-stabilisation factor of the shell"),
+        "material": S(REQUIRED, "-", "material name", kind="str"),
+        "thickness": S(REQUIRED, "m", "skin thickness", kind="float", **_POS),
+        "nonstructural_mass": S(0.0, "kg/m^2", "areal mass without stiffness: seams, glue, film",
+                                **_NONNEG),
+        "drill_factor": S(1e-3, "-", "drilling-stabilisation factor of the shell", **_POS),
     },
     "mesh": {
-        "size": (float, REQUIRED, _positive, "target element edge length (m)"),
+        "size": S(REQUIRED, "m", "target element edge length", kind="float", **_POS),
     },
     "reduction": {
-        "n_modes": (int, REQUIRED, lambda v: v > 0, "fixed-interface normal modes kept"),
-        "interfaces": (list, [], None,
-                       "interface sets clamped together as one rigid interface (default: all)"),
+        "n_modes": S(REQUIRED, "-", "fixed-interface normal modes kept", kind="int", lo=1),
+        "interfaces": S([], "-", "interface sets clamped together as one rigid interface "
+                        "(default: all)", kind="list"),
     },
     "aero": {
-        "n_strips": (int, 27, lambda v: 0 < v <= 200,
-                     "number of equal aerodynamic strips (at most 200)"),
-        "elastic_axis": (list, [], None, "stiffener names forming the elastic axis"),
+        "n_strips": S(27, "-", "number of equal aerodynamic strips", lo=1, hi=200),
+        "elastic_axis": S([], "-", "stiffener names forming the elastic axis", kind="list"),
     },
 }
 
 MATERIAL_SCHEMA = {
-    "E": (float, REQUIRED, _positive, "Young's modulus (Pa)"),
-    "nu": (float, REQUIRED, _poisson, "Poisson ratio"),
-    "rho": (float, REQUIRED, _positive, "density (kg/m^3)"),
-    "note": (str, "", None, "source of the values"),
+    "E": S(REQUIRED, "Pa", "Young's modulus", kind="float", **_POS),
+    "nu": S(REQUIRED, "-", "Poisson ratio", kind="float", lo=-1, hi=0.5, lo_open=True,
+            hi_open=True),
+    "rho": S(REQUIRED, "kg/m^3", "mass density", kind="float", **_POS),
+    "note": S("", "-", "source of the values"),
 }
 
 STIFFENER_SCHEMA = {
-    "name": (str, REQUIRED, None, "stiffener name (e.g. LE1)"),
-    "material": (str, REQUIRED, None, "material name"),
-    "section": (str, REQUIRED, lambda v: v in SECTION_SHAPES, "rod | strip"),
-    "thickness": (float, REQUIRED, _positive,
-                  "rod: diameter; strip: dimension normal to the wing (m)"),
-    "width": (float, None, _positive, "strip: in-plane width (m)"),
-    "points": (list, REQUIRED, None, "polyline [[x, y], ...] in the wing reference frame (m)"),
-    "nonstructural_mass": (float, 0.0, _nonneg,
-                           "line mass without stiffness (kg/m): sleeve, glue, fittings"),
+    "name": S(REQUIRED, "-", "stiffener name (e.g. LE1)", kind="str"),
+    "material": S(REQUIRED, "-", "material name", kind="str"),
+    "section": S(REQUIRED, "-", "section shape", kind="str", choices=SECTION_SHAPES),
+    "thickness": S(REQUIRED, "m", "rod: diameter; strip: dimension normal to the wing",
+                   kind="float", **_POS),
+    "width": S(None, "m", "strip: in-plane width", kind="float", **_POS),
+    "points": S(REQUIRED, "m", "polyline [[x, y], ...] in the wing reference frame",
+                kind="list"),
+    "nonstructural_mass": S(0.0, "kg/m", "line mass without stiffness: sleeve, glue, fittings",
+                            **_NONNEG),
 }
 
 INTERFACE_SCHEMA = {
-    "name": (str, REQUIRED, None, "interface name (J1, J2, J3)"),
-    "point": (list, None, None, "[x, y]: nodes within 'radius' of this point"),
-    "radius": (float, None, _positive, "selection radius around 'point' (m)"),
-    "segment": (list, None, None, "[[x, y], [x, y]]: nodes within 'tolerance' of the segment"),
-    "tolerance": (float, None, _positive, "selection distance from 'segment' (m)"),
+    "name": S(REQUIRED, "-", "interface name (J1, J2, J3)", kind="str"),
+    "point": S(None, "m", "[x, y]: nodes within 'radius' of this point", kind="list"),
+    "radius": S(None, "m", "selection radius around 'point'", kind="float", **_POS),
+    "segment": S(None, "m", "[[x, y], [x, y]]: nodes within 'tolerance' of the segment",
+                 kind="list"),
+    "tolerance": S(None, "m", "selection distance from 'segment'", kind="float", **_POS),
 }
 
 CALIBRATION_SCHEMA = {
-    "field": (str, REQUIRED, None, "dotted path of the calibrated value"),
-    "target": (str, REQUIRED, None, "what it is chosen to hit"),
-    "note": (str, "", None, "how it was chosen"),
+    "field": S(REQUIRED, "-", "dotted path of the calibrated value", kind="str"),
+    "target": S(REQUIRED, "-", "what it is chosen to hit", kind="str"),
+    "note": S("", "-", "how it was chosen"),
 }
 
 
@@ -135,6 +127,8 @@ def read_toml(path, source: str | None = None, field: str | None = "design") -> 
 
 
 def _check_table(table: dict, schema: dict, path: str, source: str) -> dict:
+    """The table's values checked against ``schema`` (key -> Setting), defaults filled in;
+    DesignError naming ``path.key`` with the allowed range."""
     if not isinstance(table, dict):
         raise DesignError("must be a table", path, source)
     out = {}
@@ -142,22 +136,20 @@ def _check_table(table: dict, schema: dict, path: str, source: str) -> dict:
         if key not in schema:
             raise DesignError(f"unknown key (allowed: {', '.join(schema)})",
                               f"{path}.{key}", source)
-    for key, (typ, default, check, _desc) in schema.items():
+    for key, st in schema.items():
         fpath = f"{path}.{key}"
         if key not in table:
-            if default is REQUIRED:
-                raise DesignError("missing required value", fpath, source)
-            out[key] = copy.deepcopy(default)
+            if st.default is REQUIRED:
+                raise DesignError(f"missing required value ({st.description})", fpath, source)
+            out[key] = copy.deepcopy(st.default)
             continue
         v = table[key]
-        if typ is float and isinstance(v, int) and not isinstance(v, bool):
-            v = float(v)
-        if typ is int and isinstance(v, bool) or not isinstance(v, typ):
-            raise DesignError(f"expected {typ.__name__}, got {type(v).__name__} {v!r}",
-                              fpath, source)
-        if check is not None and not check(v):
-            raise DesignError(f"non-physical or not allowed value {v!r}", fpath, source)
-        out[key] = v
+        if st.kind in ("float", "int") and (isinstance(v, bool) or not isinstance(v, (int, float))):
+            raise DesignError(f"expected {st.kind}, got {type(v).__name__} {v!r}", fpath, source)
+        try:
+            out[key] = st.coerce(v, fpath)
+        except SettingError as e:
+            raise DesignError(e.message, fpath, source) from None
     return out
 
 

@@ -38,6 +38,7 @@ import exudyn.utilities as exuu
 from .bridge import add_wing_body
 from .errors import DesignError, InputError
 from .kinematics import Flapping, smoothstep5
+from .settings import S, check_fields, declared
 from .vehicle import (LAUNCH_SETTINGS, VEHICLE_SETTINGS, box_inertia, check_settings,
                       pitch_from_rotation, rot_x, rot_y)
 from .wingmodel import ReducedWing, mirror_wing, reduce_wing
@@ -57,96 +58,87 @@ MAX_STEPS = 1e7
 
 @dataclass
 class FlightConfig:
-    frequency_hz: float = 12.0
-    duration: float = 2.0
-    dt: float = DEFAULT_DT
-    dof: str = "longitudinal"
-    vehicle: dict = field(default_factory=dict)
-    launch: dict = field(default_factory=dict)
-    aero: bool = True
-    tether_pitch_deg: float = 0.0
-    tether_speed: float = 0.0
-    floor_altitude: float = 0.0
-    progress: bool = False
-    vehicle_file: str = ""    # vehicle TOML (vehicle_file.py); "": fem_models/default.vehicle.toml.
-    #                           vehicle / aero_params / tail_params / designs given here override it
-    main_design: str = ""     # built-in name, design .toml or FE-export folder; "": the vehicle's
-    tail_design: str = ""
-    spectral_radius: float = 0.8
-    aero_params: dict = field(default_factory=dict)   # MSTParams overrides
-    tail_params: dict = field(default_factory=dict)   # TailParams overrides
-    load_path: str = "fast"                           # fast | nodal
-    fsi: bool = True          # apply the air loads (False: computed and recorded, not applied)
-    rigid: bool = False       # freeze the elastic modes of all wings (rigid wings)
-    record_nodal_forces: bool = False  # keep every step's nodal air forces (Fig. 5; memory)
-    strip_couple: bool = True  # apply each strip's pitching moment about the elastic axis
-    #                            (paper Sec. II.C.1); False: the strip force alone, at the EA
-    coupling_order: int = 2    # loose-coupling scheme (coupling.COUPLING_ORDERS): 2 = loads at
-    #                            the step midpoint, BDF2 accelerations (default: the time-step
-    #                            study, README "Time step"); 1 = the first release's loads of the
-    #                            step's start state and first-order accelerations
-    newton_tolerance: float = 1e-5  # Newton's relative tolerance (absolute: 100x smaller): 1e-5
-    #                            by measurement (README "Performance": x0.64 wall with FSI, cycle
-    #                            means within 0.05 % of 1e-8 at 6.5-16 Hz); the first release: 1e-8
-    linear_solver: str = "EigenDense"  # Exudyn's LinearSolverType: EigenDense (4 % faster than
-    #                            EXUdense, same results to 1e-8 %; README "Performance"), EXUdense
-    #                            or EigenSparse
-    rigid_nodes: str = "rotation_vector"  # rigid nodes of fuselage and wing frames:
-    #                            "rotation_vector" (Lie-group nodes, the default by measurement:
-    #                            README "Performance") or "euler_parameters" (the first release)
-    solution_file: str = ""   # Exudyn solution file for its SolutionViewer ("" = none; README)
-    solution_write_period: float = 1e-3  # s between the solution file's records
-    coupling_kernel: str = "auto"  # per-step coupling kernel: "numpy" (the reference,
-    #                            aero/coupling_kernel.py), "numba" (compiled, the optional extra
-    #                            orni-exudyn[fast]; same loads to 1e-10), "auto": numba if installed
+    """The settings of one flight, each declared once (settings.Setting: default, unit,
+    bounds or choices, description); ``validated()`` checks them all and resolves the vehicle
+    file. ``docs/SETTINGS.md`` lists them (generated)."""
+
+    frequency_hz: float = declared(S(12.0, "Hz", "flapping frequency f", lo=0, hi=40))
+    duration: float = declared(S(2.0, "s", "simulated time", lo=0, hi=3600, lo_open=True))
+    dt: float = declared(S(DEFAULT_DT, "s", "time step (0.5 ms: the largest within 1 % of "
+                           "0.25 ms, README 'Time step')", lo=1e-6, hi=0.05))
+    dof: str = declared(S("longitudinal", "-", "degrees of freedom: longitudinal free flight, "
+                          "6dof, or tethered (fuselage held in a uniform inflow)",
+                          choices=DOF_MODES))
+    vehicle: dict = declared(S({}, "-", "vehicle-setting overrides (vehicle.VEHICLE_SETTINGS) "
+                               "over the vehicle file's", kind="dict"))
+    launch: dict = declared(S({}, "-", "hand-launch overrides (vehicle.LAUNCH_SETTINGS)",
+                              kind="dict"))
+    aero: bool = declared(S(True, "-", "air loads computed (false: vacuum)"))
+    tether_pitch_deg: float = declared(S(0.0, "deg", "tethered: body pitch, nose up", lo=-60,
+                                         hi=60))
+    tether_speed: float = declared(S(0.0, "m/s", "tethered: inflow speed", lo=0, hi=30))
+    floor_altitude: float = declared(S(0.0, "m", "the flight stops below this CG altitude",
+                                       lo=-1e4, hi=1e4))
+    progress: bool = declared(S(False, "-", "print progress lines on stderr"))
+    vehicle_file: str = declared(S("", "-", "vehicle TOML (vehicle_file.py); empty: "
+                                   "fem_models/default.vehicle.toml"))
+    main_design: str = declared(S("", "-", "main wing: built-in name, design .toml or FE-export "
+                                  "folder; empty: the vehicle's"))
+    tail_design: str = declared(S("", "-", "tail wing, as main_design"))
+    spectral_radius: float = declared(S(0.8, "-", "generalized-alpha spectral radius at "
+                                        "infinity (0.95 and 1 diverge at 1 ms)", lo=0, hi=1))
+    aero_params: dict = declared(S({}, "-", "MSTParams overrides over the vehicle file's",
+                                   kind="dict"))
+    tail_params: dict = declared(S({}, "-", "TailParams overrides over the vehicle file's",
+                                   kind="dict"))
+    load_path: str = declared(S("fast", "-", "air loads as resultants on the floating frame + "
+                                "modal loads (fast), or per node (nodal, the reference)",
+                                choices=("fast", "nodal")))
+    fsi: bool = declared(S(True, "-", "apply the air loads (false: computed and recorded, not "
+                           "applied)"))
+    rigid: bool = declared(S(False, "-", "freeze the elastic modes of all wings"))
+    record_nodal_forces: bool = declared(S(False, "-", "keep every step's nodal air forces "
+                                           "(Fig. 5; memory)"))
+    strip_couple: bool = declared(S(True, "-", "apply each strip's pitching moment about the "
+                                    "elastic axis (paper Sec. II.C.1); false: the strip force "
+                                    "alone, at the EA"))
+    strip_camber: bool = declared(S(True, "-", "each strip's zero-lift angle from its deformed "
+                                    "camber (P2-P3-P4); false: the MST's alpha0 for every strip"))
+    coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads at the step midpoint and "
+                                     "BDF2 accelerations (README 'Time step'), 1 = the first "
+                                     "release's start-of-step loads", lo=1, hi=2))
+    newton_tolerance: float = declared(S(1e-5, "-", "Newton's relative tolerance (absolute 100x "
+                                         "smaller; README 'Performance')", lo=1e-12, hi=1e-3))
+    linear_solver: str = declared(S("EigenDense", "-", "Exudyn's LinearSolverType (EigenDense: "
+                                    "4 % faster than EXUdense, README 'Performance')",
+                                    choices=LINEAR_SOLVERS))
+    rigid_nodes: str = declared(S("rotation_vector", "-", "rigid nodes of fuselage and wing "
+                                  "frames (rotation_vector: Lie group, the default by "
+                                  "measurement; euler_parameters: the first release)",
+                                  choices=("rotation_vector", "euler_parameters")))
+    solution_file: str = declared(S("", "-", "Exudyn solution file for its SolutionViewer "
+                                    "(empty: none)"))
+    solution_write_period: float = declared(S(1e-3, "s", "time between the solution file's "
+                                              "records", lo=1e-6, hi=10.0))
+    coupling_kernel: str = declared(S("auto", "-", "per-step coupling kernel: numpy (the "
+                                      "reference), numba (extra [fast], same loads to 1e-10), "
+                                      "auto = numba if installed",
+                                      choices=("auto", "numpy", "numba")))
 
     def validated(self) -> "FlightConfig":
-        def num(name, lo, hi, lo_open=False):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"expected a finite number, got {v!r}", name)
-            if v < lo or v > hi or (lo_open and v == lo):
-                raise InputError(f"{v!r} is out of range ({lo} {'<' if lo_open else '<='} value"
-                                 f" <= {hi})", name)
-        num("frequency_hz", 0.0, 40.0)
-        num("duration", 0.0, 3600.0, lo_open=True)
-        num("dt", 1e-6, 0.05)
+        check_fields(self)
         if self.dt > self.duration:
             raise InputError("the time step is longer than the duration", "dt")
         if self.duration / self.dt > MAX_STEPS:
             raise InputError(f"{self.duration:g} s at {self.dt:g} s are "
                              f"{self.duration / self.dt:.3g} steps (at most {MAX_STEPS:.0e})",
                              "dt")
-        if self.coupling_order not in (1, 2) or isinstance(self.coupling_order, bool):
-            raise InputError(f"unknown coupling order {self.coupling_order!r} (choose 1 or 2)",
-                             "coupling_order")
-        from .rotations import RIGID_NODE_TYPES
-
-        if self.rigid_nodes not in RIGID_NODE_TYPES:
-            raise InputError(f"unknown rigid node kind {self.rigid_nodes!r} (choose "
-                             f"{', '.join(RIGID_NODE_TYPES)})", "rigid_nodes")
-        if self.linear_solver not in LINEAR_SOLVERS:
-            raise InputError(f"unknown linear solver {self.linear_solver!r} (choose "
-                             f"{', '.join(LINEAR_SOLVERS)})", "linear_solver")
-        if self.coupling_kernel not in ("auto", "numpy", "numba"):
-            raise InputError(f"unknown coupling kernel {self.coupling_kernel!r} (choose auto, "
-                             "numpy or numba)", "coupling_kernel")
         if self.coupling_kernel == "numba":
             from .aero import numba_available
 
             if not numba_available():
                 raise InputError("numba is not installed (pip install 'orni-exudyn[fast]', or "
                                  "choose the numpy kernel)", "coupling_kernel")
-        if self.load_path not in ("fast", "nodal"):
-            raise InputError(f"unknown load path {self.load_path!r}", "load_path")
-        if self.dof not in DOF_MODES:
-            raise InputError(f"unknown dof {self.dof!r} (choose {', '.join(DOF_MODES)})", "dof")
-        num("tether_pitch_deg", -60.0, 60.0)
-        num("tether_speed", 0.0, 30.0)
-        num("floor_altitude", -1e4, 1e4)
-        num("spectral_radius", 0.0, 1.0)
-        num("newton_tolerance", 1e-12, 1e-3)
-        num("solution_write_period", 1e-6, 10.0)
         from .vehicle_file import load_vehicle
 
         try:

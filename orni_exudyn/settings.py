@@ -36,9 +36,13 @@ class Setting:
     kind: str = "float"              # float | int | bool | str | vec3 | dict | list
     finite: bool = True              # float: refuse inf (False: inf allowed, e.g. AR = inf)
     nonzero: bool = False
+    test: Any = None                 # an extra check (callable), stated by ``rule``
+    rule: str = ""
 
     # ---------------------------------------------------------------- the rule in words
     def allowed(self) -> str:
+        if self.rule:
+            return self.rule
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
         if self.kind == "bool":
@@ -81,10 +85,14 @@ class Setting:
         if k == "str":
             if not isinstance(v, str) or (self.choices is not None and v not in self.choices):
                 raise SettingError(f"{v!r} is not allowed ({self.allowed()})", name)
+            if self.test is not None and not self.test(v):
+                raise SettingError(f"{v!r} is not allowed ({self.allowed()})", name)
             return v
         if k in ("dict", "list"):
             if not isinstance(v, dict if k == "dict" else (list, tuple)):
                 raise SettingError(f"expected a {k}, got {v!r}", name)
+            if self.test is not None and not self.test(v):
+                raise SettingError(f"{v!r} is not allowed ({self.allowed()})", name)
             return v
         if k == "vec3":
             try:
@@ -101,6 +109,7 @@ class Setting:
         bad = bad or (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)))
         bad = bad or (self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi)))
         bad = bad or (k == "int" and x != int(x)) or (self.nonzero and x == 0)
+        bad = bad or (self.test is not None and not self.test(x))
         if bad:
             raise SettingError(f"{v!r}{unit} is out of range (allowed: {self.allowed()}{unit})",
                                name)
@@ -162,6 +171,7 @@ def markdown_table(table: dict, prefix: str = "") -> str:
     rows = ["| setting | default | unit | allowed | description |", "|---|---|---|---|---|"]
     for k, s in table.items():
         d = s.default
-        dv = json.dumps(list(d) if isinstance(d, tuple) else d, default=str)
+        dv = ("required" if type(d) is object else
+              json.dumps(list(d) if isinstance(d, tuple) else d, default=str))
         rows.append(f"| `{prefix}{k}` | {dv} | {s.unit} | {s.allowed()} | {s.description} |")
     return "\n".join(rows)

@@ -19,7 +19,8 @@ from pathlib import Path
 PKG = Path(__file__).resolve().parents[1] / "orni_exudyn"
 
 LAYERS = {
-    0: ["_version", "versions", "errors", "design_schema", "design", "fem", "reduction", "aero",
+    0: ["_version", "versions", "errors", "settings", "design_schema", "design", "fem",
+        "reduction", "aero",
         "kinematics", "rotations", "elastic_axis", "analysis", "shooting", "vehicle"],
     1: ["results", "vehicle_file"],
     2: ["bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
@@ -27,7 +28,7 @@ LAYERS = {
     3: ["trim", "trim_shooting"],
     4: ["sweep"],
     5: ["plots"],
-    6: ["cli"],
+    6: ["cli", "settings_doc"],
 }
 EXUDYN_SIDE = {"bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
                "disturbance"}

@@ -75,7 +75,7 @@ def test_non_physical_values(raw_design, path, value, field):
     for k in path[:-1]:
         t = t[k]
     t[path[-1]] = value
-    _err(raw, field + ".*non-physical")
+    _err(raw, field + r".*out of range \(allowed: ")   # the message states the range
 
 
 def test_wrong_type(raw_design):

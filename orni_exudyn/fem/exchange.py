@@ -46,6 +46,7 @@ import scipy.sparse as sp
 from ..design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _check_table,
                              read_toml)
 from ..errors import DesignError
+from ..settings import S
 
 MANIFEST = "wing.toml"
 DOF_LABELS = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")
@@ -61,23 +62,24 @@ def _dof_order_ok(v) -> bool:
             and sorted(_DOF_ALIASES.get(str(x).upper(), -1) for x in v) == list(range(6)))
 
 
-# key: (type, default, check or None, description) -- as design.SCHEMA
+# key: Setting (settings.py) -- as design_schema.SCHEMA
 FE_SCHEMA = {
-    "format": (str, "matrix-market", lambda v: v == "matrix-market",
-               "file format of the matrices (matrix-market)"),
-    "stiffness": (str, REQUIRED, None, "stiffness matrix file (.mtx, N/m, N, N m), unconstrained"),
-    "mass": (str, REQUIRED, None, "mass matrix file (.mtx, kg, kg m, kg m^2), consistent or lumped"),
-    "nodes": (str, REQUIRED, None, "node table: CSV id, x, y, z (m, wing reference frame W)"),
-    "shells": (str, REQUIRED, None, "skin triangles: CSV n1, n2, n3 (node ids, counter-clockwise "
-               "about +z_W)"),
-    "beams": (str, "", None, "beam elements: CSV n1, n2, part (optional)"),
-    "dof_order": (list, list(DOF_LABELS), _dof_order_ok,
-                  "the 6 DOFs of a node in the matrices' order (UX UY UZ ROTX ROTY ROTZ, or "
-                  "1-6, T1..R3); rows node-major in the node table's order"),
-    "dof_map": (str, "", None, "equation map: CSV equation, node id, DOF label (e.g. ANSYS "
-                ".mapping); replaces dof_order"),
-    "row_tolerance": (float, 1e-6, lambda v: v > 0,
-                      "nodes whose y_W differ by less form one chordwise row (m)"),
+    "format": S("matrix-market", "-", "file format of the matrices", choices=("matrix-market",)),
+    "stiffness": S(REQUIRED, "N/m, N, N m", "stiffness matrix file (.mtx), unconstrained",
+                   kind="str"),
+    "mass": S(REQUIRED, "kg, kg m, kg m^2", "mass matrix file (.mtx), consistent or lumped",
+              kind="str"),
+    "nodes": S(REQUIRED, "m", "node table: CSV id, x, y, z (wing reference frame W)", kind="str"),
+    "shells": S(REQUIRED, "-", "skin triangles: CSV n1, n2, n3 (node ids, counter-clockwise "
+                "about +z_W)", kind="str"),
+    "beams": S("", "-", "beam elements: CSV n1, n2, part (optional)"),
+    "dof_order": S(list(DOF_LABELS), "-", "the 6 DOFs of a node in the matrices' order; rows "
+                   "node-major in the node table's order", kind="list", test=_dof_order_ok,
+                   rule="a permutation of UX UY UZ ROTX ROTY ROTZ (or 1-6, T1..R3)"),
+    "dof_map": S("", "-", "equation map: CSV equation, node id, DOF label (e.g. ANSYS "
+                 ".mapping); replaces dof_order"),
+    "row_tolerance": S(1e-6, "m", "nodes whose y_W differ by less form one chordwise row",
+                       lo=0, lo_open=True),
 }
 _MANIFEST_KEYS = ("design", "planform", "reduction", "aero", "fe", "sets", "calibrations")
 
