@@ -33,11 +33,14 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
+#: the hand-launch options: CLI option -> vehicle.LAUNCH_SETTINGS name (help from the declaration)
+LAUNCH_OPTIONS = {"--launch-force": "launch_force", "--launch-angle": "launch_angle_deg",
+                  "--launch-time": "launch_time", "--launch-speed": "launch_speed",
+                  "--initial-pitch": "initial_pitch_deg"}
 #: the CLI option of an API setting, per command (errors name what the user typed)
 _FLIGHT_OPTIONS = {"frequency_hz": "--frequency", "dt": "--dt", "duration": "--duration",
-                   "launch_force": "--launch-force", "launch_angle_deg": "--launch-angle",
-                   "launch_time": "--launch-time", "launch_speed": "--launch-speed",
-                   "initial_pitch_deg": "--initial-pitch", "tail_angle_deg": "--tail-angle"}
+                   "tail_angle_deg": "--tail-angle",
+                   **{name: opt for opt, name in LAUNCH_OPTIONS.items()}}
 _OPTION_OF = {"fly": _FLIGHT_OPTIONS, "tethered": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
               "fsi-compare": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
               "trim": {**_FLIGHT_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
@@ -105,10 +108,7 @@ def _fly(args) -> int:
 
     if args.dof not in ("longitudinal", "6dof"):
         raise InputError(f"unknown dof {args.dof!r} (choose longitudinal or 6dof)", "--dof")
-    launch = {k: v for k, v in (("launch_force", args.launch_force),
-                                ("launch_angle_deg", args.launch_angle),
-                                ("launch_time", args.launch_time),
-                                ("launch_speed", args.launch_speed)) if v is not None}
+    launch = _launch_args(args)
     vehicle = {"tail_angle_deg": args.tail_angle}
     if args.no_gravity:
         vehicle["gravity"] = 0.0
@@ -210,12 +210,10 @@ def _fsi_compare(args) -> int:
 
 
 def _launch_args(args) -> dict:
-    return {k: v for k, v in (("launch_force", args.launch_force),
-                              ("launch_angle_deg", args.launch_angle),
-                              ("launch_time", args.launch_time),
-                              ("launch_speed", args.launch_speed),
-                              ("initial_pitch_deg", getattr(args, "initial_pitch", None)))
-            if v is not None}
+    """LAUNCH_SETTINGS overrides from the launch options given."""
+    vals = {name: getattr(args, opt[2:].replace("-", "_"), None)
+            for opt, name in LAUNCH_OPTIONS.items()}
+    return {k: v for k, v in vals.items() if v is not None}
 
 
 def _trim_options(args) -> dict:
@@ -326,15 +324,19 @@ def _sweep(args) -> int:
     return 0
 
 
+#: the vehicle and wing options of every flight command: (option, metavar, help)
+DESIGN_OPTIONS = (
+    ("--vehicle", "FILE", "vehicle file (.vehicle.toml; default: fem_models/default.vehicle."
+     "toml; see `orni-exudyn vehicle show`)"),
+    ("--main-wing", "DESIGN", "main-wing design: a built-in name, a design .toml file or an "
+     "FE-export folder (default: the vehicle's, main_wing)"),
+    ("--tail-wing", "DESIGN", "tail design, as --main-wing (default: the vehicle's, "
+     "tail_wing)"))
+
+
 def _add_design_options(sp) -> None:
-    sp.add_argument("--vehicle", metavar="FILE", default=None,
-                    help="vehicle file (.vehicle.toml; default: fem_models/default.vehicle.toml;"
-                    " see `orni-exudyn vehicle show`)")
-    sp.add_argument("--main-wing", metavar="DESIGN", default=None,
-                    help="main-wing design: a built-in name, a design .toml file or an FE-export "
-                    "folder (default: the vehicle's, main_wing)")
-    sp.add_argument("--tail-wing", metavar="DESIGN", default=None,
-                    help="tail design, as --main-wing (default: the vehicle's, tail_wing)")
+    for opt, metavar, text in DESIGN_OPTIONS:
+        sp.add_argument(opt, metavar=metavar, default=None, help=text)
 
 
 def _designs(args) -> dict:
@@ -425,13 +427,27 @@ def _vehicle(args) -> int:
     return 0
 
 
+def _flight_option(sp, opt: str, name: str, note: str = "", **kw) -> None:
+    """A numeric option whose help (unit, allowed range) comes from FlightConfig's declaration
+    of ``name``; ``kw`` goes to add_argument (default None: the declared default applies)."""
+    from .config import FlightConfig
+    from .settings import field_settings
+
+    st = field_settings(FlightConfig)[name]
+    kw.setdefault("default", None)
+    text = f"{st.description} ({st.unit}, {st.allowed()}{'; ' + note if note else ''})"
+    sp.add_argument(opt, type=_num, help=text.replace("%", "%%"), **kw)
+
+
 def _add_launch_options(sp) -> None:
-    sp.add_argument("--launch-force", type=_num, default=None,
-                    help="hand-launch force (N; default: the launch settings', vehicle.py)")
-    sp.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
-    sp.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
-    sp.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
-    sp.add_argument("--initial-pitch", type=_num, default=None, help="initial pitch (deg)")
+    """The hand-launch options, generated from vehicle.LAUNCH_SETTINGS (unit, range, default)."""
+    from .vehicle import LAUNCH_SETTINGS
+
+    for opt, name in LAUNCH_OPTIONS.items():
+        st = LAUNCH_SETTINGS[name]
+        sp.add_argument(opt, type=_num, default=None,
+                        help=f"{st.description} ({st.unit}, {st.allowed()}; default "
+                        f"{st.default:g})")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -454,17 +470,14 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--plot", metavar="DIR", help="write mesh and mode-shape PNGs to DIR")
     m.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
     f = sub.add_parser("fly", help="free flight of the default vehicle")
-    f.add_argument("--frequency", type=_num, required=True, help="flapping frequency f (Hz)")
+    _flight_option(f, "--frequency", "frequency_hz", required=True)
     f.add_argument("--tail-angle", type=_num, default=0.0, help="tail mean deflection (deg)")
-    f.add_argument("--duration", type=_num, default=2.0, help="simulated time (s)")
+    _flight_option(f, "--duration", "duration", default=2.0)
     f.add_argument("--dt", type=_num, default=None,
                    help="time step (s; default: 0.0005, README 'Time step')")
     f.add_argument("--dof", default="longitudinal", choices=("longitudinal", "6dof"),
                    help="degrees of freedom of the free flight")
-    f.add_argument("--launch-force", type=_num, default=None, help="hand-launch force (N)")
-    f.add_argument("--launch-angle", type=_num, default=None, help="launch force angle (deg)")
-    f.add_argument("--launch-time", type=_num, default=None, help="launch force duration (s)")
-    f.add_argument("--launch-speed", type=_num, default=None, help="initial speed (m/s)")
+    _add_launch_options(f)
     f.add_argument("--no-aero", action="store_true", help="no aerodynamic loads (vacuum)")
     f.add_argument("--no-gravity", action="store_true", help="switch gravity off")
     _add_design_options(f)
@@ -477,20 +490,19 @@ def _parser() -> argparse.ArgumentParser:
                    "SolutionViewer (README 'Animation')")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
-    te.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz), 0 = steady")
+    _flight_option(te, "--frequency", "frequency_hz", "0 = steady", required=True)
     te.add_argument("--speed", type=_num, required=True, help="inflow speed U (m/s)")
     te.add_argument("--pitch", type=_num, required=True, help="body pitch (deg, nose up)")
     te.add_argument("--amplitude", type=_num, default=None,
                     help="flapping amplitude (deg; default: the vehicle's, 35)")
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
-    te.add_argument("--duration", type=_num, default=None, help="simulated time (s)")
-    te.add_argument("--dt", type=_num, default=None,
-                    help="time step (s; default: 0.0005, README 'Time step')")
+    _flight_option(te, "--duration", "duration", "default: 0.25 s + 14 cycles")
+    _flight_option(te, "--dt", "dt", "default 0.0005")
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
-    fc.add_argument("--frequency", type=_num, default=12.0, help="flapping frequency (Hz)")
+    _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
     fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
     fc.add_argument("--speed", type=_num, default=None,
                     help="inflow speed (m/s; default: the 12 Hz flight speed, 5.34 m/s)")
@@ -498,7 +510,7 @@ def _parser() -> argparse.ArgumentParser:
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
     tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")
-    tr.add_argument("--frequency", type=_num, required=True, help="flapping frequency (Hz)")
+    _flight_option(tr, "--frequency", "frequency_hz", required=True)
     _add_launch_options(tr)
     tr.add_argument("--initial-tail", type=_num, default=None,
                     help="first guess of the tail angle delta_e (deg)")

@@ -10,7 +10,7 @@ def settings_tables() -> list[tuple[str, str, dict]]:
     from .design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA,
                                 STIFFENER_SCHEMA)
     from .fem.exchange import FE_SCHEMA
-    from .flight import FlightConfig
+    from .config import FlightConfig
     from .settings import field_settings
     from .trim import TRIM_SETTINGS
     from .trim_shooting import SHOOTING_SETTINGS
@@ -29,7 +29,7 @@ def settings_tables() -> list[tuple[str, str, dict]]:
             ("Vehicle settings (FlightConfig.vehicle)", "vehicle.VEHICLE_SETTINGS",
              VEHICLE_SETTINGS),
             ("Hand launch (FlightConfig.launch)", "vehicle.LAUNCH_SETTINGS", LAUNCH_SETTINGS),
-            ("Flight (FlightConfig)", "flight.FlightConfig", field_settings(FlightConfig)),
+            ("Flight (FlightConfig)", "config.FlightConfig", field_settings(FlightConfig)),
             ("Strip theory (FlightConfig.aero_params)", "aero.mst.MSTParams",
              field_settings(MSTParams)),
             ("Tail (FlightConfig.tail_params)", "aero.tail.TailParams", field_settings(TailParams)),

@@ -22,7 +22,7 @@ LAYERS = {
     0: ["_version", "versions", "errors", "settings", "design_schema", "design", "fem",
         "reduction", "aero",
         "kinematics", "rotations", "elastic_axis", "analysis", "shooting", "vehicle"],
-    1: ["results", "vehicle_file"],
+    1: ["results", "vehicle_file", "config"],
     2: ["bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
         "disturbance"],
     3: ["trim", "trim_shooting"],
