@@ -1,7 +1,7 @@
 r"""Bridge from a 6-DOF Craig-Bampton wing to an Exudyn ``ObjectFFRFreducedOrder`` body.
 
 Exudyn's FFRF reduced-order path takes 3 translational DOFs per node only
-(../shared/notes/exudyn-facts.md §2). We therefore give ``FEMinterface``:
+(docs/notes/exudyn.md §2). We therefore give ``FEMinterface``:
 
 - ``nodes['Position']``: the FE nodes (all are skin nodes; the stiffeners share them);
 - ``modeBasis``: the translational rows of the 6-DOF normal modes, ``Psi_t`` (3N x m);

@@ -12,7 +12,7 @@ is that of the start) the hook
    strip couple as a force pair on two stiffener nodes; ``aero/strips.py``);
 3. applies the loads, held constant during the step: per body one reference-node force, one
    torque and the m modal loads Q = Psi^T A^T f as the force vector of one massless
-   ``ObjectGenericODE2`` on the modal node (exudyn-facts §4; one write for all modes), and
+   ``ObjectGenericODE2`` on the modal node (docs/notes/exudyn.md §4.4; one write for all modes), and
    the fuselage parasite drag at the CG.
 
 With ``coupling_order`` 1 the loads of state j act during step j+1 (a lag of about dt/2 against

@@ -6,7 +6,7 @@ Bodies and joints (paper Sec. II.B, Fig. 3; frames in AXES.md):
 - left / right main wing: ``ObjectFFRFreducedOrder`` bodies from the main-wing design (the
   right one mirrored), reference frames at J1 / J1 mirrored, joined to the fuselage by an
   ``ObjectJointGeneric`` with all 6 axes locked and the rotation offset ``±kappa(t)`` about
-  x_B: the flapping angle is imposed exactly at position level (exudyn-facts §4);
+  x_B: the flapping angle is imposed exactly at position level (docs/notes/exudyn.md §4.1);
 - tail: ``ObjectFFRFreducedOrder`` from the tail design at J3, locked joint with the offset
   ``delta_e(t)`` about y_B (trailing edge up positive), changeable during a run with a C2 ramp;
 - degrees of freedom: ``longitudinal`` (a generic joint to ground locks y, roll and yaw),

@@ -192,3 +192,14 @@ def test_fsi_compare_out_writes_figs_5_and_6(capsys, tmp_path):
     names = sorted(p.name for p in tmp_path.iterdir())
     assert "fig5_fsi_deformed_wing.png" in names and "fig6_fsi_time_histories.png" in names
     assert len(s["files"]) == 3
+
+
+def test_strip_camber_is_a_declared_switch_that_changes_the_loads():
+    """FlightConfig.strip_camber (issue #14: no undeclared knob): off, every strip takes the
+    MST's alpha0 instead of its deformed camber; the flight runs and the mean lift moves."""
+    from orni_exudyn.tunnel import tethered, tethered_summary
+
+    on = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.06))
+    off = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.06, strip_camber=False))
+    assert off["mean_lift_N"] != on["mean_lift_N"]
+    assert abs(off["mean_lift_N"] - on["mean_lift_N"]) < 0.5 * abs(on["p2p_lift_N"])

@@ -1,6 +1,6 @@
 """Closed-form tests of the DeLaurier modified strip theory (orni_exudyn.aero.mst).
 
-Test ids follow the note mst-equations.md §4 (T1-T5, T7) plus dynamic stall, vectorisation,
+Test ids follow docs/notes/mst.md §4 (T1-T5, T7) plus dynamic stall, vectorisation,
 power consistency and input errors. Tolerances are stated with their reason at each assert.
 """
 import math
@@ -150,7 +150,7 @@ def test_t2_friction():
 # ------------------------------------------------------------------------------------------
 GARRICK = MSTParams(aspect_ratio=math.inf, eta_s=1.0, alpha0=0.0, friction="none",
                     separation=False)
-ETA_MODEL = {0.1: 0.934, 0.2: 0.811, 0.5: 0.604, 1.0: 0.531}   # note §4, DeLaurier AR->inf fit
+ETA_MODEL = {0.1: 0.934, 0.2: 0.811, 0.5: 0.604, 1.0: 0.531}   # docs/notes/mst.md §4, DeLaurier AR->inf fit
 ETA_EXACT = {0.1: 0.868, 0.2: 0.777, 0.5: 0.636, 1.0: 0.558}   # Garrick with exact C(k)
 
 

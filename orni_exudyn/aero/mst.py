@@ -19,7 +19,7 @@ Conventions (DeLaurier's, pitch axis at the LEADING EDGE)
   ``+0.025`` would be a nose-up couple here).  Default ``cmac = 0`` (flat membrane).
 - ``P`` power absorbed from the wing motion by the air (positive = the actuator works).
 
-Equations (note mst-equations.md §1.1-1.7)
+Equations (docs/notes/mst.md §1.1-1.7; the § below refer to it)
 ------------------------------------------
 ::
 
@@ -65,7 +65,7 @@ The flow angle at the leading edge ``alpha_le = alpha' + theta_bar - 3/4 c theta
 (= ``V_hat`` of §1.6, the speed the post-stall model uses), and ``|hdot|`` the sectional
 flapping (plunge) speed; ``hdot = 0`` gives an infinite ratio, hence no dynamic stall.  The
 ratio test, ``ds_ratio = 2`` and ``ds_factor = 2`` are an UNVERIFIED stand-in for Kim, Lee & Han
-(AIAA J 49(4), 2011), whose exact criterion was not available (note §2). A strip below
+(AIAA J 49(4), 2011), whose exact criterion was not available (docs/notes/mst.md §2). A strip below
 ``alpha_stall`` is reported as 0 even when the ratio criterion holds. With
 ``separation=False`` every strip is attached (code 0).
 """
@@ -132,7 +132,7 @@ class MSTParams:
     """MST-improved three-regime classification on (the seed paper uses MST improved)."""
     ds_ratio: float = declared(S(2.0, "-", "dynamic stall when V_res/|hdot| < ds_ratio "
                                  "(unverified stand-in)", lo=0, lo_open=True))
-    """Dynamic stall when V_res/|hdot| < ds_ratio: unverified stand-in of note §2."""
+    """Dynamic stall when V_res/|hdot| < ds_ratio: unverified stand-in of docs/notes/mst.md §2."""
     ds_factor: float = declared(S(2.0, "-", "in dynamic stall the attached model holds up to "
                                   "ds_factor * alpha_stall (paper: double)", lo=1))
     """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""

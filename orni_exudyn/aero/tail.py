@@ -45,7 +45,7 @@ class TailParams:
                                      lo_open=True))
     chord: float = declared(S(0.08, "m", "mean aerodynamic chord (delta: 2/3 of the root "
                               "chord)", lo=0, lo_open=True))
-    oswald: float = declared(S(0.8, "-", "span efficiency e of the lift slope (note §5: "
+    oswald: float = declared(S(0.8, "-", "span efficiency e of the lift slope (docs/notes/mst.md §5.3: "
                                "0.8-0.85 for AR 2)", lo=0, hi=1, lo_open=True))
     cd0: float = declared(S(0.02, "-", "profile drag coefficient (flat plate at Re ~ 3e4)",
                             lo=0))
