@@ -367,10 +367,10 @@ TRIM_FREQ_RANGE = (4.0, 16.0)
 
 def default_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) for a cold start (no neighbouring trim): the periodic orbits
-    of the default vehicle found by shooting at 12 Hz (16.5 deg) and 8 Hz (11.2 deg), linear in
-    f (1.3 deg/Hz). A guess, not a calibration: the trim corrects it (a sweep starts its other
-    points from their neighbours' orbits)."""
-    return float(np.clip(16.5 + 1.3 * (frequency_hz - 12.0), -40.0, 44.0))
+    of the default vehicle found by shooting at 12 Hz (16.20 deg) and 8 Hz (11.21 deg; README
+    sweep table, 2026-12), linear in f (1.25 deg/Hz). A guess, not a calibration: the trim
+    corrects it (a sweep starts its other points from their neighbours' orbits)."""
+    return float(np.clip(16.2 + 1.25 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def speed_pitch_statistics(res, n: int) -> dict:

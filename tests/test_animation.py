@@ -21,6 +21,7 @@ def run_dir(tmp_path_factory):
     return d
 
 
+@pytest.mark.slow
 def test_a_saved_run_reloads_with_its_frames(run_dir):
     from orni_exudyn.results import load_run
     from orni_exudyn.wingmodel import run_wings
@@ -38,6 +39,7 @@ def test_a_saved_run_reloads_with_its_frames(run_dir):
     assert w["left"].n_modes == sum(1 for k in r.series if k.startswith("q_left_"))
 
 
+@pytest.mark.slow
 def test_animate_run_dir_writes_a_gif(run_dir, capsys):
     from PIL import Image
 
@@ -47,6 +49,7 @@ def test_animate_run_dir_writes_a_gif(run_dir, capsys):
     assert Image.open(gif).n_frames == 24
 
 
+@pytest.mark.slow
 def test_animate_refuses_a_changed_design_and_a_run_without_frames(run_dir, tmp_path, capsys):
     d = tmp_path / "run"
     shutil.copytree(run_dir / "run", d)
@@ -65,6 +68,7 @@ def test_animate_refuses_a_changed_design_and_a_run_without_frames(run_dir, tmp_
     assert "RUN_DIR" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_solution_file_has_every_coordinate(run_dir):
     from exudyn.utilities import LoadSolutionFile
 

@@ -9,6 +9,7 @@ from orni_exudyn.cli import main
 G = 9.81
 
 
+@pytest.mark.slow
 def test_fly_free_fall_summary(capsys, tmp_path):
     code = main(["fly", "--frequency", "12", "--no-aero", "--duration", "1",
                  "--launch-force", "0", "--json", "--out", str(tmp_path)])
@@ -49,6 +50,7 @@ def test_fly_bad_options_exit_2(capsys, argv, match):
     assert match in err
 
 
+@pytest.mark.slow
 def test_fly_divergence_reports_and_keeps_data(capsys, tmp_path):
     # in vacuum the vehicle falls below the floor (altitude 0) after ~1.5 s
     code = main(["fly", "--frequency", "12", "--no-aero", "--duration", "3", "--dt", "0.002",

@@ -19,6 +19,7 @@ def test_modes_json(capsys, name, n):
     assert s["frequencies_hz"] == sorted(s["frequencies_hz"])
 
 
+@pytest.mark.slow
 def test_modes_option_and_plots(capsys, tmp_path):
     assert main(["modes", "tail_wing", "--modes", "6", "--json", "--plot", str(tmp_path)]) == 0
     s = json.loads(capsys.readouterr().out)
@@ -38,6 +39,7 @@ def test_modes_design_path(capsys, tmp_path):
     assert json.loads(capsys.readouterr().out)["design"] == "my_tail"
 
 
+@pytest.mark.slow
 def test_run_main_job(capsys, tmp_path):
     """The README's first command, with the time-marching trim search cut short (its full
     60 s of flight finds no flapping-locked trim with the default vehicle: exit 2 after

@@ -161,6 +161,7 @@ def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
     np.testing.assert_allclose(dx[5:], -D, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
     """`fsi-compare --frequency 12 --pitch 3.21 --json` (issue #9): twist amplitudes with and
     without the air loads (most-twisting strip, first harmonic) and the inflow speed beside the
@@ -184,6 +185,7 @@ def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
     assert 1.0 / 1.5 < ratio < 1.5
 
 
+@pytest.mark.slow
 def test_fsi_compare_out_writes_figs_5_and_6(capsys, tmp_path):
     """Fig. 5 draws the nodal air forces from the coupling's loaded nodes (a refactor of the
     coupling broke it once without a test noticing)."""

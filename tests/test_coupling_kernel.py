@@ -156,6 +156,7 @@ def recorded(request):
     return m, np.array(ref.loads), np.array(kernel), np.array(ref.near_regime_boundary)
 
 
+@pytest.mark.slow
 def test_kernel_loads_equal_the_first_release_hook_on_recorded_states(recorded):
     """Equal to 1e-9 of each load's scale on every state where no strip lies within 1e-9 of
     a flow-regime switching surface (there the load is discontinuous in the state, and

@@ -38,6 +38,7 @@ def test_unknown_coupling_order_is_refused(bad):
         FlightConfig(coupling_order=bad).validated()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["tethered", "free"])
 def test_halving_the_default_step_changes_the_12hz_cycle_means_by_less_than_1_percent(mode):
     """Issue #10 on a short case (the full study: studies/timestep_convergence.py --coupled):

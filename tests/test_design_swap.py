@@ -30,6 +30,7 @@ def _tethered(capsys, *extra):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.slow
 def test_tethered_flies_a_copied_design_and_records_its_hash(capsys, thick_le1, tmp_path):
     """A thicker leading-edge rod (EI x 5 for a round rod 1.5x thicker) makes the wing stiffer
     in bending: the tip deflection amplitude drops; run.json names the file and its hash."""
@@ -63,6 +64,7 @@ def test_sweep_key_includes_the_designs(thick_le1):
     assert sweep_key({}, {}, {}, "shooting", {"tail_design": str(thick_le1)}) != base
 
 
+@pytest.mark.slow
 def test_time_trim_with_a_design_file_records_it(capsys, thick_le1, tmp_path):
     """A short time-marching trim (not converged in 0.6 s, exit 2) still writes trim.json with
     the designs it flew."""
@@ -74,6 +76,7 @@ def test_time_trim_with_a_design_file_records_it(capsys, thick_le1, tmp_path):
     assert t["parameters"]["main_design"] == str(thick_le1.resolve())
 
 
+@pytest.mark.slow
 def test_fly_animate_writes_a_gif_of_the_last_cycles(capsys, tmp_path):
     """issue #12: `fly ... --animate flight.gif` writes a GIF of >= 20 frames (40 by default)."""
     from PIL import Image
@@ -94,6 +97,7 @@ def test_a_bad_animation_file_is_refused_before_flying(capsys, tmp_path, name, m
     assert len(err.splitlines()) == 1 and "--animate" in err and match in err
 
 
+@pytest.mark.slow
 def test_sweep_cli_with_a_design_file_records_it_in_every_point(capsys, thick_le1, tmp_path):
     rc = main(["sweep", "--frequencies", "12", "--method", "time", "--max-time", "0.6",
                "--workers", "1", "--main-wing", str(thick_le1), "--out", str(tmp_path / "s"),

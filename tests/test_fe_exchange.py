@@ -56,6 +56,7 @@ def test_round_trip_through_the_cli_reproduces_frequencies_and_mass(tmp_path, ca
     assert s["source"].endswith("wing.toml")
 
 
+@pytest.mark.slow
 def test_main_wing_round_trip_gives_the_same_strips_and_elastic_axis(tmp_path):
     from orni_exudyn.aero.strips import build_strips
 
@@ -142,6 +143,7 @@ def test_an_equation_map_with_foreign_node_ids_reads_the_same_wing(tail_export, 
     assert rw.mass == pytest.approx(tail_reference.mass, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_a_flight_with_the_imported_wings_equals_the_built_in_one(tmp_path):
     """Tethered FSI run with both wings imported: the same loads as the built-in designs."""
     from orni_exudyn.tunnel import tethered, tethered_summary

@@ -49,6 +49,7 @@ def test_system_com_free_fall_converges_second_order(free_fall_runs):
     assert fall == pytest.approx(0.5 * G * r.t[-1] ** 2, rel=1e-4)
 
 
+@pytest.mark.slow
 def test_linear_momentum_conserved_without_gravity():
     r1 = fly(dt=1e-3, dof="6dof", vehicle={"gravity": 0.0})
     r2 = fly(dt=5e-4, dof="6dof", vehicle={"gravity": 0.0})

@@ -26,6 +26,7 @@ def _interrupt_after(p, seconds):
     return p.returncode, out, err
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_saves_nothing_and_a_rerun_retries(tmp_path):
     out = tmp_path / "sweep"
     args = ["sweep", "--frequencies", "11,12", "--method", "time", "--workers", "2",
@@ -45,6 +46,7 @@ def test_an_interrupted_sweep_saves_nothing_and_a_rerun_retries(tmp_path):
     assert p.returncode == 2                 # 0.6 s: honestly not converged
 
 
+@pytest.mark.slow
 def test_an_interrupted_trim_is_reported_as_interrupted(tmp_path):
     rc, _, err = _interrupt_after(_start(["trim", "--frequency", "12", "--method", "time",
                                           "--max-time", "40", "--out", str(tmp_path / "t")],
@@ -54,6 +56,7 @@ def test_an_interrupted_trim_is_reported_as_interrupted(tmp_path):
     assert not (tmp_path / "t" / "trim.json").exists()
 
 
+@pytest.mark.slow
 def test_a_killed_fly_run_leaves_its_data_up_to_the_last_checkpoint(tmp_path):
     """kill -9 of `fly --out`: run.json (status running, the parameters) exists from the
     start and the time series up to the last checkpoint is complete and readable."""

@@ -60,6 +60,7 @@ def test_normal_modes_vanish_on_interface(tail_fe):
     assert np.all(cb.phi[bd] == 0.0)
 
 
+@pytest.mark.slow
 def test_mode_signs_identical_across_runs():
     a = reduce_wing("main_wing", use_cache=False)
     b = reduce_wing("main_wing", use_cache=False)

@@ -134,6 +134,7 @@ def period_map():
     return pm, s
 
 
+@pytest.mark.slow
 def test_period_map_rebuilds_the_integrator_state_and_restarts_like_a_continuous_flight(
         period_map):
     import exudyn as exu

@@ -1,6 +1,7 @@
 """Sweep bookkeeping without flying: points are saved as they finish, a rerun resumes from
 them, a point made with other parameters is never reused, continuation passes the neighbour's
 trim on, and any concurrent.futures executor can run the chains."""
+import pytest
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -78,6 +79,7 @@ def test_any_executor_runs_the_chains(tmp_path, monkeypatch):
     assert sorted(c[0] for c in calls) == [7.0, 8.0, 12.0, 13.0]
 
 
+@pytest.mark.slow
 def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monkeypatch, capsys):
     """`orni-exudyn sweep ... --json`: the list of trim objects on stdout, one stderr line
     naming the frequency without a trim, exit 2, and the finished points, CSV and figures

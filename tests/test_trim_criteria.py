@@ -172,6 +172,7 @@ def test_chains_are_contiguous_and_cover_all():
     (["sweep", "--frequencies", "2,12"], "outside"),
     (["trim", "--frequency", "50"], "outside"),
 ])
+@pytest.mark.slow
 def test_cli_bad_frequencies_give_one_line_and_status_2(argv, field):
     p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", *argv], capture_output=True,
                        text=True)

@@ -8,6 +8,7 @@ with a short flight-time limit and must report that honestly: one JSON object on
 `converged` false and the residuals of every criterion, one line on stderr naming the cause,
 exit status 2 (the synthetic-signal tests of the criteria and the secant are in
 test_trim_criteria.py)."""
+import pytest
 import json
 import subprocess
 import sys
@@ -17,6 +18,7 @@ KEYS = ("frequency_hz", "converged", "reason", "tail_angle_deg", "mean_speed_mps
         "p2p_tail_tip_m", "cycles_simulated", "criteria", "search", "wall_time_s")
 
 
+@pytest.mark.slow
 def test_cli_trim_that_does_not_settle_reports_not_converged():
     p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "trim", "--frequency", "12",
                         "--method", "time", "--max-time", "6", "--json"], capture_output=True, text=True)

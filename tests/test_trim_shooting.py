@@ -6,12 +6,14 @@ of an 80 g ornithopter. Flown 10 periods without restarts, an orbit that is peri
 shooting tolerances (per period: 5e-3 m/s, 0.05 deg, 3e-3 m/s of climb rate) can drift by at
 most those tolerances accumulated over the periods, sum_k |mu_max|^k, which for the neutral to
 weakly unstable 12 Hz orbit (|mu_max| <= 1.03) is <= 11.5 x the tolerances."""
+import pytest
 import json
 import math
 import subprocess
 import sys
 
 
+@pytest.mark.slow
 def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers():
     p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "trim", "--frequency", "12",
                         "--method", "shooting", "--json"], capture_output=True, text=True)
@@ -42,3 +44,9 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
     assert 0.5 < s["mean_flapping_power_W"] < 30.0
     assert -45.0 < s["tail_angle_deg"] < 45.0
     assert "Traceback" not in p.stderr
+    # the README's 12 Hz trim, pinned (tests/reference_values.py: tolerances and reasons)
+    from reference_values import check
+
+    check("trim_12Hz_tail_angle_deg", s["tail_angle_deg"])
+    check("trim_12Hz_mean_speed_mps", s["mean_speed_mps"])
+    check("trim_12Hz_mean_pitch_deg", s["mean_pitch_deg"])

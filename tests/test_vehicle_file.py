@@ -111,6 +111,7 @@ def test_the_sweep_key_includes_the_vehicle(tmp_path):
     assert k(p1) != k(p0)
 
 
+@pytest.mark.slow
 def test_a_vehicle_file_changes_a_tethered_flight_and_the_result_records_it(tmp_path, capsys):
     p = _vehicle(tmp_path, flapping__kappa_amplitude_deg=25.0)
     out = {}

@@ -1,0 +1,94 @@
+"""Pinned reference values (Exudyn TestModels style): each is one number from a short,
+deterministic run, dated, with the tolerance its test uses and why.
+
+Regenerate (after a change that is meant to move them; say so in the commit):
+
+    python tests/reference_values.py            # print the values of this code
+    python tests/reference_values.py --write    # and rewrite VALUES below
+
+The 12 Hz trim is pinned in tests/test_trim_shooting.py (it is the suite's longest run); its
+reference is here too. Values from 2026-12-15, orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
+and numba kernel agree to 1e-10 (tests/test_coupling_kernel.py), so either may run them.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+#: name -> {"value", "unit", "rtol" or "atol", "why", "date"}
+VALUES = {
+    "tethered_0p1s_mean_lift_N": {
+        "value": 0.159293797714, "unit": "N", "rtol": 1e-4, "date": "2026-12-15",
+        "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s: Newton stops at a relative 1e-5, so "
+               "a platform's round-off moves the mean by well under 1e-4 of it"},
+    "tethered_0p1s_tip_P1_p2p_m": {
+        "value": 0.000906541158, "unit": "m", "rtol": 1e-4, "date": "2026-12-15",
+        "why": "the same run's tip P1 elastic deflection, peak to peak"},
+    "vacuum_0p4s_final_pitch_deg": {
+        "value": -1.736199597216, "unit": "deg", "atol": 1e-3, "date": "2026-12-15",
+        "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
+               "end; 1e-3 deg is 1e-4 of its few-degree swing"},
+    "trim_12Hz_tail_angle_deg": {
+        "value": 16.20, "unit": "deg", "atol": 0.1, "date": "2026-12-15",
+        "why": "shooting trim, cold start: the orbit is found to the shooting tolerances "
+               "(0.05 deg pitch, 5e-3 m/s per period); where Newton stops inside them moved "
+               "delta_e by 0.01 deg and theta by 0.04 deg between code versions"},
+    "trim_12Hz_mean_speed_mps": {
+        "value": 5.38, "unit": "m/s", "atol": 0.03, "date": "2026-12-15",
+        "why": "as above; 0.03 m/s is six times the per-period speed tolerance"},
+    "trim_12Hz_mean_pitch_deg": {
+        "value": 13.38, "unit": "deg", "atol": 0.1, "date": "2026-12-15",
+        "why": "as above; two times the 10-period drift bound of the pitch (0.05 deg)"},
+}
+
+
+def tethered_short():
+    from orni_exudyn.tunnel import tethered, tethered_summary
+
+    s = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.1))
+    return {"tethered_0p1s_mean_lift_N": s["mean_lift_N"],
+            "tethered_0p1s_tip_P1_p2p_m": s["p2p_tip_P1_dz_m"]}
+
+
+def vacuum_short():
+    from orni_exudyn.flight import FlightConfig, FlightModel
+
+    r = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.4, aero=False)).run()
+    return {"vacuum_0p4s_final_pitch_deg": float(r["pitch_deg"][-1])}
+
+
+def trim_12hz():
+    from orni_exudyn.trim_shooting import shooting_trim
+
+    s, _res, _orbit = shooting_trim(12.0, workers=2)
+    return {"trim_12Hz_tail_angle_deg": s["tail_angle_deg"],
+            "trim_12Hz_mean_speed_mps": s["mean_speed_mps"],
+            "trim_12Hz_mean_pitch_deg": s["mean_pitch_deg"]}
+
+
+def check(name: str, got: float) -> None:
+    """assert got matches the pinned value within its tolerance (message with both)."""
+    ref = VALUES[name]
+    tol = ref["atol"] if "atol" in ref else ref["rtol"] * abs(ref["value"])
+    assert abs(got - ref["value"]) <= tol, (
+        f"{name}: {got!r} {ref['unit']} vs the pinned {ref['value']!r} (tolerance {tol:g}: "
+        f"{ref['why']}); regenerate with python tests/reference_values.py --write if the "
+        "change is meant")
+
+
+if __name__ == "__main__":
+    new = {**tethered_short(), **vacuum_short()}
+    if "--trim" in sys.argv:
+        new.update(trim_12hz())
+    print(json.dumps(new, indent=1))
+    if "--write" in sys.argv:
+        p = Path(__file__)
+        text = p.read_text()
+        for k, v in new.items():
+            a = text.index(f'"{k}": {{')
+            b = text.index('"value": ', a) + len('"value": ')
+            c = text.index(",", b)
+            text = text[:b] + repr(round(float(v), 12)) + text[c:]
+        p.write_text(text)
+        print(f"wrote {p}")
