@@ -226,78 +226,106 @@ TOP_KEYS = ("design", "planform", "materials", "skin", "stiffeners", "interfaces
             "reduction", "aero", "calibrations")
 
 
-def validate(raw: dict, source: str = "<design>") -> Design:
-    """Validate a raw (parsed TOML) design; raise DesignError naming the field."""
+def _validate_sections(raw: dict, source: str) -> dict[str, dict]:
+    """The top-level keys checked (unknown / missing sections) and every SCHEMA table checked,
+    defaults filled in: section name -> table."""
     for key in raw:
         if key not in TOP_KEYS:
             raise DesignError(f"unknown section (allowed: {', '.join(TOP_KEYS)})", key, source)
     for key in ("design", "planform", "materials", "skin", "mesh", "reduction", "interfaces"):
         if key not in raw:
             raise DesignError("missing required section", key, source)
-    sec = {name: _check_table(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
+    return {name: _check_table(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
 
+
+def _validate_materials(raw_materials, source: str) -> dict[str, dict]:
+    """The [materials.NAME] tables checked: name -> material."""
     materials = {}
-    if not isinstance(raw["materials"], dict) or not raw["materials"]:
+    if not isinstance(raw_materials, dict) or not raw_materials:
         raise DesignError("needs at least one material table", "materials", source)
-    for mname, mt in raw["materials"].items():
+    for mname, mt in raw_materials.items():
         materials[mname] = _check_table(mt, MATERIAL_SCHEMA, f"materials.{mname}", source)
+    return materials
 
-    def _material(name, fpath):
-        if name not in materials:
-            raise DesignError(f"unknown material {name!r} (defined: {', '.join(materials)})",
-                              fpath, source)
 
-    _material(sec["skin"]["material"], "skin.material")
+def _check_material(name: str, materials: dict, fpath: str, source: str) -> None:
+    if name not in materials:
+        raise DesignError(f"unknown material {name!r} (defined: {', '.join(materials)})",
+                          fpath, source)
 
+
+def _check_stiffener(s: dict, p: str, materials: dict, source: str) -> None:
+    """One checked [[stiffeners]] table ``s`` (field prefix ``p``): its material, section
+    and polyline; the points become [x, y] floats."""
+    _check_material(s["material"], materials, p + ".material", source)
+    if s["section"] == "strip" and s["width"] is None:
+        raise DesignError("a strip section needs 'width'", p + ".width", source)
+    if s["section"] == "rod" and s["width"] is not None:
+        raise DesignError("a rod section takes no 'width' (thickness = diameter)",
+                          p + ".width", source)
+    if len(s["points"]) < 2:
+        raise DesignError("a polyline needs at least two points", p + ".points", source)
+    s["points"] = [_point2(q, f"{p}.points[{j}]", source) for j, q in enumerate(s["points"])]
+
+
+def _validate_stiffeners(raw_st, materials: dict, source: str) -> list[dict]:
+    """The [[stiffeners]] tables checked, names unique."""
     stiffeners = []
-    raw_st = raw.get("stiffeners", [])
     if not isinstance(raw_st, list):
         raise DesignError("must be an array of tables [[stiffeners]]", "stiffeners", source)
     names = set()
     for i, st in enumerate(raw_st):
-        p = f"stiffeners[{i}]"
-        s = _check_table(st, STIFFENER_SCHEMA, p, source)
+        s = _check_table(st, STIFFENER_SCHEMA, f"stiffeners[{i}]", source)
         p = f"stiffeners.{s['name']}"
         if s["name"] in names:
             raise DesignError("duplicate stiffener name", p + ".name", source)
         names.add(s["name"])
-        _material(s["material"], p + ".material")
-        if s["section"] == "strip" and s["width"] is None:
-            raise DesignError("a strip section needs 'width'", p + ".width", source)
-        if s["section"] == "rod" and s["width"] is not None:
-            raise DesignError("a rod section takes no 'width' (thickness = diameter)",
-                              p + ".width", source)
-        if len(s["points"]) < 2:
-            raise DesignError("a polyline needs at least two points", p + ".points", source)
-        s["points"] = [_point2(q, f"{p}.points[{j}]", source) for j, q in enumerate(s["points"])]
+        _check_stiffener(s, p, materials, source)
         stiffeners.append(s)
+    return stiffeners
 
+
+def _check_interface(s: dict, p: str, source: str) -> None:
+    """One checked [[interfaces]] table ``s`` (field prefix ``p``): exactly one of point +
+    radius or segment + tolerance; the coordinates become [x, y] floats."""
+    if (s["point"] is None) == (s["segment"] is None):
+        raise DesignError("give exactly one of 'point' (+ radius) or 'segment' (+ tolerance)",
+                          p, source)
+    if s["point"] is not None:
+        s["point"] = _point2(s["point"], p + ".point", source)
+        if s["radius"] is None:
+            raise DesignError("'point' needs 'radius'", p + ".radius", source)
+    else:
+        seg = s["segment"]
+        if not isinstance(seg, list) or len(seg) != 2:
+            raise DesignError("expected [[x, y], [x, y]]", p + ".segment", source)
+        s["segment"] = [_point2(q, f"{p}.segment[{j}]", source) for j, q in enumerate(seg)]
+        if s["tolerance"] is None:
+            raise DesignError("'segment' needs 'tolerance'", p + ".tolerance", source)
+
+
+def _validate_interfaces(raw_if, source: str) -> list[dict]:
+    """The [[interfaces]] tables checked (at least one), names unique."""
     interfaces = []
-    if not isinstance(raw["interfaces"], list) or not raw["interfaces"]:
+    if not isinstance(raw_if, list) or not raw_if:
         raise DesignError("needs at least one [[interfaces]] table", "interfaces", source)
     inames = set()
-    for i, it in enumerate(raw["interfaces"]):
+    for i, it in enumerate(raw_if):
         s = _check_table(it, INTERFACE_SCHEMA, f"interfaces[{i}]", source)
         p = f"interfaces.{s['name']}"
         if s["name"] in inames:
             raise DesignError("duplicate interface name", p + ".name", source)
         inames.add(s["name"])
-        if (s["point"] is None) == (s["segment"] is None):
-            raise DesignError("give exactly one of 'point' (+ radius) or 'segment' (+ tolerance)",
-                              p, source)
-        if s["point"] is not None:
-            s["point"] = _point2(s["point"], p + ".point", source)
-            if s["radius"] is None:
-                raise DesignError("'point' needs 'radius'", p + ".radius", source)
-        else:
-            seg = s["segment"]
-            if not isinstance(seg, list) or len(seg) != 2:
-                raise DesignError("expected [[x, y], [x, y]]", p + ".segment", source)
-            s["segment"] = [_point2(q, f"{p}.segment[{j}]", source) for j, q in enumerate(seg)]
-            if s["tolerance"] is None:
-                raise DesignError("'segment' needs 'tolerance'", p + ".tolerance", source)
+        _check_interface(s, p, source)
         interfaces.append(s)
+    return interfaces
 
+
+def _validate_references(sec: dict, stiffeners: list, interfaces: list, source: str) -> None:
+    """reduction.interfaces (default: all) and aero.elastic_axis name defined interfaces /
+    stiffeners; fills in the reduction default."""
+    names = {s["name"] for s in stiffeners}
+    inames = {s["name"] for s in interfaces}
     red = sec["reduction"]
     if not red["interfaces"]:
         red["interfaces"] = [s["name"] for s in interfaces]
@@ -309,43 +337,56 @@ def validate(raw: dict, source: str = "<design>") -> Design:
         if n not in names:
             raise DesignError(f"unknown stiffener {n!r}", "aero.elastic_axis", source)
 
-    calibrations = []
-    for i, c in enumerate(raw.get("calibrations", [])):
-        c = _check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", source)
-        calibrations.append(c)
 
-    d = Design(source=source, design=sec["design"], planform=sec["planform"],
-               materials=materials, skin=sec["skin"], stiffeners=stiffeners,
-               interfaces=interfaces, mesh=sec["mesh"], reduction=red, aero=sec["aero"],
-               calibrations=calibrations)
-    # geometric checks need the planform
-    from .fem.planform import Planform  # local import: planform imports nothing from here
-
-    pf = Planform.from_design(d)
-    if not d.design["name"].strip():
-        raise DesignError("must not be empty", "design.name", source)
+def _validate_geometry(d: Design, pf, source: str) -> None:
+    """The checks that need the planform ``pf``: the mesh's node count, and the stiffeners'
+    and interfaces' geometry (length, inside the planform)."""
     # node count of the mesh before building it: about one node per sqrt(3)/2 size^2 of area
     n_est = pf.area() / (0.866 * d.mesh["size"] ** 2)
     if n_est > MAX_MESH_NODES:
         raise DesignError(f"a {d.mesh['size']:g} m mesh of this {pf.area():.3g} m^2 planform "
                           f"has about {n_est:.2g} nodes (at most {MAX_MESH_NODES}; the "
                           "default wing: 958)", "mesh.size", source)
-    for s in stiffeners:
+    for s in d.stiffeners:
         pts = np.asarray(s["points"], float)
         if float(np.hypot(*np.diff(pts, axis=0).T).sum()) <= 1e-9:
             raise DesignError("the stiffener has zero length", f"stiffeners.{s['name']}.points",
                               source)
-    for s in stiffeners:
+    for s in d.stiffeners:
         for j, (x, y) in enumerate(s["points"]):
             if not pf.contains(x, y, tol=1e-6):
                 raise DesignError(f"point ({x:g}, {y:g}) lies outside the planform",
                                   f"stiffeners.{s['name']}.points[{j}]", source)
-    for it in interfaces:
+    for it in d.interfaces:
         pts = [it["point"]] if it["point"] is not None else it["segment"]
         for x, y in pts:
             if not pf.contains(x, y, tol=max(it["radius"] or 0, it["tolerance"] or 0)):
                 raise DesignError(f"({x:g}, {y:g}) lies outside the planform",
                                   f"interfaces.{it['name']}", source)
+
+
+def validate(raw: dict, source: str = "<design>") -> Design:
+    """Validate a raw (parsed TOML) design; raise DesignError naming the field."""
+    sec = _validate_sections(raw, source)
+    materials = _validate_materials(raw["materials"], source)
+    _check_material(sec["skin"]["material"], materials, "skin.material", source)
+    stiffeners = _validate_stiffeners(raw.get("stiffeners", []), materials, source)
+    interfaces = _validate_interfaces(raw["interfaces"], source)
+    _validate_references(sec, stiffeners, interfaces, source)
+    calibrations = [_check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", source)
+                    for i, c in enumerate(raw.get("calibrations", []))]
+
+    d = Design(source=source, design=sec["design"], planform=sec["planform"],
+               materials=materials, skin=sec["skin"], stiffeners=stiffeners,
+               interfaces=interfaces, mesh=sec["mesh"], reduction=sec["reduction"],
+               aero=sec["aero"], calibrations=calibrations)
+    # geometric checks need the planform
+    from .fem.planform import Planform  # local import: planform imports nothing from here
+
+    pf = Planform.from_design(d)
+    if not d.design["name"].strip():
+        raise DesignError("must not be empty", "design.name", source)
+    _validate_geometry(d, pf, source)
     for c in calibrations:
         _resolve_field(d, c["field"], source)
     return d

@@ -17,8 +17,8 @@ def _data(mbs, s):
 
 
 
-def flight_result(m, wall: float) -> FlightResult:
-    """The FlightResult of a FlightModel ``m`` after (part of) a run; ``wall`` in s."""
+def _fuselage_states(m):
+    """The fuselage sensors: t (n,), pos (n, 3), vel (n, 3), A (n, 3, 3), omega (n, 3)."""
     mbs = m.mbs
     pos = _data(mbs, m.sFus["pos"])
     n = len(pos)
@@ -27,6 +27,12 @@ def flight_result(m, wall: float) -> FlightResult:
     A = _data(mbs, m.sFus["A"])[:n, 1:].reshape(-1, 3, 3)
     om = _data(mbs, m.sFus["omega"])[:n, 1:]
     pos = pos[:, 1:]
+    return t, pos, vel, A, om
+
+
+def _fuselage_series(m, t, pos, vel, A, om) -> dict:
+    """The commands and the fuselage's position, velocity, attitude and pitch rate:
+    name -> (values, unit)."""
     pitch = np.array([pitch_from_rotation(a) for a in A])
     roll = np.arctan2(A[:, 2, 1], A[:, 2, 2])
     yaw = np.arctan2(A[:, 1, 0], A[:, 0, 0])
@@ -42,37 +48,64 @@ def flight_result(m, wall: float) -> FlightResult:
     S["yaw_deg"] = (np.degrees(yaw), "deg")
     om_B = np.einsum("nji,nj->ni", A, om)
     S["pitch_rate_deg_s"] = (-np.degrees(om_B[:, 1]), "deg/s")
+    return S
+
+
+def _tail_series(S: dict, wb, d: dict, A_rel) -> None:
+    """The tail's angle, tip deflection, aeroelastic angle and hinge torque into ``S``."""
+    S["tail_angle_deg"] = (np.degrees(np.arctan2(A_rel[:, 0, 2], A_rel[:, 0, 0])),
+                           "deg")
+    S["tail_tip_dz_m"] = (d["tip"][:, 2], "m")
+    # aeroelastic tail angle: delta_e plus the tip deflection over its distance
+    # behind J3 (trailing edge up positive, as delta_e)
+    arm = abs(float(wb.rw.mesh.nodes[wb.tip_node, 0]))
+    S["tail_elastic_angle_deg"] = (S["tail_angle_deg"][0] + np.degrees(
+        np.arctan2(d["tip"][:, 2], arm)), "deg")
+    S["tail_hinge_torque_Nm"] = (d["torque"][:, 1], "N m")
+
+
+def _main_wing_series(S: dict, key: str, wb, d: dict, A_rel) -> None:
+    """A main wing's flapping angle, tip deflection and hinge torque into ``S``."""
+    kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * wb.side
+    S[f"kappa_{key}_deg"] = (np.degrees(kap), "deg")
+    S[f"tip_P1_{key}_dz_m"] = (d["tip"][:, 2], "m")
+    S[f"hinge_torque_{key}_Nm"] = (d["torque"][:, 0], "N m")
+
+
+def _wing_series(m, n: int, A, S: dict) -> dict:
+    """Every wing's sensors (key -> name -> (n, ...) array, "A" as (n, 3, 3)); its series
+    into ``S``."""
     wings = {}
     for key, wb in m.wings.items():
-        d = {k: _data(mbs, s)[:n, 1:] for k, s in wb.sensors.items()}
+        d = {k: _data(m.mbs, s)[:n, 1:] for k, s in wb.sensors.items()}
         d["A"] = d["A"].reshape(-1, 3, 3)
         wings[key] = d
         A_rel = np.einsum("nji,njk->nik", A, d["A"])  # A_B_W
         if key == "tail":
-            S["tail_angle_deg"] = (np.degrees(np.arctan2(A_rel[:, 0, 2], A_rel[:, 0, 0])),
-                                   "deg")
-            S["tail_tip_dz_m"] = (d["tip"][:, 2], "m")
-            # aeroelastic tail angle: delta_e plus the tip deflection over its distance
-            # behind J3 (trailing edge up positive, as delta_e)
-            arm = abs(float(wb.rw.mesh.nodes[wb.tip_node, 0]))
-            S["tail_elastic_angle_deg"] = (S["tail_angle_deg"][0] + np.degrees(
-                np.arctan2(d["tip"][:, 2], arm)), "deg")
-            S["tail_hinge_torque_Nm"] = (d["torque"][:, 1], "N m")
+            _tail_series(S, wb, d, A_rel)
         else:
-            kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * wb.side
-            S[f"kappa_{key}_deg"] = (np.degrees(kap), "deg")
-            S[f"tip_P1_{key}_dz_m"] = (d["tip"][:, 2], "m")
-            S[f"hinge_torque_{key}_Nm"] = (d["torque"][:, 0], "N m")
-    # flapping power: drive torque about x_B times the imposed rate, both wings.
-    # Exudyn's TorqueLocal of the joint is the torque on marker 0 (the fuselage), so the
-    # torque the drive applies to the wing is its negative.
+            _main_wing_series(S, key, wb, d, A_rel)
+    return wings
+
+
+def _flapping_power(m, t, wings: dict):
+    """Flapping power: drive torque about x_B times the imposed rate, both wings.
+    Exudyn's TorqueLocal of the joint is the torque on marker 0 (the fuselage), so the
+    torque the drive applies to the wing is its negative."""
     kd = np.array([m.flap.kappa_dot(x) for x in t])
-    P = sum(-wings[k]["torque"][:, 0] * m.wings[k].side * kd for k in ("left", "right"))
-    S["flapping_power_W"] = (P, "W")
+    return sum(-wings[k]["torque"][:, 0] * m.wings[k].side * kd for k in ("left", "right"))
+
+
+def _modal_series(S: dict, wings: dict) -> None:
+    """The modal coordinates q_<wing>_<j> (j from 1) into ``S``."""
     for key in ("left", "right", "tail"):
         q = wings[key]["q"]
         for j in range(q.shape[1]):
             S[f"q_{key}_{j + 1}"] = (q[:, j], "1")
+
+
+def _aero_series(m, t, S: dict) -> None:
+    """The air-load records (if any) interpolated to the samples t, as aero_* into ``S``."""
     if m.aero is not None and m.aero.records["t"]:
         rec = m.aero.records
         units = {"lift_N": "N", "thrust_N": "N", "moment_cg_Nm": "N m", "tail_lift_N": "N",
@@ -81,19 +114,38 @@ def flight_result(m, wall: float) -> FlightResult:
         tr = np.asarray(rec["t"])
         for k, u in units.items():
             S[f"aero_{k}"] = (np.interp(t, tr, np.asarray(rec[k], float)), u)
-    status = {"ok": m.stop_reason is None, "reason": m.stop_reason,
-              "finished_early": m.finish_reason,
-              "stop_time_s": m.stop_time,
-              "t_end_s": float(t[-1]) if n else 0.0}
-    cfgd = asdict(m.cfg)
-    r = FlightResult(t=t, series=S, config=cfgd, status=status, wall_time_s=wall,
-            frequency_hz=m.cfg.frequency_hz,
-            cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
-    r.extra = {"total_mass_kg": m.total_mass, "designs": designs_record(m),
-               "vehicle": getattr(m.cfg, "vehicle_record", None),
-               # floating frames of the bodies (G) at every sample: the animation
-               "frames": {"fuselage": {"pos": pos, "A": A},
-                          **{k: {"pos": d["pos"], "A": d["A"]} for k, d in wings.items()}}}
+
+
+def _status(m, t) -> dict:
+    """How the run ended: ok, reason, finished early, stop time and the last sample time."""
+    return {"ok": m.stop_reason is None, "reason": m.stop_reason,
+            "finished_early": m.finish_reason,
+            "stop_time_s": m.stop_time,
+            "t_end_s": float(t[-1]) if len(t) else 0.0}
+
+
+def _extra(m, pos, A, wings: dict) -> dict:
+    """FlightResult.extra: total mass, the designs and vehicle flown and the bodies' frames."""
+    return {"total_mass_kg": m.total_mass, "designs": designs_record(m),
+            "vehicle": getattr(m.cfg, "vehicle_record", None),
+            # floating frames of the bodies (G) at every sample: the animation
+            "frames": {"fuselage": {"pos": pos, "A": A},
+                       **{k: {"pos": d["pos"], "A": d["A"]} for k, d in wings.items()}}}
+
+
+def flight_result(m, wall: float) -> FlightResult:
+    """The FlightResult of a FlightModel ``m`` after (part of) a run; ``wall`` in s."""
+    t, pos, vel, A, om = _fuselage_states(m)
+    n = len(t)
+    S = _fuselage_series(m, t, pos, vel, A, om)
+    wings = _wing_series(m, n, A, S)
+    S["flapping_power_W"] = (_flapping_power(m, t, wings), "W")
+    _modal_series(S, wings)
+    _aero_series(m, t, S)
+    r = FlightResult(t=t, series=S, config=asdict(m.cfg), status=_status(m, t),
+                     wall_time_s=wall, frequency_hz=m.cfg.frequency_hz,
+                     cycle_starts=m.flap.cycle_start_times(float(t[-1])) if n else [])
+    r.extra = _extra(m, pos, A, wings)
     r._com, r._mom = _system_com_momentum(m, pos, vel, A, om, wings)
     return r
 
