@@ -268,21 +268,28 @@ def _check_stiffener(s: dict, p: str, materials: dict, source: str) -> None:
     s["points"] = [_point2(q, f"{p}.points[{j}]", source) for j, q in enumerate(s["points"])]
 
 
+def _named_tables(raw: list, schema: dict, section: str, what: str, source: str,
+                  check) -> list[dict]:
+    """An array of tables ``[[section]]`` checked against ``schema``, names unique, then each
+    by ``check(table, field_prefix)``."""
+    out, names = [], set()
+    for i, t in enumerate(raw):
+        s = _check_table(t, schema, f"{section}[{i}]", source)
+        p = f"{section}.{s['name']}"
+        if s["name"] in names:
+            raise DesignError(f"duplicate {what} name", p + ".name", source)
+        names.add(s["name"])
+        check(s, p)
+        out.append(s)
+    return out
+
+
 def _validate_stiffeners(raw_st, materials: dict, source: str) -> list[dict]:
     """The [[stiffeners]] tables checked, names unique."""
-    stiffeners = []
     if not isinstance(raw_st, list):
         raise DesignError("must be an array of tables [[stiffeners]]", "stiffeners", source)
-    names = set()
-    for i, st in enumerate(raw_st):
-        s = _check_table(st, STIFFENER_SCHEMA, f"stiffeners[{i}]", source)
-        p = f"stiffeners.{s['name']}"
-        if s["name"] in names:
-            raise DesignError("duplicate stiffener name", p + ".name", source)
-        names.add(s["name"])
-        _check_stiffener(s, p, materials, source)
-        stiffeners.append(s)
-    return stiffeners
+    return _named_tables(raw_st, STIFFENER_SCHEMA, "stiffeners", "stiffener", source,
+                         lambda s, p: _check_stiffener(s, p, materials, source))
 
 
 def _check_interface(s: dict, p: str, source: str) -> None:
@@ -306,18 +313,10 @@ def _check_interface(s: dict, p: str, source: str) -> None:
 
 def _validate_interfaces(raw_if, source: str) -> list[dict]:
     """The [[interfaces]] tables checked (at least one), names unique."""
-    interfaces = []
     if not isinstance(raw_if, list) or not raw_if:
         raise DesignError("needs at least one [[interfaces]] table", "interfaces", source)
-    inames = set()
-    for i, it in enumerate(raw_if):
-        s = _check_table(it, INTERFACE_SCHEMA, f"interfaces[{i}]", source)
-        p = f"interfaces.{s['name']}"
-        if s["name"] in inames:
-            raise DesignError("duplicate interface name", p + ".name", source)
-        inames.add(s["name"])
-        _check_interface(s, p, source)
-        interfaces.append(s)
+    interfaces = _named_tables(raw_if, INTERFACE_SCHEMA, "interfaces", "interface", source,
+                               lambda s, p: _check_interface(s, p, source))
     return interfaces
 
 

@@ -19,6 +19,7 @@ from numba import njit
 from .coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
                               KernelMemory, KernelState, prepare_memory)
 from .mst import MSTParams, jones_coefficients
+from .mst import attached_flow as mst_attached_flow
 from .strips import CAMBER_FACTOR
 from .tail import TailParams
 
@@ -120,38 +121,19 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B, A_GW, v_W, om_W, q_W, qd_W
     return th, thd, a0, hdot, rates, xa, el
 
 
+#: mst.attached_flow compiled as it is (one source of the strip kinematics for both kernels)
+_attached_flow = njit(cache=True, error_model="numpy", inline="always")(mst_attached_flow)
+
+
 @njit(cache=True, error_model="numpy")
 def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
                a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, turbulent,
                dynamic_stall, ds_ratio, ds_factor, ds_suction, separation):
     """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
-    inv_U = 1.0 / U
-    phi = theta - theta_a
-    cphi = math.cos(phi)
-    sphi = math.sin(phi)
-    hn = hdot * cphi
-    ctd = c * theta_dot
-    alpha = (hn + 0.75 * ctd + U * (theta - theta_bar)) * inv_U
-    alpha_dot = (hddot * cphi - hdot * theta_dot * sphi + 0.75 * c * theta_ddot
-                 + U * theta_dot) * inv_U
-    k = (0.5 * omega) * c * inv_U
-    den = 1.0 / (k * k + C2 * C2)
-    Fp = 1.0 - C1 * (k * k) * den
-    Gk = (-C1 * C2) * den
-    sb = a0 + theta_bar
-    alpha_eff = arf * (Fp * alpha + (0.5 * c * inv_U) * Gk * alpha_dot) - w0f * sb
-    a_qc = alpha_eff + theta_bar
-    cth = math.cos(theta)
-    sth = math.sin(theta)
-    Vx = U * cth - hdot * sphi
-    Vz = U * a_qc - 0.5 * ctd
-    V = math.sqrt(Vx * Vx + Vz * Vz)
-    qcd = (0.5 * rho) * c * dy
-    qUV = qcd * U * V
-    Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
-    Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
-    ts_ang = a_qc - 0.25 * ctd * inv_U
-    Ts = (eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV
+    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
+     qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
+                                       theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
+                                       eta_s)
     Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
     if turbulent:
         Re = max(U * c / nu, 10.0)

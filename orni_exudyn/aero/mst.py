@@ -287,17 +287,14 @@ def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, 
     return out
 
 
-def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, p, a0):
-    """Computation of :func:`strip_loads` on validated inputs (floats or float64 arrays)."""
-    # finite-wing constants
-    AR = float(p.aspect_ratio)
-    C1, C2 = jones_coefficients(AR)
-    if math.isinf(AR):
-        arf, w0f = 1.0, 0.0
-    else:
-        arf, w0f = AR / (2.0 + AR), 2.0 / (2.0 + AR)
-    rho = p.rho
+def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
+                  omega, a0, C1, C2, arf, w0f, rho, eta_s):
+    """The kinematics and attached-flow terms of a strip (§1.1-1.4), for float64 arrays (this
+    module) or floats (compiled as it is by ``coupling_kernel_numba``: one source for both).
 
+    Returns (1/U, sin phi, hdot*cos phi, c theta_dot, alpha, alpha_dot, k, alpha0 + theta_bar,
+    alpha', alpha' + theta_bar, cos theta, sin theta, V_x, V, rho/2 c dy, rho U V/2 c dy,
+    N_c, N_a, T_s)."""
     inv_U = 1.0 / U
     phi = theta - theta_a
     cphi = np.cos(phi)
@@ -328,7 +325,26 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
     Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
     Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
     ts_ang = a_qc - 0.25 * ctd * inv_U
-    Ts = (p.eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV   # leading-edge suction
+    Ts = (eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV     # leading-edge suction
+    return (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
+            qUV, Nc, Na, Ts)
+
+
+def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, p, a0):
+    """Computation of :func:`strip_loads` on validated inputs (floats or float64 arrays)."""
+    # finite-wing constants
+    AR = float(p.aspect_ratio)
+    C1, C2 = jones_coefficients(AR)
+    if math.isinf(AR):
+        arf, w0f = 1.0, 0.0
+    else:
+        arf, w0f = AR / (2.0 + AR), 2.0 / (2.0 + AR)
+    rho = p.rho
+
+    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
+     qUV, Nc, Na, Ts) = attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
+                                      theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
+                                      p.eta_s)
     Fx = Ts
     if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
         Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
