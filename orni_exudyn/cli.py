@@ -653,6 +653,9 @@ def main(argv=None) -> int:
         elif args.command == "sweep":
             return _sweep(args)
         elif args.command == "run":
+            if args.method == "shooting" and args.max_time is not None:   # before computing
+                raise InputError("--max-time applies to the time-marching trim only",
+                                 "--max-time")
             res = {}
             designs = _designs(args)
             from .vehicle_file import load_vehicle

@@ -303,9 +303,9 @@ class AeroCoupling:
         p, A, v, om, u, ut = R.read()
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
-        return KernelState(p_B=p[0], A_GB=A[0], v_B=v[0], om_B=om[0], p_W=p[1:3], A_GW=A[1:3],
-                           v_W=v[1:3], om_W=om[1:3], q_W=u[R.i_wing_modal],
-                           qd_W=ut[R.i_wing_modal], p_T=p[3], A_GT=A[3],
+        return KernelState(r_B__G=p[0], A_GB=A[0], v_B__G=v[0], om_B__G=om[0], r_W__G=p[1:3],
+                           A_GW=A[1:3], v_W__G=v[1:3], om_W__G=om[1:3], q_W=u[R.i_wing_modal],
+                           qd_W=ut[R.i_wing_modal], r_T__G=p[3], A_GT=A[3],
                            q_T=u[R.i_modal["tail"]], tail_angle=de, tail_angle_rate=de_dot)
 
     def step(self, model, t_end: float) -> None:

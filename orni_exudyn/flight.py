@@ -278,23 +278,23 @@ class FlightModel:
         if self._interrupt:   # Ctrl-C during the solve (FlightModel.solve)
             return self._stop(f"{INTERRUPTED} at t = {t - self.cfg.dt:.4f} s", t - self.cfg.dt)
         try:
-            pos = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.Position))
-            A = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
-            self.fus_pose = (pos, A)  # state at the start of the step, for the load hooks
+            r_B__G = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.Position))
+            A_GB = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
+            self.fus_pose = (r_B__G, A_GB)  # the start-of-step state, for the load hooks
             t_state = t - self.cfg.dt
-            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(A))):
+            if not (np.all(np.isfinite(r_B__G)) and np.all(np.isfinite(A_GB))):
                 return self._stop(f"NaN in the fuselage state at t = {t_state:.4f} s", t_state)
-            pitch = math.degrees(pitch_from_rotation(A))
+            pitch = math.degrees(pitch_from_rotation(A_GB))
             if abs(pitch) > 90.0:
                 return self._stop(f"pitch {pitch:.1f} deg beyond +-90 deg at t = {t_state:.4f} s",
                                   t_state)
-            if self.cfg.dof != "tethered" and pos[2] < self.cfg.floor_altitude:
-                return self._stop(f"altitude {pos[2]:.3f} m below the floor "
+            if self.cfg.dof != "tethered" and r_B__G[2] < self.cfg.floor_altitude:
+                return self._stop(f"altitude {r_B__G[2]:.3f} m below the floor "
                                   f"{self.cfg.floor_altitude:g} m at t = {t_state:.4f} s", t_state)
             on = t <= self.cfg.launch["launch_time"] + 1e-12
             if on != self._launch_on:   # written when it changes (a restart sets it again)
-                F = self.F_launch if on else np.zeros(3)
-                mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F))
+                F_launch__G = self.F_launch if on else np.zeros(3)
+                mbs.SetLoadParameter(self.lLaunch, "loadVector", list(F_launch__G))
                 self._launch_on = on
             for hook in self.load_hooks:
                 hook(self, t)

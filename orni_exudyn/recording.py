@@ -46,8 +46,8 @@ def _fuselage_series(m, t, pos, vel, A, om) -> dict:
     S["pitch_deg"] = (np.degrees(pitch), "deg")
     S["roll_deg"] = (np.degrees(roll), "deg")
     S["yaw_deg"] = (np.degrees(yaw), "deg")
-    om_B = np.einsum("nji,nj->ni", A, om)
-    S["pitch_rate_deg_s"] = (-np.degrees(om_B[:, 1]), "deg/s")
+    om_B__B = np.einsum("nji,nj->ni", A, om)
+    S["pitch_rate_deg_s"] = (-np.degrees(om_B__B[:, 1]), "deg/s")
     return S
 
 

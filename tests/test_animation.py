@@ -84,6 +84,7 @@ def test_the_solution_file_has_every_coordinate(run_dir):
     assert sol["nColumns"] >= 1 + 3 * n2
 
 
+@pytest.mark.slow
 def test_a_reloaded_run_has_the_same_cycles_and_statistics(tmp_path):
     from orni_exudyn.flight import FlightConfig, FlightModel
     from orni_exudyn.results import load_run

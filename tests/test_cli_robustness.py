@@ -37,6 +37,7 @@ def test_a_bad_out_folder_is_refused_before_computing(capsys, tmp_path, cmd, kin
     assert len(err.splitlines()) == 1 and "--out" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_a_closed_stdout_pipe_ends_quietly():
     """`orni-exudyn ... | head -1`: the reader has gone; exit 141, no BrokenPipeError."""
     code = ("import os, sys; r, w = os.pipe(); os.close(r); os.dup2(w, 1); "

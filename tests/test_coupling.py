@@ -17,6 +17,7 @@ def tethered(**kw):
     return m, m.run()
 
 
+@pytest.mark.slow
 def test_fast_load_path_equals_per_node_path():
     """Reference-node force/torque + modal loads are the exact generalized forces of the nodal
     forces: with the wing frames at rest (steady wing, fuselage held) both paths give the same
@@ -128,6 +129,7 @@ def test_diverging_coupled_solution_is_reported():
     assert r.t[-1] < 0.3
 
 
+@pytest.mark.slow
 def test_drive_power_balances_air_power():
     """Tethered, periodic flapping: over whole cycles the drive's mean power equals the mean
     power absorbed by the air (MST dP) plus the small structural dissipation (beta = 1e-4 s)

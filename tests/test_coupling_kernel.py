@@ -218,8 +218,8 @@ def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
         s = copy.deepcopy(st)
         s.q_W = s.q_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape))
         s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.qd_W.shape))
-        s.om_B = s.om_B + 0.5 * rng.standard_normal(3)
-        s.v_B = s.v_B * (1.0 + 0.2 * i)      # up to 6.8x the speed: from stalled to attached
+        s.om_B__G = s.om_B__G + 0.5 * rng.standard_normal(3)
+        s.v_B__G = s.v_B__G * (1.0 + 0.2 * i)      # up to 6.8x the speed: from stalled to attached
         oa = coupling_step(a.geom, s, mem_a, 5e-4, 12.0, a.mst, a.tail_p, 2, strip_forces=True)
         regimes.add(oa["separated_strips"] > 0)
         ob = coupling_step_numba(a.geom, s, mem_b, 5e-4, 12.0, a.mst, a.tail_p, 2,

@@ -146,6 +146,7 @@ def test_cli_bad_input_exit_2_one_line(capsys, argv, match):
     assert __import__("re").search(match, err)
 
 
+@pytest.mark.slow
 def test_cli_no_traceback_subprocess(tmp_path):
     p = tmp_path / "w.toml"
     p.write_text("[design]\nname = 'w'\n")

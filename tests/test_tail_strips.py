@@ -29,7 +29,7 @@ def test_tail_deflection_and_plunge_signs():
     assert base == pytest.approx(0.0, abs=1e-15)
     # trailing edge up (delta_e > 0) lowers the tail incidence: negative lift (nose-up moment)
     assert tail_loads(5.0, 0.0, 0.0, 0.0, math.radians(3), 0.0, 0.2, p)["L"] < 0
-    # the body sinking (w_B > 0, down) and a nose-up pitch rate both raise the tail incidence
+    # the body sinking (w_down__G > 0, down) and a nose-up pitch rate both raise the tail incidence
     assert tail_loads(5.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.2, p)["L"] > 0
     assert tail_loads(5.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.2, p)["L"] > 0
     # antisymmetry in the incidence

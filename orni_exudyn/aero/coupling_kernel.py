@@ -124,17 +124,17 @@ def build_geometry(strips: tuple[StripSet, StripSet], x_nodes: tuple, psi_nodes:
 @dataclass
 class KernelState:
     """The state at the start of a step, global frame G. Wings stacked (left, right)."""
-    p_B: np.ndarray          # (3,) CG position
+    r_B__G: np.ndarray          # (3,) CG position
     A_GB: np.ndarray         # (3, 3) body rotation
-    v_B: np.ndarray          # (3,) CG velocity
-    om_B: np.ndarray         # (3,) body angular velocity
-    p_W: np.ndarray          # (2, 3) wing frame origins
+    v_B__G: np.ndarray          # (3,) CG velocity
+    om_B__G: np.ndarray         # (3,) body angular velocity
+    r_W__G: np.ndarray          # (2, 3) wing frame origins
     A_GW: np.ndarray         # (2, 3, 3) wing frame rotations
-    v_W: np.ndarray          # (2, 3) wing frame origin velocities
-    om_W: np.ndarray         # (2, 3) wing frame angular velocities
+    v_W__G: np.ndarray          # (2, 3) wing frame origin velocities
+    om_W__G: np.ndarray         # (2, 3) wing frame angular velocities
     q_W: np.ndarray          # (2, m) wing modal coordinates
     qd_W: np.ndarray         # (2, m) their rates
-    p_T: np.ndarray          # (3,) tail frame origin
+    r_T__G: np.ndarray          # (3,) tail frame origin
     A_GT: np.ndarray         # (3, 3) tail frame rotation
     q_T: np.ndarray          # (m_tail,) tail modal coordinates
     tail_angle: float        # delta_e (rad), trailing edge up +
@@ -195,7 +195,7 @@ def _with_defects(g, s, d__W, dd__W, c__W, th, th_dot, alpha0):
     n = g.n
     if "eq5_xz" in DEFECTS:   # the flapped chord in global x-z, rate from the global velocity
         d_G = np.einsum("wij,wnj->wni", s.A_GW, d__W.reshape(2, n, 3)).reshape(2 * n, 3)
-        om = np.repeat(s.om_W, n, axis=0)
+        om = np.repeat(s.om_W__G, n, axis=0)
         dd_G = cross_rows(om, d_G) + np.einsum("wij,wnj->wni", s.A_GW,
                                                 dd__W.reshape(2, n, 3)).reshape(2 * n, 3)
         th = np.arctan2(d_G[:, 2], d_G[:, 0])
@@ -226,8 +226,8 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     beyond ``g.max_elastic`` or non-finite strip loads.
     """
     n = g.n
-    A_GB, om_B = s.A_GB, s.om_B
-    U = float(s.v_B[0])
+    A_GB, om_B__G = s.A_GB, s.om_B__G
+    U = float(s.v_B__G[0])
     if not (U > 0.05):
         raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
                                f"(U must stay > 0.05 m/s)")
@@ -246,7 +246,7 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     c__W = (X__W[:, P3] - X__W[:, P4]).reshape(2 * n, 3)
     # Eq. 5: e = A_B A_W^T d__G = A_B d__W
     e = d__W @ A_GB.T
-    ed = cross_rows(om_B, e) + dd__W @ A_GB.T
+    ed = cross_rows(om_B__G, e) + dd__W @ A_GB.T
     th = np.arctan2(e[:, 2], e[:, 0])
     th_dot = _angle_rate(e, ed)
     ec = c__W @ A_GB.T
@@ -257,16 +257,16 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     xa = np.matmul(X__W[:, (P2, EA, PAIR)].reshape(2, 3 * n, 3),
                    s.A_GW.transpose(0, 2, 1)).reshape(2, 3, n, 3)
     x0_p2 = np.matmul(g.x__W[:, P2], s.A_GW.transpose(0, 2, 1))          # (2, n, 3) rigid
-    om_W = s.om_W[:, None, :]
-    v2z = (s.v_W[:, None, 2] + (om_W[..., 0] * xa[:, 0, :, 1] - om_W[..., 1] * xa[:, 0, :, 0])
+    om_W__G = s.om_W__G[:, None, :]
+    v2z = (s.v_W__G[:, None, 2] + (om_W__G[..., 0] * xa[:, 0, :, 1] - om_W__G[..., 1] * xa[:, 0, :, 0])
            + np.matmul(ud__W[:, 0], s.A_GW.transpose(0, 2, 1))[..., 2])
     hdot = -v2z.reshape(2 * n)
     # --- 2. rigid (floating-frame) rates: the apparent-mass accelerations use these only
     # (a lagged apparent-mass load on the elastic modes, as large as the membrane's own mass,
     # is unstable: coupling.py)
     e0 = g.d0__W @ A_GB.T
-    thd0 = _angle_rate(e0, cross_rows(om_B, e0))
-    w2z = s.v_W[:, None, 2] + (om_W[..., 0] * x0_p2[..., 1] - om_W[..., 1] * x0_p2[..., 0])
+    thd0 = _angle_rate(e0, cross_rows(om_B__G, e0))
+    w2z = s.v_W__G[:, None, 2] + (om_W__G[..., 0] * x0_p2[..., 1] - om_W__G[..., 1] * x0_p2[..., 0])
     rates = np.concatenate([-w2z.reshape(2 * n), thd0])
     f = frequency_hz
     n_hist = prepare_memory(mem, th, rates, f, dt)
@@ -324,19 +324,20 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
         Q = fl[:3 * n] @ psi_w[EA] + fl[3 * n:] @ psi_w[PAIR]
         Fw = F2[w].sum(0)
         L[sF], L[sT], L[sQ] = Fw, T_W[w], Q
-        mom += T_W[w] + cross_rows(s.p_W[w] - s.p_B, Fw)
+        mom += T_W[w] + cross_rows(s.r_W__G[w] - s.r_B__G, Fw)
     # tail (aero/tail.py): resultant at the quarter chord of the tail's MAC
-    w_B = -float(s.v_B[2])
-    q_rate = -(A_GB.T @ om_B)[1]
-    tl = tail_loads(U, w_B, q_rate, theta_b, s.tail_angle, s.tail_angle_rate, g.tail_lx, tail)
+    w_down__G = -float(s.v_B__G[2])
+    q_rate = -(A_GB.T @ om_B__G)[1]
+    tl = tail_loads(U, w_down__G, q_rate, theta_b, s.tail_angle, s.tail_angle_rate, g.tail_lx, tail)
     x_cp = s.A_GT @ (g.tail_x_cp__T + g.tail_psi_cp @ s.q_T)           # from the tail origin
     Ft = np.zeros(3)
     Ft[0], Ft[2] = tl["F_xz"]
     sF, sT, sQ = lay.slices("tail")
     L[sF], L[sT], L[sQ] = Ft, cross_rows(x_cp, Ft), g.tail_psi_cp.T @ (s.A_GT.T @ Ft)
-    mom += cross_rows(s.p_T + x_cp - s.p_B, Ft)
+    mom += cross_rows(s.r_T__G + x_cp - s.r_B__G, Ft)
     # fuselage parasite drag at the CG, against the CG velocity (no moment about the CG)
-    Fd = -0.5 * tail.rho * g.fuselage_drag_area * float(np.linalg.norm(s.v_B)) * s.v_B
+    # (the vehicle's air density: the strip theory's, which the vehicle file sets for both)
+    Fd = -0.5 * mst.rho * g.fuselage_drag_area * float(np.linalg.norm(s.v_B__G)) * s.v_B__G
     L[lay.drag] = Fd
     res = {"loads": L,
            "lift_N": float(F[:, 2].sum()) + Ft[2] + float(Fd[2]),

@@ -70,7 +70,7 @@ def _node(x_W, u, w, r, k, n):
 
 
 @njit(cache=True, error_model="numpy")
-def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B, A_GW, v_W, om_W, q_W, qd_W):
+def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, q_W, qd_W):
     """Per strip: theta, theta_dot, alpha0 / CAMBER_FACTOR (camber), hdot, rigid rates (4n),
     global offsets of p2, ea, pair (2n, 3, 3) and the largest elastic displacement."""
     n = x_W.shape[2]
@@ -82,12 +82,12 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B, A_GW, v_W, om_W, q_W, qd_W
     rates = np.empty(2 * n2)
     xa = np.empty((n2, 3, 3))
     el = 0.0
-    omB = (om_B[0], om_B[1], om_B[2])
+    omB = (om_B__G[0], om_B__G[1], om_B__G[2])
     for w in range(2):
         A = A_GW[w]
         u = np.dot(psi[w], np.ascontiguousarray(q_W[w]))          # Psi q, all roles (BLAS)
         ud = np.dot(psi_rate[w], np.ascontiguousarray(qd_W[w]))   # Psi_p2 q_dot, Psi_d q_dot
-        o0, o1 = om_W[w, 0], om_W[w, 1]
+        o0, o1 = om_W__G[w, 0], om_W__G[w, 1]
         for k in range(n):
             i = w * n + k
             X2, e2 = _node(x_W, u, w, P2, k, n)
@@ -112,11 +112,11 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B, A_GW, v_W, om_W, q_W, qd_W
                 xa[i, 0, c] = x2[c]
                 xa[i, 1, c] = xe[c]
                 xa[i, 2, c] = xp[c]
-            hdot[i] = -(v_W[w, 2] + (o0 * x2[1] - o1 * x2[0]) + _mv(A, ud2)[2])
+            hdot[i] = -(v_W__G[w, 2] + (o0 * x2[1] - o1 * x2[0]) + _mv(A, ud2)[2])
             e0 = _mv(A_GB, (d0_W[i, 0], d0_W[i, 1], d0_W[i, 2]))
             ed0 = _cr(omB, e0)
             x0 = _mv(A, (x_W[w, P2, k, 0], x_W[w, P2, k, 1], x_W[w, P2, k, 2]))
-            rates[i] = -(v_W[w, 2] + (o0 * x0[1] - o1 * x0[0]))
+            rates[i] = -(v_W__G[w, 2] + (o0 * x0[1] - o1 * x0[0]))
             rates[n2 + i] = (e0[0] * ed0[2] - e0[2] * ed0[0]) / (e0[0] * e0[0] + e0[2] * e0[2])
     return th, thd, a0, hdot, rates, xa, el
 
@@ -168,14 +168,14 @@ def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, t
 
 
 @njit(cache=True, error_model="numpy")
-def _tail(U, w_B, q, theta, delta_e, delta_e_dot, l_x, rho, area, ar, c, oswald, cd0):
+def _tail(U, w_down__G, q, theta, delta_e, delta_e_dot, l_x, rho, area, ar, c, oswald, cd0):
     """tail.tail_loads: (L, D, Fx__G, Fz__G)."""
     g = theta - delta_e
     cd = math.cos(delta_e)
-    Vt = U * math.cos(g) - w_B * math.sin(g)
-    Vn = (U * math.sin(g) + w_B * math.cos(g) + q * (l_x + 0.25 * c * cd) * cd
+    Vt = U * math.cos(g) - w_down__G * math.sin(g)
+    Vn = (U * math.sin(g) + w_down__G * math.cos(g) + q * (l_x + 0.25 * c * cd) * cd
           - 0.25 * c * delta_e_dot)
-    a_star = (math.sin(g) + (w_B / U) * math.cos(g) + q * (l_x + 0.75 * c * cd) * cd / U
+    a_star = (math.sin(g) + (w_down__G / U) * math.cos(g) + q * (l_x + 0.75 * c * cd) * cd / U
               - 0.75 * c * delta_e_dot / U)
     V = math.hypot(Vt, Vn)
     a_hat = math.atan2(Vn, Vt)
@@ -191,8 +191,8 @@ def _tail(U, w_B, q, theta, delta_e, delta_e_dot, l_x, rho, area, ar, c, oswald,
 
 
 @njit(cache=True, error_model="numpy")
-def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, p_B, A_GB, v_B, om_B, p_W,
-           A_GW, p_T, A_GT, q_T, U, theta_b, hdot, acc, th, thd, a0, theta_bar, xa, omega,
+def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_B__G, om_B__G, r_W__G,
+           A_GW, r_T__G, A_GT, q_T, U, theta_b, hdot, acc, th, thd, a0, theta_bar, xa, omega,
            mst_f, mst_b, use_camber, use_moment, tail_f, tail_angle, tail_angle_rate,
            fus_drag_area, out_L, F, fp):
     """Strip loads, body loads (written to out_L: the LoadLayout), records."""
@@ -255,13 +255,13 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, p_B, A_GB, v_B, 
         out_L[o:o + 3] = Fw
         out_L[o + 3:o + 6] = Tw
         out_L[o + 6:o + 6 + m] = Q
-        t = _cr(_sub((p_W[w, 0], p_W[w, 1], p_W[w, 2]), (p_B[0], p_B[1], p_B[2])),
+        t = _cr(_sub((r_W__G[w, 0], r_W__G[w, 1], r_W__G[w, 2]), (r_B__G[0], r_B__G[1], r_B__G[2])),
                 (Fw[0], Fw[1], Fw[2]))
         for c in range(3):
             mom[c] += Tw[c] + t[c]
     # tail
-    Rb = _mtv(A_GB, om_B)
-    tL, tD, ftx, ftz = _tail(U, -v_B[2], -Rb[1], theta_b, tail_angle, tail_angle_rate,
+    Rb = _mtv(A_GB, om_B__G)
+    tL, tD, ftx, ftz = _tail(U, -v_B__G[2], -Rb[1], theta_b, tail_angle, tail_angle_rate,
                              tail_f[0], tail_f[1], tail_f[2], tail_f[3], tail_f[4], tail_f[5],
                              tail_f[6])
     Ft = (ftx, 0.0, ftz)
@@ -279,11 +279,11 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, p_B, A_GB, v_B, 
     for j in range(mt):
         out_L[o + 6 + j] = tail_psi_cp[0, j] * ft[0] + tail_psi_cp[1, j] * ft[1] \
             + tail_psi_cp[2, j] * ft[2]
-    t = _cr(_sub(_add((p_T[0], p_T[1], p_T[2]), x_cp), (p_B[0], p_B[1], p_B[2])), Ft)
+    t = _cr(_sub(_add((r_T__G[0], r_T__G[1], r_T__G[2]), x_cp), (r_B__G[0], r_B__G[1], r_B__G[2])), Ft)
     for c in range(3):
         mom[c] += t[c]
-    vn = math.sqrt(v_B[0] * v_B[0] + v_B[1] * v_B[1] + v_B[2] * v_B[2])
-    Fd = -0.5 * tail_f[1] * fus_drag_area * vn * v_B
+    vn = math.sqrt(v_B__G[0] * v_B__G[0] + v_B__G[1] * v_B__G[1] + v_B__G[2] * v_B__G[2])
+    Fd = -0.5 * rho * fus_drag_area * vn * v_B__G   # the air density of the vehicle (MST)
     out_L[o + 6 + mt:o + 9 + mt] = Fd
     lift = F[:, 2].sum() + Ft[2] + Fd[2]
     thrust = F[:, 0].sum() + Ft[0] + Fd[0]
@@ -339,14 +339,14 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
     """``coupling_kernel.coupling_step``, compiled (same arguments, same result)."""
     n = g.n
     A_GB = np.ascontiguousarray(s.A_GB, float)
-    U = float(s.v_B[0])
+    U = float(s.v_B__G[0])
     if not (U > 0.05):
         raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
                                f"(U must stay > 0.05 m/s)")
     theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
     th, thd, a0, hdot, rates, xa, el = _kinematics(
-        g.x__W, g.psi, g.psi_rate, g.d0__W, A_GB, s.om_B, s.A_GW,
-        s.v_W, s.om_W, s.q_W, s.qd_W)
+        g.x__W, g.psi, g.psi_rate, g.d0__W, A_GB, s.om_B__G, s.A_GW,
+        s.v_W__G, s.om_W__G, s.q_W, s.qd_W)
     if el > g.max_elastic:
         raise KernelDivergence(
             f"elastic displacement {el:.3g} m of a main wing exceeds half its span: "
@@ -372,8 +372,8 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
     fp = np.empty((2 * n, 3))
     (lift, thrust, moment, tL, tD, fd, P, n_sep, tw, finite) = _loads(
         g.psi, g.chord, g.width, g.has_pair, g.tail_x_cp__T,
-        g.tail_psi_cp, np.asarray(s.p_B, float), A_GB, np.asarray(s.v_B, float),
-        np.asarray(s.om_B, float), s.p_W, s.A_GW, np.asarray(s.p_T, float),
+        g.tail_psi_cp, np.asarray(s.r_B__G, float), A_GB, np.asarray(s.v_B__G, float),
+        np.asarray(s.om_B__G, float), s.r_W__G, s.A_GW, np.asarray(s.r_T__G, float),
         np.ascontiguousarray(s.A_GT, float), np.asarray(s.q_T, float), U, theta_b, hdot, acc,
         th, thd, a0, theta_bar, xa, 2.0 * math.pi * frequency_hz, mst_f, mst_b,
         bool(use_camber), bool(use_moment), tail_f, float(s.tail_angle), float(s.tail_angle_rate),

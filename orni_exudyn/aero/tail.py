@@ -1,7 +1,9 @@
 r"""Tail-wing aerodynamics: lumped bound vortex + finite-wing correction (paper Eqs. 12-14,
 Appendix A1-A6). Pure numpy.
 
-Inputs in the paper's conventions: U forward speed, w_B vertical body speed **positive down**,
+Inputs in the paper's conventions: U forward speed, w_B vertical speed **positive down**
+(both of the CG in the global frame G: ``tail_loads`` takes w_B as ``w_down__G``; theta then
+turns them into the tail chord),
 q pitch rate (nose up +), theta body pitch (nose up +), delta_e tail deflection (trailing edge up
 +, it lowers the tail incidence: tail chord angle = theta - delta_e), and its rate.
 
@@ -54,7 +56,8 @@ class TailParams:
         check_fields(self, "tail_params.")
 
 
-def tail_loads(U, w_B, q, theta, delta_e, delta_e_dot, l_x, p: TailParams = TailParams()) -> dict:
+def tail_loads(U, w_down__G, q, theta, delta_e, delta_e_dot, l_x,
+               p: TailParams = TailParams()) -> dict:
     """Tail lift, drag (N), flow angles and the force in global x-z components.
 
     ``l_x`` is the distance (m) from the CG back to the leading edge of the mean aerodynamic chord.
@@ -65,9 +68,9 @@ def tail_loads(U, w_B, q, theta, delta_e, delta_e_dot, l_x, p: TailParams = Tail
     c = p.chord
     cd = math.cos(delta_e)
     wq = lambda s: q * (l_x + s * c * cd) * cd  # noqa: E731
-    Vt = U * math.cos(g) - w_B * math.sin(g)
-    Vn = U * math.sin(g) + w_B * math.cos(g) + wq(0.25) - 0.25 * c * delta_e_dot
-    a_star = math.sin(g) + (w_B / U) * math.cos(g) + wq(0.75) / U - 0.75 * c * delta_e_dot / U
+    Vt = U * math.cos(g) - w_down__G * math.sin(g)
+    Vn = U * math.sin(g) + w_down__G * math.cos(g) + wq(0.25) - 0.25 * c * delta_e_dot
+    a_star = math.sin(g) + (w_down__G / U) * math.cos(g) + wq(0.75) / U - 0.75 * c * delta_e_dot / U
     V = math.hypot(Vt, Vn)
     a_hat = math.atan2(Vn, Vt)
     eAR = p.oswald * p.aspect_ratio
