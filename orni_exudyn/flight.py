@@ -116,29 +116,52 @@ class FlightModel:
 
     # ------------------------------------------------------------------ build
     def _build(self) -> None:
-        cfg, v, L = self.cfg, self.cfg.vehicle, self.cfg.launch
+        """The Exudyn model: fuselage, the three flexible bodies and their joints, the
+        fuselage's degrees of freedom, the external loads, the air-load coupling, sensors."""
+        cfg = self.cfg
         self.SC = exu.SystemContainer()
         mbs = self.mbs = self.SC.AddSystem()
-        g = [0.0, 0.0, -v["gravity"]]
+        A0, p0, vel0 = self._initial_state()
+        g = [0.0, 0.0, -cfg.vehicle["gravity"]]
+        rws, A_BW, r_BW = self._placements()
+        self._add_fuselage(mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
+        oGround = mbs.AddObject(eii.ObjectGround())
+        self._add_wings(mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
+        self._fuselage_dof(mbs, oGround, A0, p0)
+        self._add_external_loads(mbs)
+        self.aero = self._air_loads() if cfg.aero else None
+        if cfg.rigid:
+            self._freeze_modes(mbs)
+        self._add_sensors()
+        mbs.SetPreStepUserFunction(self._pre_step)
+        mbs.Assemble()
+
+    def _initial_state(self):
+        """A_GB, r_B__G and v_B__G at t = 0 (tethered: the mount's pitch and inflow)."""
+        cfg, L = self.cfg, self.cfg.launch
         if cfg.dof == "tethered":
             theta0, U0 = math.radians(cfg.tether_pitch_deg), cfg.tether_speed
         else:
             theta0, U0 = math.radians(L["initial_pitch_deg"]), L["launch_speed"]
         A0 = rot_y(-theta0)  # nose up = negative rotation about y_B (AXES.md)
         p0 = np.array([0.0, 0.0, L["initial_altitude"]])
-        vel0 = [U0, 0.0, 0.0]
         self.A_fus0, self.p0 = A0, p0
+        return A0, p0, [U0, 0.0, 0.0]
 
+    def _placements(self):
+        """The reduced wings and their undeformed placements in B at t = 0 (A_BW, r_BW)."""
+        v = self.cfg.vehicle
         J1 = np.array(v["J1"])
-        J1r = J1 * [1, -1, 1]
-        J3 = np.array(v["J3"])
         km = math.radians(v["kappa_mean_deg"])
         de0 = math.radians(v["tail_angle_deg"])
-        # wing reference placements in B (undeformed, at t = 0)
         A_BW = {"left": rot_x(km), "right": rot_x(-km), "tail": rot_y(de0)}
-        r_BW = {"left": J1, "right": J1r, "tail": J3}
+        r_BW = {"left": J1, "right": J1 * [1, -1, 1], "tail": np.array(v["J3"])}
         rws = {"left": self.main, "right": self.main_right, "tail": self.tail}
-        # fuselage centre of mass such that the vehicle CG is the origin of B
+        return rws, A_BW, r_BW
+
+    def _add_fuselage(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
+        """The rigid fuselage, its centre of mass placed so that the vehicle CG is B's origin."""
+        cfg, v = self.cfg, self.cfg.vehicle
         mf = v["fuselage_mass"]
         first = sum(rw.mass * (r_BW[k] + A_BW[k] @ rw.com) for k, rw in rws.items())
         self.r_fus_com__B = -first / mf
@@ -153,17 +176,19 @@ class FlightModel:
                                         referenceRotationMatrix=A0, initialVelocity=vel0,
                                         gravity=g, nodeType=node_type)
         self.nFus = mbs.GetObject(self.oFus)["nodeNumber"]
-        mFusNode = self.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
-        oGround = mbs.AddObject(eii.ObjectGround())
+        self.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
 
-        beta = v["structural_damping"]
+    def _add_wings(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
+        """The three flexible bodies, each on a locked joint whose rotation offset imposes
+        +-kappa(t) about x_B (main wings) or delta_e(t) about y_B (tail)."""
+        cfg = self.cfg
         self.wings: dict[str, WingBody] = {}
         for key in ("left", "right", "tail"):
             rw = rws[key]
             pos = p0 + A0 @ r_BW[key]
             body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
-                                 gravity=g, stiffness_damping=beta, name=key,
-                                 rigid_nodes=cfg.rigid_nodes)
+                                 gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
+                                 name=key, rigid_nodes=cfg.rigid_nodes)
             wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
             mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.oFus,
                                                    localPosition=list(r_BW[key])))
@@ -181,14 +206,16 @@ class FlightModel:
                 offsetUserFunction_t=uf_t))
             self.wings[key] = wb
 
-        # degrees of freedom of the fuselage
-        # ground marker at the initial CG with the initial attitude (joint frame J0)
+    def _fuselage_dof(self, mbs, oGround, A0, p0) -> None:
+        """Longitudinal: x-z translation and pitch free; tethered: all held, moving at U along
+        x_G; 6dof: free. The ground marker sits at the initial CG with the initial attitude."""
+        cfg = self.cfg
         mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround,
                                                localHT=exu.HT(rotation=A0, translation=p0)))
         self.jFus = None
         if cfg.dof == "longitudinal":
             self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1]))
+                markerNumbers=[mG, self.mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1]))
         elif cfg.dof == "tethered":
             U = cfg.tether_speed
             # the translation offset acts along the ground marker axes (= x_G), measured
@@ -200,48 +227,49 @@ class FlightModel:
                 return [U, 0, 0, 0, 0, 0]
 
             self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, mFusNode], constrainedAxes=[1] * 6,
+                markerNumbers=[mG, self.mFusNode], constrainedAxes=[1] * 6,
                 offsetUserFunction=off, offsetUserFunction_t=off_t))
 
-        # hand launch force at the CG (set each step in preStep)
-        self.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=mFusNode,
-                                                       loadVector=[0, 0, 0]))
-        # external disturbance force (G) and torque (G) at the CG, zero unless a hook sets them
-        self.lDistF = mbs.AddLoad(eii.LoadForceVector(markerNumber=mFusNode, loadVector=[0, 0, 0]))
-        self.lDistM = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mFusNode,
-                                                       loadVector=[0, 0, 0]))
+    def _add_external_loads(self, mbs) -> None:
+        """The hand-launch force (set in preStep) and the disturbance force and torque (G) at
+        the CG (zero unless a hook sets them)."""
+        cfg, L = self.cfg, self.cfg.launch
+        m = self.mFusNode
+        self.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
+        self.lDistF = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
+        self.lDistM = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=m, loadVector=[0, 0, 0]))
         a = math.radians(L["launch_angle_deg"])
         self.F_launch = L["launch_force"] * np.array([math.cos(a), 0.0, math.sin(a)])
         if cfg.dof == "tethered":
             self.F_launch = np.zeros(3)
 
-        self.aero = None
-        if cfg.aero:
-            from .aero.mst import MSTParams
-            from .aero.tail import TailParams
-            from .coupling import AeroCoupling
-            from .fem.planform import Planform
+    def _air_loads(self):
+        """The air-load coupling (coupling.AeroCoupling) with the vehicle's MST and tail
+        parameters; the strip theory's aspect ratio from the main wing's planform."""
+        from .aero.mst import MSTParams
+        from .aero.tail import TailParams
+        from .coupling import AeroCoupling
+        from .fem.planform import Planform
 
-            ar = Planform.from_design(self.main.design).aspect_ratio()
-            try:
-                mst = MSTParams(**{"aspect_ratio": ar, **cfg.aero_params})
-                tail = TailParams(**cfg.tail_params)
-            except TypeError as e:
-                raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
-            self.aero = AeroCoupling(self, mst, tail, load_path=cfg.load_path,
-                                     apply_loads=cfg.fsi,
-                                     record_nodal_forces=cfg.record_nodal_forces)
-        if cfg.rigid:  # modal coordinates held at zero by coordinate constraints
-            nG = mbs.AddNode(eii.NodePointGround())
-            mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-            for wb in self.wings.values():
-                for j in range(wb.rw.n_modes):
-                    mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
-                        nodeNumber=wb.body["nGenericODE2"], coordinate=j))
-                    mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mGc, mq]))
-        self._add_sensors()
-        mbs.SetPreStepUserFunction(self._pre_step)
-        mbs.Assemble()
+        cfg = self.cfg
+        ar = Planform.from_design(self.main.design).aspect_ratio()
+        try:
+            mst = MSTParams(**{"aspect_ratio": ar, **cfg.aero_params})
+            tail = TailParams(**cfg.tail_params)
+        except TypeError as e:
+            raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
+        return AeroCoupling(self, mst, tail, load_path=cfg.load_path, apply_loads=cfg.fsi,
+                            record_nodal_forces=cfg.record_nodal_forces)
+
+    def _freeze_modes(self, mbs) -> None:
+        """Rigid wings: every modal coordinate held at zero by a coordinate constraint."""
+        nG = mbs.AddNode(eii.NodePointGround())
+        mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
+        for wb in self.wings.values():
+            for j in range(wb.rw.n_modes):
+                mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
+                    nodeNumber=wb.body["nGenericODE2"], coordinate=j))
+                mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mGc, mq]))
 
     def _add_sensors(self) -> None:
         mbs = self.mbs
