@@ -30,16 +30,18 @@ VALUES = {
         "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
                "end; 1e-3 deg is 1e-4 of its few-degree swing"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 16.20, "unit": "deg", "atol": 0.1, "date": "2026-12-15",
-        "why": "shooting trim, cold start: the orbit is found to the shooting tolerances "
-               "(0.05 deg pitch, 5e-3 m/s per period); where Newton stops inside them moved "
-               "delta_e by 0.01 deg and theta by 0.04 deg between code versions"},
+        "value": 16.27, "unit": "deg", "atol": 0.15, "date": "2026-12-15",
+        "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
+               "is found to the shooting tolerances, and where Newton stops inside them "
+               "depends on the start: first guesses 16.0 / 16.2 / 16.5 deg end at 16.18 / "
+               "16.27 / 16.20 deg; 0.15 deg is 1.5 times that spread"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 5.38, "unit": "m/s", "atol": 0.03, "date": "2026-12-15",
-        "why": "as above; 0.03 m/s is six times the per-period speed tolerance"},
+        "value": 5.371, "unit": "m/s", "atol": 0.03, "date": "2026-12-15",
+        "why": "as above: 5.387 / 5.371 / 5.383 m/s from the three starts"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 13.38, "unit": "deg", "atol": 0.1, "date": "2026-12-15",
-        "why": "as above; two times the 10-period drift bound of the pitch (0.05 deg)"},
+        "value": 13.48, "unit": "deg", "atol": 0.25, "date": "2026-12-15",
+        "why": "as above: 13.33 / 13.48 / 13.38 deg; the near-neutral phugoid (|mu| 1.007) "
+               "determines the orbit's mean pitch only to about 0.15 deg"},
 }
 
 
