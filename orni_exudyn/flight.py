@@ -193,17 +193,15 @@ class FlightModel:
             mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.oFus,
                                                    localPosition=list(r_BW[key])))
             mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
+            # the offset at position level; Exudyn 1.13.6 does not implement the joint's
+            # offsetUserFunction_t ("NOT IMPLEMENTED YET" in its docstring), so none is given
             if key == "tail":
                 uf = lambda mbs_, t, i, p: [0, 0, 0, 0, self.tail_angle(t), 0]  # noqa: E731
-                uf_t = lambda mbs_, t, i, p: [0, 0, 0, 0, 0, 0]  # noqa: E731
             else:
                 s = wb.side
                 uf = (lambda s: lambda mbs_, t, i, p: [0, 0, 0, s * self.flap.kappa(t), 0, 0])(s)
-                uf_t = (lambda s: lambda mbs_, t, i, p:
-                        [0, 0, 0, s * self.flap.kappa_dot(t), 0, 0])(s)
             wb.joint = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf,
-                offsetUserFunction_t=uf_t))
+                markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf))
             self.wings[key] = wb
 
     def _fuselage_dof(self, mbs, oGround, A0, p0) -> None:
@@ -223,12 +221,9 @@ class FlightModel:
             def off(mbs_, t, i, p, U=U):
                 return [U * t, 0, 0, 0, 0, 0]
 
-            def off_t(mbs_, t, i, p, U=U):
-                return [U, 0, 0, 0, 0, 0]
-
             self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
                 markerNumbers=[mG, self.mFusNode], constrainedAxes=[1] * 6,
-                offsetUserFunction=off, offsetUserFunction_t=off_t))
+                offsetUserFunction=off))
 
     def _add_external_loads(self, mbs) -> None:
         """The hand-launch force (set in preStep) and the disturbance force and torque (G) at
