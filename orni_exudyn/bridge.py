@@ -33,6 +33,7 @@ import exudyn.itemInterface as eii
 from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
 from .reduction import skew
+from .rotations import RIGID_NODE_TYPES
 
 
 def ffrf_interface_data(rw) -> dict:
@@ -90,8 +91,6 @@ def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 
     """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
     ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``). ``rigid_nodes``
     is the reference node's kind (``rotations.RIGID_NODE_TYPES``)."""
-    from .rotations import RIGID_NODE_TYPES
-
     cms = ffrf_interface(rw)
     cms.rigidBodyNodeType = getattr(exu.NodeType, RIGID_NODE_TYPES[rigid_nodes])
     return cms.AddObjectFFRFreducedOrder(

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from .errors import DesignError, InputError
 from .settings import S, check_fields, declared
 from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
+from .vehicle_file import load_vehicle
+from .aero import numba_available
 
 DOF_MODES = ("longitudinal", "6dof", "tethered")
 LINEAR_SOLVERS = ("EigenDense", "EXUdense", "EigenSparse")
@@ -96,13 +98,9 @@ class FlightConfig:
                              f"{self.duration / self.dt:.3g} steps (at most {MAX_STEPS:.0e})",
                              "dt")
         if self.coupling_kernel == "numba":
-            from .aero import numba_available
-
             if not numba_available():
                 raise InputError("numba is not installed (pip install 'orni-exudyn[fast]', or "
                                  "choose the numpy kernel)", "coupling_kernel")
-        from .vehicle_file import load_vehicle
-
         try:
             veh = load_vehicle(self.vehicle_file or None)
         except DesignError as e:

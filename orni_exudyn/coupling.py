@@ -40,6 +40,8 @@ from .aero.strips import build_strips, cross_rows
 from .aero.tail import TailParams
 from .errors import OrniError
 from .rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
+from .aero import coupling_kernel_function
+from .fem.planform import Planform
 
 OVT = exu.OutputVariableType
 
@@ -127,8 +129,6 @@ class AeroCoupling:
         self.apply_loads = apply_loads
         self.record_nodal_forces = record_nodal_forces
         self.order = int(getattr(model.cfg, "coupling_order", 1))
-        from .aero import coupling_kernel_function
-
         self._kernel, self.kernel_name = coupling_kernel_function(
             getattr(model.cfg, "coupling_kernel", "numpy"))
         self.use_camber = model.cfg.strip_camber
@@ -258,8 +258,6 @@ class AeroCoupling:
 
     @staticmethod
     def _aspect_ratio(model) -> float:
-        from .fem.planform import Planform
-
         return Planform.from_design(model.main.design).aspect_ratio()
 
     # ------------------------------------------------------------------ the hook

@@ -13,6 +13,7 @@ from .design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEM
                             SECTION_SHAPES, STIFFENER_SCHEMA, TOP_KEYS, Design, _check_table,
                             _resolve_field, _to_raw, read_toml, validate)
 from .errors import DesignError
+from .fem.exchange import is_fe_export, load_fe_export
 
 __all__ = ["CALIBRATION_SCHEMA", "INTERFACE_SCHEMA", "MATERIAL_SCHEMA", "MAX_MESH_NODES",
            "PLANFORM_FAMILIES", "REQUIRED", "SCHEMA", "SECTION_SHAPES", "STIFFENER_SCHEMA",
@@ -46,8 +47,6 @@ def builtin_designs() -> list[str]:
 def load_design(name_or_path: str | Path) -> Design:
     """Load a built-in design by name (``main_wing``, ``tail_wing``), a TOML file path, or an
     FE export (a folder with a ``wing.toml`` manifest, or that manifest; fem/exchange.py)."""
-    from .fem.exchange import is_fe_export, load_fe_export
-
     s = str(name_or_path)
     p = Path(s)
     if is_fe_export(p):

@@ -23,6 +23,7 @@ import numpy as np
 
 from .errors import DesignError
 from .settings import S, Setting, SettingError
+from .fem.planform import Planform
 
 REQUIRED = object()
 
@@ -380,8 +381,6 @@ def validate(raw: dict, source: str = "<design>") -> Design:
                interfaces=interfaces, mesh=sec["mesh"], reduction=sec["reduction"],
                aero=sec["aero"], calibrations=calibrations)
     # geometric checks need the planform
-    from .fem.planform import Planform  # local import: planform imports nothing from here
-
     pf = Planform.from_design(d)
     if not d.design["name"].strip():
         raise DesignError("must not be empty", "design.name", source)

@@ -46,6 +46,13 @@ if TYPE_CHECKING:
 
 from .config import (DEFAULT_DT, DOF_MODES, LINEAR_SOLVERS, MAX_STEPS,  # noqa: F401
                      FlightConfig)
+from .rotations import RIGID_NODE_TYPES
+from .aero.mst import MSTParams
+from .aero.tail import TailParams
+from .coupling import AeroCoupling
+from .fem.planform import Planform
+from .recording import flight_result
+from .results import write_json_atomic
 
 OVT = exu.OutputVariableType
 
@@ -169,8 +176,6 @@ class FlightModel:
         I_fus = box_inertia(mf, v["fuselage_length"], v["fuselage_width"], v["fuselage_height"])
         inertia = exuu.RigidBodyInertia(mass=mf, inertiaTensor=I_fus, com=self.r_fus_com__B,
                                         inertiaTensorAtCOM=True)
-        from .rotations import RIGID_NODE_TYPES
-
         node_type = getattr(exu.NodeType, RIGID_NODE_TYPES[cfg.rigid_nodes])
         self.oFus = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(p0),
                                         referenceRotationMatrix=A0, initialVelocity=vel0,
@@ -241,11 +246,6 @@ class FlightModel:
     def _air_loads(self):
         """The air-load coupling (coupling.AeroCoupling) with the vehicle's MST and tail
         parameters; the strip theory's aspect ratio from the main wing's planform."""
-        from .aero.mst import MSTParams
-        from .aero.tail import TailParams
-        from .coupling import AeroCoupling
-        from .fem.planform import Planform
-
         cfg = self.cfg
         ar = Planform.from_design(self.main.design).aspect_ratio()
         try:
@@ -346,9 +346,6 @@ class FlightModel:
         final write replaces them."""
         from dataclasses import asdict
 
-        from .recording import flight_result
-        from .results import write_json_atomic
-
         d = Path(out_dir)
         d.mkdir(parents=True, exist_ok=True)
         write_json_atomic(d / "run.json", {"parameters": asdict(self.cfg),
@@ -444,8 +441,6 @@ class FlightModel:
         return ok
 
     def run(self) -> "FlightResult":
-        from .recording import flight_result
-
         ss = self.simulation_settings()
         self._t_wall0 = time.perf_counter()
         self._next_progress = 0.0

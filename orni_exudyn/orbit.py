@@ -40,6 +40,8 @@ from exudyn.rigidBodyUtilities import (AngularVelocity2EulerParameters_t,
                                        RotationMatrix2RotationVector)
 
 from .vehicle import pitch_from_rotation, rot_x, rot_y
+from .flight import DEFAULT_DT, FlightConfig, FlightModel
+from .recording import flight_result
 
 OVT = exu.OutputVariableType
 SLOW_NAMES = ("vx_mps", "vz_mps", "q_rad_s", "theta_rad")
@@ -101,8 +103,6 @@ class PeriodMap:
     def __init__(self, frequency_hz: float, vehicle: dict | None = None,
                  launch: dict | None = None, config_overrides: dict | None = None,
                  tail_angle_deg: float = 0.0):
-        from .flight import DEFAULT_DT, FlightConfig, FlightModel
-
         over = dict(config_overrides or {})
         over.setdefault("newton_tolerance", PERIOD_MAP_NEWTON_TOLERANCE)
         dt_max = float(over.pop("dt", DEFAULT_DT))
@@ -285,8 +285,6 @@ class PeriodMap:
         return out
 
     def _result(self, wall: float):
-        from .recording import flight_result
-
         return flight_result(self.model, wall)
 
     def warmup(self, duration_s: float | None = None,

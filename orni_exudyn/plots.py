@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from .errors import InputError
 
 
 def _plt():
@@ -442,8 +443,6 @@ ANIMATION_FORMATS = (".gif", ".mp4")
 def check_animation_path(path) -> Path:
     """The animation file's format (by extension) and its writer, checked BEFORE a flight is
     computed (raises InputError naming --animate)."""
-    from .errors import InputError
-
     p = Path(path)
     if p.suffix.lower() not in ANIMATION_FORMATS:
         raise InputError(f"unknown animation format {p.suffix or '(none)'!r} of {p.name!r} "
@@ -477,8 +476,6 @@ def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 
     needs its body frames (``extra["frames"]``). Returns (file, number of frames)."""
     plt = _plt()
     from matplotlib import animation
-
-    from .errors import InputError
 
     p = check_animation_path(path)
     t = result.t

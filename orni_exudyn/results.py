@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from .versions import versions
+from .errors import InputError
+from .kinematics import Flapping
 
 
 @dataclass
@@ -132,8 +134,6 @@ def load_run(run_dir) -> FlightResult:
     """A flight written by ``FlightResult.write`` (``fly/tethered --out DIR``): time series,
     parameters, summary (``extra``: designs, vehicle) and, when saved, the body frames.
     Raises InputError naming RUN_DIR when a file is missing or unreadable."""
-    from .errors import InputError
-
     d = Path(run_dir)
     try:
         run = json.loads((d / "run.json").read_text())
@@ -159,8 +159,6 @@ def load_run(run_dir) -> FlightResult:
     v = res.config.get("vehicle") or {}
     if not res.cycle_starts and res.frequency_hz > 0 and len(res.t) > 1 and v:
         import math
-
-        from .kinematics import Flapping   # a run written before the cycle starts were saved
 
         res.cycle_starts = Flapping(res.frequency_hz, math.radians(v["kappa_mean_deg"]),
                                     math.radians(v["kappa_amplitude_deg"]),

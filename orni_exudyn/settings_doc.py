@@ -1,22 +1,21 @@
 """docs/SETTINGS.md: every settings table of the package, generated from the declarations
 (``python -m orni_exudyn.settings_doc > docs/SETTINGS.md``; a test checks it is current)."""
 from __future__ import annotations
+from .aero.mst import MSTParams
+from .aero.tail import TailParams
+from .design_schema import CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA, STIFFENER_SCHEMA
+from .fem.exchange import FE_SCHEMA
+from .config import FlightConfig
+from .settings import field_settings
+from .trim import TRIM_SETTINGS
+from .trim_shooting import SHOOTING_SETTINGS
+from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS
+from .vehicle_file import VEHICLE_FILE_SCHEMA
+from .settings import markdown_table
 
 
 def settings_tables() -> list[tuple[str, str, dict]]:
     """(title, where it is declared, name -> Setting) of every table."""
-    from .aero.mst import MSTParams
-    from .aero.tail import TailParams
-    from .design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA,
-                                STIFFENER_SCHEMA)
-    from .fem.exchange import FE_SCHEMA
-    from .config import FlightConfig
-    from .settings import field_settings
-    from .trim import TRIM_SETTINGS
-    from .trim_shooting import SHOOTING_SETTINGS
-    from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS
-    from .vehicle_file import VEHICLE_FILE_SCHEMA
-
     out = [(f"Design file [{sec}]", "design_schema.SCHEMA", t) for sec, t in SCHEMA.items()]
     out += [("Design file [materials.NAME]", "design_schema.MATERIAL_SCHEMA", MATERIAL_SCHEMA),
             ("Design file [[stiffeners]]", "design_schema.STIFFENER_SCHEMA", STIFFENER_SCHEMA),
@@ -39,8 +38,6 @@ def settings_tables() -> list[tuple[str, str, dict]]:
 
 
 def settings_markdown() -> str:
-    from .settings import markdown_table
-
     parts = ["# Settings", "",
              "Generated from the declarations (`python -m orni_exudyn.settings_doc > "
              "docs/SETTINGS.md`; `tests/test_settings.py` checks that it is current). "

@@ -26,8 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
+from . import trim_shooting as _shooting   # module attribute: late-bound (tests replace it)
+from .design import load_design
 from .errors import InputError
-from .trim import TRIM_FREQ_RANGE, trim
+from .results import write_rows_csv
+from .trim import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
+from .trim_shooting import Evaluator, shooting_options
+from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
+from .vehicle_file import load_vehicle
+from .versions import source_hash, versions
 
 SWEEP_ROW_KEYS = ("frequency_hz", "converged", "tail_angle_deg", "mean_speed_mps",
                   "mean_pitch_deg", "rms_pitch_deg", "p2p_pitch_deg", "mean_climb_rate_mps",
@@ -103,8 +110,6 @@ def saved_points(out_dir, key: str) -> dict:
 def _source_hash() -> str:
     """Hash of every module that takes part in a trim (versions.NOT_IN_A_TRIM aside): a saved
     point made by other code is stale."""
-    from .versions import source_hash
-
     return source_hash()[:16]
 
 
@@ -114,22 +119,13 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
     included), the designs' and the vehicle file's content hashes (``config_overrides``
     vehicle_file / main_design / tail_design, default the shipped vehicle), the other flight-setting overrides, the library versions and
     the source hash: a point flown with another wing or setting is never reused."""
-    from .design import load_design
-    from .trim import TRIM_LAUNCH_DEFAULTS, trim_options
-    from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
-    from .versions import versions
-
     launch = check_settings({**TRIM_LAUNCH_DEFAULTS, **launch}, LAUNCH_SETTINGS)
-    from .vehicle_file import load_vehicle
-
     over = dict(config_overrides or {})
     veh = load_vehicle(over.get("vehicle_file") or None)
     # the vehicle file's settings under the explicit ones, as FlightConfig.validated resolves
     vehicle = check_settings({**veh.settings, **vehicle}, VEHICLE_SETTINGS)
     designs = (over.get("main_design") or veh.main_wing, over.get("tail_design") or veh.tail_wing)
     if method == "shooting":
-        from .trim_shooting import shooting_options
-
         opts = shooting_options(options)
     else:
         opts = trim_options(options)
@@ -164,8 +160,6 @@ def load_point(out_dir, f: float, key: str) -> dict | None:
 
 
 def _save_point(out_dir, f, key, summary, res) -> None:
-    from .results import write_rows_csv
-
     d = Path(out_dir) / "points"
     d.mkdir(parents=True, exist_ok=True)
     n = summary["window_cycles"]
@@ -237,12 +231,10 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
     neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
     every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
     the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
-    from .trim_shooting import Evaluator, shooting_trim
-
     ev = Evaluator(workers)    # one pool for the whole sweep: workers keep their models
     try:
         return _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
-                                  shooting_trim, config_overrides)
+                                  _shooting.shooting_trim, config_overrides)
     finally:
         ev.close()
 
@@ -346,8 +338,6 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
 def write_sweep(out_dir, points: list[dict]) -> list[str]:
     """sweep.csv (one row per frequency, issue keys) + sweep.json (Figs. 9-12: the CLI draws
     them with ``plots.plot_sweep_figures(out_dir, points, load_windows(out_dir, points))``)."""
-    from .results import write_rows_csv
-
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
     rows = [{k: p.get(k) for k in SWEEP_ROW_KEYS} for p in points]

@@ -37,6 +37,8 @@ import numpy as np
 from .errors import InputError
 from .settings import S
 from .vehicle import check_settings, pitch_from_rotation
+from .flight import FlightConfig, FlightModel
+from .versions import versions
 
 #: name: Setting (settings.py) -- declared once (SHARPy style)
 TRIM_SETTINGS = {
@@ -333,8 +335,6 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     set ``tail_angle_deg``: that is the unknown; give ``initial_tail_deg`` for the first guess,
     e.g. a neighbouring frequency's trim). The flight starts at 500 m so that the search has
     room; the floor is 0 m."""
-    from .flight import FlightConfig, FlightModel
-
     vehicle = check_trim_inputs(frequency_hz, vehicle)
     opts = trim_options(options)
     d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
@@ -383,8 +383,6 @@ def speed_pitch_statistics(res, n: int) -> dict:
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     """The trim object (``--json``): issue keys first, then residuals, search log, versions."""
-    from .versions import versions
-
     out = {"frequency_hz": res.frequency_hz}
     flight_ok = res.status["ok"]
     oc = search.outcome or {"converged": False,

@@ -52,6 +52,9 @@ from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_
 from .settings import S
 from .trim import speed_pitch_statistics
 from .vehicle import check_settings
+from .trim import check_trim_inputs, default_initial_tail
+from .versions import versions
+from .trim import cycle_table
 
 #: name: Setting (settings.py) -- declared once, as TRIM_SETTINGS
 _POS = {"lo": 0, "lo_open": True}
@@ -205,9 +208,6 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     launch at ``initial_tail_deg`` (default ``trim.default_initial_tail``).
     ``evaluator``: an :class:`Evaluator` to reuse (a sweep keeps its worker processes and
     their models); by default one with ``workers`` processes is made and closed here."""
-    from .trim import check_trim_inputs, default_initial_tail
-    from .versions import versions
-
     vehicle = check_trim_inputs(frequency_hz, vehicle)
     o = shooting_options(options)
     launch = {**SHOOTING_LAUNCH_DEFAULTS, **(launch or {})}
@@ -418,8 +418,6 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
         out["rms_pitch_rate_deg_s"] = res.stats("pitch_rate_deg_s", n)["rms"]
         out["mean_flapping_power_W"] = res.stats("flapping_power_W", n)["mean"]
         # drift of the per-cycle means over the flight on the orbit (continuous, no restarts)
-        from .trim import cycle_table
-
         cyc = cycle_table(res.t, res["x_m"], res["z_m"], res["pitch_deg"], res.cycle_starts)
         if len(cyc["t0"]) >= 2:
             out["orbit_drift"] = {"speed_mps": float(cyc["speed"][-1] - cyc["speed"][0]),

@@ -9,6 +9,8 @@ import numpy as np
 from .analysis import amplitude, phase_deg
 from .errors import InputError
 from .flight import DEFAULT_DT, FlightConfig, FlightModel
+from .versions import versions
+from .vehicle import rot_x, rot_y
 
 
 def _check(name, v, lo, hi):
@@ -54,8 +56,6 @@ def tethered_summary(m, r) -> dict:
             s = r.stats(name)
             out[f"mean_{key}"] = s["mean"]
             out[f"p2p_{key}"] = s["p2p"]
-    from .versions import versions
-
     out["versions"] = versions()
     return out
 
@@ -121,8 +121,6 @@ def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
                     "twist_phase_deg_fsi_on": 65.0, "twist_phase_deg_fsi_off": 160.0,
                     "max_twist_strip": 19}
     res["wall_time_s"] = sum(r.wall_time_s for _, r in runs.values())
-    from .versions import versions
-
     res["versions"] = versions()
     return res, runs, series
 
@@ -133,8 +131,6 @@ def fsi_snapshots(runs) -> dict:
     global frame G (exact: wing frame = A_fus R_x(kappa)), deformed (``X``) and undeformed
     (``X0``), its ``triangles``, ``t``, ``kappa_deg`` and, for FSI on, the nodal air forces
     (``forces`` on the ``force_nodes``) of that step."""
-    from .vehicle import rot_x, rot_y
-
     out = {}
     for key in ("on", "off"):
         m, r = runs[key]

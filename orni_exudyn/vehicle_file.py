@@ -31,6 +31,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import DesignError, InputError
+from .aero.mst import MSTParams
+from .aero.tail import TailParams
+from .settings import S, field_settings
+from .vehicle import VEHICLE_SETTINGS
+from .design import design_dir
+from .design_schema import read_toml
+from .design import load_design
+from .settings import markdown_table
 
 DEFAULT_VEHICLE_FILE = "default.vehicle.toml"
 VEHICLE_SUFFIX = ".vehicle.toml"
@@ -54,11 +62,6 @@ _VEHICLE_SECTIONS = {
 def _schema() -> dict:
     """"section.key" -> (Setting, target): target (where, name) with where one of vehicle
     (VEHICLE_SETTINGS), air (both densities), aero_params, tail_params; None for [vehicle]."""
-    from .aero.mst import MSTParams
-    from .aero.tail import TailParams
-    from .settings import S, field_settings
-    from .vehicle import VEHICLE_SETTINGS
-
     s = {"vehicle.name": (S("", "-", "vehicle name used in outputs (required)"), None),
          "vehicle.description": (S("", "-", "free text"), None),
          "vehicle.main_wing": (S("main_wing", "-", "main-wing design: built-in name, design "
@@ -104,8 +107,6 @@ class Vehicle:
         """sha256 of the resolved content and of the two designs' content hashes (not of the
         file text, its path or the vehicle's name): the same vehicle anywhere has the same
         hash."""
-        from .design import load_design
-
         d = self.to_dict()
         d.pop("name")   # a label: the same vehicle under another name is the same vehicle
         d["designs"] = [load_design(self.main_wing).content_hash(),
@@ -133,8 +134,6 @@ class Vehicle:
 
 
 def default_vehicle_path() -> Path:
-    from .design import design_dir
-
     return design_dir() / DEFAULT_VEHICLE_FILE
 
 
@@ -154,16 +153,12 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
     if key in _CACHE:
         return copy.deepcopy(_CACHE[key])
     src = key[0]   # the absolute path: results record where the vehicle came from
-    from .design_schema import read_toml
-
     v = validate_vehicle(read_toml(p, src, None), src, p.parent)
     _CACHE[key] = copy.deepcopy(v)
     return v
 
 
 def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
-    from .design import load_design
-
     sections = sorted({k.split(".")[0] for k in VEHICLE_FILE_SCHEMA})
     vals = {}
     for sec, table in raw.items():
@@ -217,8 +212,6 @@ def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
 
 def settings_table_markdown() -> str:
     """The schema as a Markdown table (README 'Vehicle file')."""
-    from .settings import markdown_table
-
     return markdown_table({k: st for k, (st, _t) in VEHICLE_FILE_SCHEMA.items()})
 
 

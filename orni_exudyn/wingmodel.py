@@ -19,7 +19,9 @@ import scipy.sparse as sp
 
 from .versions import code_version_hash, versions  # noqa: F401 - versions: re-exported
 from .design import Design, load_design
+from .elastic_axis import compute_elastic_axis
 from .errors import DesignError, InputError
+from .fem.exchange import build_imported_fe_model
 from .fem.mesh import Mesh
 from .fem.model import build_fe_model, mass_properties, rigid_body_modes
 from .reduction import craig_bampton
@@ -173,8 +175,6 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
     n_modes = design.reduction["n_modes"] if n_modes is None else n_modes
     t0 = time.perf_counter()
     if design.fe:   # an FE tool's export: matrices and tables from its files
-        from .fem.exchange import build_imported_fe_model
-
         fe = build_imported_fe_model(design)
     else:
         fe = build_fe_model(design)
@@ -201,8 +201,6 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
     t3 = time.perf_counter()
     ea = {}
     if not design.planform["symmetric"]:  # main wing: strips and their elastic axis
-        from .elastic_axis import compute_elastic_axis
-
         ea = compute_elastic_axis(fe.K, fe.mesh, design)
         ea.pop("timing_s", None)
     t4 = time.perf_counter()
@@ -404,7 +402,6 @@ def mirror_wing(rw: ReducedWing) -> ReducedWing:
 def run_wings(res) -> dict:
     """The reduced wings (left, right, tail) a saved run flew, from its recorded designs;
     refuses (InputError naming RUN_DIR) a design whose content changed since the run."""
-    from .errors import InputError
 
     rec = res.extra.get("designs") or {}
     out = {}

@@ -145,6 +145,31 @@ def test_exudyn_only_on_the_exudyn_side():
     assert not bad, f"Exudyn imported outside the Exudyn side: {bad}"
 
 
+#: package imports that stay inside functions, and why (every other import is at the top)
+LAZY = {
+    "cli": "the command line imports what a command needs (no Exudyn for `modes`, `designs`)",
+    "": "the package facade loads the Exudyn bridge on first use (__getattr__)",
+    "wingmodel": "Exudyn is optional for the FE model and the reduction (the bridge)",
+    "coupling": "numba is optional (the compiled kernel)",
+    "aero": "numba is optional (aero.numba_available, coupling_kernel_function)",
+}
+
+
+def test_imports_stay_inside_functions_only_for_a_declared_reason():
+    """Function-level imports were how the old circles were held together: with the layers
+    acyclic, a package module imports at its top, except where LAZY says why."""
+    bad = []
+    for m, p in _modules().items():
+        for fn in ast.walk(ast.parse(p.read_text())):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, ast.ImportFrom) and node.level > 0 and m not in LAZY \
+                        and m.split(".")[0] not in LAZY:
+                    bad.append(f"{m}:{node.lineno} imports .{node.module} inside {fn.name}")
+    assert not bad, "\n".join(bad)
+
+
 def test_only_optional_dependencies_are_imported_inside_functions():
     """Package-internal imports may stay inside functions (they are checked above);
     external ones only for optional dependencies, or the standard library and core numerical

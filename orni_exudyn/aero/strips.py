@@ -57,6 +57,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from ..elastic_axis import strip_rows
+from .mst import strip_loads
 
 
 CAMBER_FACTOR = 0.818  # (pi/2 + 1)/pi: zero-lift-angle shift per unit rear-half deflection
@@ -85,8 +87,6 @@ class StripSet:
 
 def build_strips(rw, n_strips: int | None = None) -> StripSet:
     """Strips of a (half) main wing; works for a mirrored wing as well (|y| is used)."""
-    from ..elastic_axis import strip_rows
-
     d = rw.design
     sr = strip_rows(rw.mesh, d, n_strips)
     X = rw.mesh.nodes
@@ -175,8 +175,6 @@ def section_loads(kin: dict, chord, width, U: float, hddot, theta_ddot, theta_ba
     where the strip kinematics meet the kernel's arguments. The kernel takes the plain plunge
     rate hdot and applies Eq. 8 itself (hdot cos(phi), phi = theta - theta_a with the
     flapping-axis incidence theta_a = theta_body), so Eq. 8 is applied exactly once."""
-    from .mst import strip_loads
-
     return strip_loads(chord, width, U, kin["hdot"], hddot, kin["theta"], kin["theta_dot"],
                        theta_ddot, theta_bar, theta_body, omega, params,
                        alpha0=kin["alpha0"] if use_camber else None)

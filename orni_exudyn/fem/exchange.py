@@ -47,6 +47,9 @@ from ..design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _chec
                              read_toml)
 from ..errors import DesignError
 from ..settings import S
+from .model import build_fe_model
+from .model import FEModel, mass_properties
+from .mesh import Mesh
 
 MANIFEST = "wing.toml"
 DOF_LABELS = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")
@@ -89,8 +92,6 @@ def export_matrix_market(design, out_dir) -> Path:
     """Write a design's FE model as an FE export in ``out_dir`` (created); returns the
     manifest's path. Node ids are 1-based in mesh order; matrices in full double precision."""
     import scipy.io
-
-    from .model import build_fe_model
 
     fe = build_fe_model(design)
     out = Path(out_dir)
@@ -381,8 +382,6 @@ def build_imported_fe_model(design):
     """The FE model (``model.FEModel``) of a design loaded by :func:`load_fe_export`."""
     import scipy.io
 
-    from .model import FEModel, mass_properties
-
     a = getattr(design, "_fe_arrays", None)
     if a is None:   # e.g. a Design rebuilt from its dict: read the files again
         a = load_fe_export(design.source)._fe_arrays
@@ -444,8 +443,6 @@ def build_imported_fe_model(design):
 
 def _mesh_from_tables(X, a, design, src):
     """Mesh with the chordwise rows (constant y_W, LE -> TE) and the node sets."""
-    from .mesh import Mesh
-
     tol = design.fe["row_tolerance"]
     order = np.argsort(X[:, 1], kind="stable")
     ys = X[order, 1]
