@@ -428,12 +428,15 @@ def _vehicle(args) -> int:
 
 
 def _flight_option(sp, opt: str, name: str, note: str = "", **kw) -> None:
-    """A numeric option whose help (unit, allowed range) comes from FlightConfig's declaration
-    of ``name``; ``kw`` goes to add_argument (default None: the declared default applies)."""
+    """A numeric option whose help (unit, allowed range) comes from the declaration of
+    ``name``: a FlightConfig field, or a vehicle setting as ``vehicle.NAME``; ``kw`` goes to
+    add_argument (default None: the declared default applies)."""
     from .config import FlightConfig
     from .settings import field_settings
+    from .vehicle import VEHICLE_SETTINGS
 
-    st = field_settings(FlightConfig)[name]
+    st = (VEHICLE_SETTINGS[name[8:]] if name.startswith("vehicle.")
+          else field_settings(FlightConfig)[name])
     kw.setdefault("default", None)
     text = f"{st.description} ({st.unit}, {st.allowed()}{'; ' + note if note else ''})"
     sp.add_argument(opt, type=_num, help=text.replace("%", "%%"), **kw)
@@ -471,7 +474,7 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
     f = sub.add_parser("fly", help="free flight of the default vehicle")
     _flight_option(f, "--frequency", "frequency_hz", required=True)
-    f.add_argument("--tail-angle", type=_num, default=0.0, help="tail mean deflection (deg)")
+    _flight_option(f, "--tail-angle", "vehicle.tail_angle_deg", default=0.0)
     _flight_option(f, "--duration", "duration", default=2.0)
     f.add_argument("--dt", type=_num, default=None,
                    help="time step (s; default: 0.0005, README 'Time step')")
@@ -491,10 +494,9 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
     _flight_option(te, "--frequency", "frequency_hz", "0 = steady", required=True)
-    te.add_argument("--speed", type=_num, required=True, help="inflow speed U (m/s)")
-    te.add_argument("--pitch", type=_num, required=True, help="body pitch (deg, nose up)")
-    te.add_argument("--amplitude", type=_num, default=None,
-                    help="flapping amplitude (deg; default: the vehicle's, 35)")
+    _flight_option(te, "--speed", "tether_speed", required=True)
+    _flight_option(te, "--pitch", "tether_pitch_deg", required=True)
+    _flight_option(te, "--amplitude", "vehicle.kappa_amplitude_deg", "default: the vehicle's")
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
     _flight_option(te, "--duration", "duration", "default: 0.25 s + 14 cycles")
     _flight_option(te, "--dt", "dt", "default 0.0005")
@@ -503,7 +505,7 @@ def _parser() -> argparse.ArgumentParser:
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
     _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
-    fc.add_argument("--pitch", type=_num, default=3.21, help="body pitch (deg)")
+    _flight_option(fc, "--pitch", "tether_pitch_deg", default=3.21)
     fc.add_argument("--speed", type=_num, default=None,
                     help="inflow speed (m/s; default: the 12 Hz flight speed, 5.34 m/s)")
     _add_design_options(fc)
