@@ -49,11 +49,11 @@ def load_design(name_or_path: str | Path) -> Design:
     FE export (a folder with a ``wing.toml`` manifest, or that manifest; fem/exchange.py)."""
     s = str(name_or_path)
     p = Path(s)
-    if is_fe_export(p):
-        return load_fe_export(p)
     if p.is_dir():
-        raise DesignError(f"{p} is a folder without a wing.toml manifest (an FE export, "
-                          "written by `orni-exudyn export`)", "design")
+        if not is_fe_export(p):
+            raise DesignError(f"{p} is a folder without a wing.toml manifest (an FE export, "
+                              "written by `orni-exudyn export`)", "design")
+        return load_fe_export(p)
     if p.suffix.lower() != ".toml" and not p.exists() and "/" not in s and "\\" not in s:
         cand = design_dir() / f"{s}.toml"
         if not cand.is_file():
@@ -62,4 +62,7 @@ def load_design(name_or_path: str | Path) -> Design:
         p = cand
     if not p.exists():
         raise DesignError(f"file not found: {p}", "design")
-    return validate(read_toml(p), str(p))
+    raw = read_toml(p)
+    if "fe" in raw:   # an FE export's manifest given as a file
+        return load_fe_export(p)
+    return validate(raw, str(p))

@@ -5,8 +5,6 @@ tail) is a dict ``name -> Setting``, or a dataclass whose fields carry a Setting
 (:func:`declared`). The checks state the allowed range in their message; the tables in the
 README and ``docs/SETTINGS.md`` are generated from the declarations (:func:`markdown_table`),
 and ``tests/test_settings.py`` checks that every setting has a unit and a description.
-
-A Setting also unpacks as the older ``(default, check, unit, description)`` tuple.
 """
 from __future__ import annotations
 
@@ -67,13 +65,6 @@ class Setting:
             s = "3 finite numbers"
         return s if s != "value" else ("a finite number" if self.finite else "a number")
 
-    def ok(self, v) -> bool:
-        try:
-            self.coerce(v, "value")
-            return True
-        except InputError:
-            return False
-
     def coerce(self, v, name: str):
         """``v`` as the setting's type, or SettingError naming ``name`` with the rule."""
         k = self.kind
@@ -95,6 +86,8 @@ class Setting:
                 raise SettingError(f"{v!r} is not allowed ({self.allowed()})", name)
             return v
         if k == "vec3":
+            if isinstance(v, (str, bytes, dict)):
+                raise SettingError(f"expected 3 numbers, got {v!r}", name)
             try:
                 t = tuple(float(c) for c in v)
             except (TypeError, ValueError):
@@ -114,13 +107,6 @@ class Setting:
             raise SettingError(f"{v!r}{unit} is out of range (allowed: {self.allowed()}{unit})",
                                name)
         return int(x) if k == "int" else x
-
-    # the older tuple form: default, check, unit, description
-    def __iter__(self):
-        return iter((self.default, self.ok, self.unit, self.description))
-
-    def __getitem__(self, i):
-        return tuple(self)[i]
 
 
 def S(default, unit: str, description: str, **rule) -> Setting:

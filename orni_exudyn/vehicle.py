@@ -69,10 +69,6 @@ LAUNCH_SETTINGS = {
 }
 
 
-def defaults(table: dict) -> dict:
-    return {k: v.default for k, v in table.items()}
-
-
 def check_settings(values: dict, table: dict) -> dict:
     """Merge values over the defaults of `table`; refuse unknown or out-of-range values with
     the allowed range (settings.check_table)."""

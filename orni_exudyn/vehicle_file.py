@@ -6,7 +6,7 @@ from a file (``FlightConfig.vehicle_file``, "" = that default), so the code hold
 copy of the vehicle. Each key is declared once in :data:`VEHICLE_FILE_SCHEMA` as
 ``section.key -> (type, default, unit, description, target)``:
 
-- the vehicle settings come from ``vehicle.VEHICLE_SETTINGS`` (default, check, unit, text);
+- the vehicle settings come from ``vehicle.VEHICLE_SETTINGS`` (settings.Setting);
 - the strip-theory parameters from ``aero.mst.MSTParams`` (defaults) with the units and
   descriptions of :data:`MST_KEYS`; the tail's from ``aero.tail.TailParams`` and
   :data:`TAIL_KEYS`;
@@ -172,11 +172,6 @@ def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
                 allowed = [q.split(".")[1] for q in VEHICLE_FILE_SCHEMA if q.startswith(sec + ".")]
                 raise DesignError(f"unknown key (allowed: {', '.join(allowed)})", key, source)
             st = VEHICLE_FILE_SCHEMA[key][0]
-            if st.kind == "float" and isinstance(v, str) or st.kind == "vec3" and not \
-                    isinstance(v, list):
-                raise DesignError(f"expected {'a number' if st.kind == 'float' else '3 numbers'}"
-                                  f", got {type(v).__name__} {v!r} ({st.description}, "
-                                  f"{st.unit})", key, source)
             try:
                 vals[key] = st.coerce(v, key)
             except InputError as e:

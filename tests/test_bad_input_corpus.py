@@ -149,24 +149,15 @@ def test_bad_design_file(capsys, tmp_path, old, new, token, how):
 
 @pytest.mark.parametrize("cmd", list(BASE))
 @pytest.mark.parametrize("what", ["missing", "folder", "not-toml"])
-def test_bad_design_path(capsys, tmp_path, cmd, what):
-    p = {"missing": tmp_path / "nope.toml", "folder": tmp_path,
-         "not-toml": tmp_path / "x.toml"}[what]
+@pytest.mark.parametrize("option,suffix", [("--main-wing", ".toml"),
+                                           ("--vehicle", ".vehicle.toml")])
+def test_bad_design_or_vehicle_path(capsys, tmp_path, cmd, what, option, suffix):
+    p = {"missing": tmp_path / f"nope{suffix}", "folder": tmp_path,
+         "not-toml": tmp_path / f"x{suffix}"}[what]
     if what == "not-toml":
         p.write_text("this is = = not toml")
-    line = _run(BASE[cmd] + ["--main-wing", str(p)], tmp_path, capsys)
-    assert "--main-wing" in line
-
-
-@pytest.mark.parametrize("cmd", list(BASE))
-@pytest.mark.parametrize("what", ["missing", "folder", "not-toml"])
-def test_bad_vehicle_path(capsys, tmp_path, cmd, what):
-    p = {"missing": tmp_path / "nope.vehicle.toml", "folder": tmp_path,
-         "not-toml": tmp_path / "x.vehicle.toml"}[what]
-    if what == "not-toml":
-        p.write_text("this is = = not toml")
-    line = _run(BASE[cmd] + ["--vehicle", str(p)], tmp_path, capsys)
-    assert "--vehicle" in line
+    line = _run(BASE[cmd] + [option, str(p)], tmp_path, capsys)
+    assert option in line
 
 
 def test_the_corpus_is_at_least_150_entries():

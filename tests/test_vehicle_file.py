@@ -33,7 +33,7 @@ def test_the_shipped_vehicle_states_every_key_at_its_declared_default():
 
 def test_the_default_vehicle_is_the_declared_vehicle():
     v = load_vehicle()
-    assert v.settings == {k: d[0] for k, d in VEHICLE_SETTINGS.items()}
+    assert v.settings == {k: d.default for k, d in VEHICLE_SETTINGS.items()}
     mst = {f.name: f.default for f in dataclasses.fields(MSTParams)}
     assert v.aero_params == {k: mst[k] for k in v.aero_params}
     assert set(v.aero_params) == set(mst) - {"aspect_ratio"}   # AR follows from the planform

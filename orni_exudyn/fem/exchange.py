@@ -37,7 +37,7 @@ naming the manifest field.
 from __future__ import annotations
 
 import hashlib
-import tomllib
+import json
 from pathlib import Path
 
 import numpy as np
@@ -147,31 +147,15 @@ def _toml_key(k: str) -> str:
 
 
 def _toml_value(v) -> str:
-    import json
-
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float, np.integer, np.floating)):
-        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"no TOML form for {v!r}")
+    """A TOML value: the designs' values are bools, numbers, strings and lists of them, whose
+    JSON form is valid TOML (floats in their shortest round-trip form)."""
+    return json.dumps(v)
 
 
 # ---------------------------------------------------------------- import: manifest
 def is_fe_export(path) -> bool:
-    """True for a folder holding a manifest, or a manifest file with an [fe] table."""
-    p = Path(path)
-    if p.is_dir():
-        return (p / MANIFEST).is_file()
-    if p.is_file() and p.suffix.lower() == ".toml":
-        try:
-            return "fe" in tomllib.loads(p.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-            return False
-    return False
+    """True for a folder holding a manifest (a manifest file is told by its [fe] table)."""
+    return Path(path).is_dir() and (Path(path) / MANIFEST).is_file()
 
 
 def load_fe_export(path):
