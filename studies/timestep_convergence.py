@@ -3,6 +3,7 @@
     python studies/timestep_convergence.py [--frequency 12] [--duration 1.5] [--out DIR]
     python studies/timestep_convergence.py --aero
     python studies/timestep_convergence.py --coupled [--workers 2]   (issue #10)
+    python studies/timestep_convergence.py --rho     (the 1 ms step against the spectral radius)
 
 ``--coupled``: the coupled vehicle (air loads on) at 6.5, 12 and 16 Hz, tethered at the
 shooting orbit's mean pitch and speed with its delta_e, and in free flight from the hand
@@ -65,8 +66,10 @@ WEIGHT_N = 0.784
 
 
 def run_coupled(args):
-    f, pitch, U, de, mode, dt, order, tol = args
+    f, pitch, U, de, mode, dt, order, tol, *rest = args
+    rho = rest[0] if rest else 0.8          # generalized-alpha spectral radius (--rho)
     common = dict(frequency_hz=f, dt=dt, coupling_order=order, newton_tolerance=tol,
+                  spectral_radius=rho,
                   vehicle={"tail_angle_deg": de})
     if mode == "tethered":
         cfg = FlightConfig(duration=1.5, dof="tethered", tether_pitch_deg=pitch,
@@ -148,6 +151,28 @@ def coupled(a):
     print(f"wrote {p}")
 
 
+def rho_study(a):
+    """--rho: is the 1 ms miss the structure's integration? 6.5 Hz (the worst case) tethered
+    and free at 1 ms, tolerance 1e-5, spectral radius 0.8 / 0.9 / 0.95 / 1.0, against the
+    0.25 ms, 1e-8, 0.8 reference."""
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing as mp
+
+    f, p, U, de = ORBITS[0]
+    V = [(2.5e-4, 2, 1e-8, 0.8)] + [(1e-3, 2, 1e-5, r) for r in (0.8, 0.9, 0.95, 1.0)]
+    jobs = [(f, p, U, de, mode, *v) for mode in ("tethered", "free") for v in V]
+    with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as ex:
+        rows = list(ex.map(run_coupled, jobs))
+    for (mode, *v), r in zip([(j[4], *j[5:]) for j in jobs], rows):
+        ref = rows[0] if mode == "tethered" else rows[len(V)]
+        r["spectral_radius"] = v[-1]
+        ch = _change(r, ref) if r["ok"] and r is not ref else {}
+        print(f"{mode:8s} dt {v[0] * 1e3:4.2f} ms rho {v[-1]:4.2f}: "
+              + ("diverged: " + str(r.get("reason")) if not r["ok"] else
+                 ", ".join(f"{k} {x:.2f} %" for k, x in ch.items()) or "reference"))
+    print(f"wrote {write_rows_csv(Path(a.out) / 'timestep_spectral_radius.csv', rows, 'orni-exudyn 1 ms step vs spectral radius')}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
@@ -156,8 +181,12 @@ def main():
     ap.add_argument("--aero", action="store_true", help="tethered with air loads (FSI on)")
     ap.add_argument("--coupled", action="store_true",
                     help="6.5/12/16 Hz tethered and free, schemes 1 and 2 (issue #10)")
+    ap.add_argument("--rho", action="store_true",
+                    help="6.5 Hz at 1 ms against the spectral radius (0.8-1.0)")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
+    if a.rho:
+        return rho_study(a)
     if a.coupled:
         return coupled(a)
     rows = []
