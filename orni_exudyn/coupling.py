@@ -178,7 +178,8 @@ class AeroCoupling:
         self._reader = None
         self.records: dict[str, list] = {k: [] for k in (
             "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
-            "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N")}
+            "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N",
+            "wing_lift_N", "wing_thrust_N")}
         self._n = self.geom.n
         self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
         self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
@@ -339,7 +340,8 @@ class AeroCoupling:
         rc = self.records
         rc["t"].append(t)
         for k in ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
-                  "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N"):
+                  "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N",
+                  "wing_lift_N", "wing_thrust_N"):
             rc[k].append(out[k])
         self.strip_twist_left.append(out["twist_left"])
 

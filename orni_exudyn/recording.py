@@ -110,7 +110,8 @@ def _aero_series(m, t, S: dict) -> None:
         rec = m.aero.records
         units = {"lift_N": "N", "thrust_N": "N", "moment_cg_Nm": "N m", "tail_lift_N": "N",
                  "tail_drag_N": "N", "aero_power_W": "W", "separated_strips": "1",
-                 "twist_max_deg": "deg", "fuselage_drag_N": "N"}
+                 "twist_max_deg": "deg", "fuselage_drag_N": "N", "wing_lift_N": "N",
+                 "wing_thrust_N": "N"}
         tr = np.asarray(rec["t"])
         for k, u in units.items():
             S[f"aero_{k}"] = (np.interp(t, tr, np.asarray(rec[k], float)), u)

@@ -48,6 +48,7 @@ def tethered_summary(m, r) -> dict:
            "wall_time_s": r.wall_time_s, "status": r.status,
            "window": "last 10 flapping cycles" if r.frequency_hz > 0 else "second half"}
     for name, key in (("aero_lift_N", "lift_N"), ("aero_thrust_N", "thrust_N"),
+                      ("aero_wing_lift_N", "wing_lift_N"), ("aero_wing_thrust_N", "wing_thrust_N"),
                       ("flapping_power_W", "flapping_power_W"),
                       ("aero_moment_cg_Nm", "pitching_moment_cg_Nm"),
                       ("aero_aero_power_W", "aero_power_W"), ("tip_P1_left_dz_m", "tip_P1_dz_m"),

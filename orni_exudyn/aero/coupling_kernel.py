@@ -215,7 +215,8 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
 
     - ``loads``: the flat load vector (``g.layout``), the loads of this state (before any
       predictor);
-    - ``lift_N``, ``thrust_N`` (global z and x sums of all air loads), ``moment_cg_Nm``
+    - ``lift_N``, ``thrust_N`` (global z and x sums of all air loads), ``wing_lift_N``,
+      ``wing_thrust_N`` (the same of the two main wings alone), ``moment_cg_Nm``
       (nose-up about the CG), ``tail_lift_N``, ``tail_drag_N``, ``fuselage_drag_N``,
       ``aero_power_W``, ``separated_strips``, ``twist_max_deg``; ``twist_left`` (n,) the left
       strips' elastic twist theta_k - theta_body (rad);
@@ -344,6 +345,7 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
            "thrust_N": float(F[:, 0].sum()) + Ft[0] + float(Fd[0]),
            "moment_cg_Nm": -float(mom[1]),
            "tail_lift_N": tl["L"], "tail_drag_N": tl["D"], "fuselage_drag_N": float(-Fd[0]),
+           "wing_lift_N": float(F[:, 2].sum()), "wing_thrust_N": float(F[:, 0].sum()),
            "aero_power_W": float(out["P"].sum()),
            "separated_strips": int(np.count_nonzero(out["regime"] == 2)),
            "twist_max_deg": math.degrees(float(np.abs(th - theta_b).max())),

@@ -128,12 +128,31 @@ _attached_flow = njit(cache=True, error_model="numpy", inline="always")(mst_atta
 @njit(cache=True, error_model="numpy")
 def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
                a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, turbulent,
-               dynamic_stall, ds_ratio, ds_factor, ds_suction, separation):
+               dynamic_stall, ds_ratio, ds_factor, ds_suction, separation, ds_clip):
     """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
                                        theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
-                                       eta_s)
+                                       eta_s, 0.0)
+    regime = 0
+    alpha_le = a_qc - 0.75 * ctd * inv_U
+    Vn = hn + 0.5 * ctd + U * sth
+    V_res = math.sqrt(Vx * Vx + Vn * Vn)
+    if separation:
+        ale = abs(alpha_le)
+        if dynamic_stall:
+            dyn = V_res < ds_ratio * abs(hdot)
+            lim = ds_factor * alpha_stall if dyn else alpha_stall
+            regime = (1 if ale > alpha_stall else 0) + (1 if ale > lim else 0)
+            if ds_clip and dyn and ale > lim:
+                (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx,
+                 V, qcd, qUV, Nc, Na, Ts) = _attached_flow(
+                    c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
+                    omega, a0, C1, C2, arf, w0f, rho, eta_s,
+                    alpha_le - math.copysign(lim, alpha_le))
+                regime = 1
+        else:
+            regime = 2 if ale > alpha_stall else 0
     Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
     if turbulent:
         Re = max(U * c / nu, 10.0)
@@ -145,17 +164,7 @@ def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, t
         Ma = Ma + cmac * qUV * c
     M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
     P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
-    regime = 0
     if separation:
-        alpha_le = a_qc - 0.75 * ctd * inv_U
-        Vn = hn + 0.5 * ctd + U * sth
-        V_res = math.sqrt(Vx * Vx + Vn * Vn)
-        ale = abs(alpha_le)
-        if dynamic_stall:
-            lim = ds_factor * alpha_stall if V_res < ds_ratio * abs(hdot) else alpha_stall
-            regime = (1 if ale > alpha_stall else 0) + (1 if ale > lim else 0)
-        else:
-            regime = 2 if ale > alpha_stall else 0
         if regime == 1 and not ds_suction:
             Fx = Fx - Ts
             P = P - Ts * hdot * sphi
@@ -202,7 +211,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
     mt = tail_psi_cp.shape[1]
     (C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
      p_alpha0) = mst_f
-    turbulent, dynamic_stall, ds_suction, separation = mst_b
+    turbulent, dynamic_stall, ds_suction, separation, ds_clip = mst_b
     P_sum = 0.0
     n_sep = 0
     finite = True
@@ -219,7 +228,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
                 chord[i], width[i], U, hdot[i], acc[i], th[i], thd[i], acc[n2 + i],
                 theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
                 alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction,
-                separation)
+                separation, ds_clip)
             if not (math.isfinite(N) and math.isfinite(Fx)):
                 finite = False
             P_sum += P
@@ -302,7 +311,7 @@ def _params(g, mst, tail):
                                      mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
                                      mst.alpha0))
     mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
-             bool(mst.separation))
+             bool(mst.separation), mst.ds_limit == "clip")
     tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,
                        tail.oswald, tail.cd0], float)
     return mst_f, mst_b, tail_f
@@ -382,6 +391,7 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
         raise KernelDivergence("the strip aerodynamics produced NaN")
     res = {"loads": L, "lift_N": lift, "thrust_N": thrust, "moment_cg_Nm": moment,
            "tail_lift_N": tL, "tail_drag_N": tD, "fuselage_drag_N": fd, "aero_power_W": P,
+           "wing_lift_N": float(F[:, 2].sum()), "wing_thrust_N": float(F[:, 0].sum()),
            "separated_strips": int(n_sep), "twist_max_deg": math.degrees(tw),
            "twist_left": th[:n] - theta_b}
     if strip_forces:

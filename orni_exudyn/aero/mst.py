@@ -61,6 +61,13 @@ The flow angle at the leading edge ``alpha_le = alpha' + theta_bar - 3/4 c theta
                      ds_suction is False)
     2 post-stall     otherwise (separated equations)
 
+With ``ds_limit = "clip"`` a strip that meets the ratio criterion is never post-stall: beyond
+``ds_factor alpha_stall`` it keeps the attached equations with its circulatory angle alpha'
+lowered by ``alpha_le - sign(alpha_le) ds_factor alpha_stall`` (code 1), so that its
+leading-edge flow angle is bounded at the double static stall angle (the paper's "maintains
+the aerodynamic characteristics of the attached flow range until the resultant angle of attack
+is bounded by the double static stall angle"; docs/MODEL.md, the reading and its evidence).
+
 ``V_res`` is the **inflow resultant speed at the section**, ``V_res = sqrt(V_x^2 + V_n^2)``
 (= ``V_hat`` of §1.6, the speed the post-stall model uses), and ``|hdot|`` the sectional
 flapping (plunge) speed; ``hdot = 0`` gives an infinite ratio, hence no dynamic stall.  The
@@ -136,6 +143,15 @@ class MSTParams:
     ds_factor: float = declared(S(2.0, "-", "in dynamic stall the attached model holds up to "
                                   "ds_factor * alpha_stall (paper: double)", lo=1))
     """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""
+    ds_limit: str = declared(S("separate", "-", "reading of the dynamic-stall range beyond "
+                               "ds_factor*alpha_stall: separate (post-stall flow) or clip (the "
+                               "attached model with the angle bounded there)",
+                               choices=("separate", "clip")))
+    """The paper's "maintains the aerodynamic characteristics of the attached flow range until
+    the resultant angle of attack is bounded by the double static stall angle" read two ways:
+    "separate" -- attached up to ds_factor*alpha_stall, post-stall beyond; "clip" -- while the
+    dynamic-stall criterion holds the strip stays attached, its circulatory angle bounded so
+    that the leading-edge flow angle does not exceed ds_factor*alpha_stall."""
     ds_suction: bool = declared(S(True, "-", "keep the leading-edge suction in the "
                                   "dynamic-stall range"))
     """In the dynamic-stall range keep the leading-edge suction T_s (True, attached model
@@ -288,7 +304,7 @@ def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, 
 
 
 def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
-                  omega, a0, C1, C2, arf, w0f, rho, eta_s):
+                  omega, a0, C1, C2, arf, w0f, rho, eta_s, d_alpha=0.0):
     """The kinematics and attached-flow terms of a strip (§1.1-1.4), for float64 arrays (this
     module) or floats (compiled as it is by ``coupling_kernel_numba``: one source for both).
 
@@ -312,7 +328,7 @@ def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar
     Gk = (-C1 * C2) * den
     sb = a0 + theta_bar
     # effective angle at 3/4 chord (§1.3)
-    alpha_eff = arf * (Fp * alpha + (0.5 * c * inv_U) * Gk * alpha_dot) - w0f * sb
+    alpha_eff = arf * (Fp * alpha + (0.5 * c * inv_U) * Gk * alpha_dot) - w0f * sb - d_alpha
     a_qc = alpha_eff + theta_bar
     # attached flow (§1.4)
     cth = np.cos(theta)
@@ -341,10 +357,34 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
         arf, w0f = AR / (2.0 + AR), 2.0 / (2.0 + AR)
     rho = p.rho
 
+    flow = (c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, a0,
+            C1, C2, arf, w0f, rho, p.eta_s)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
-     qUV, Nc, Na, Ts) = attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
-                                      theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
-                                      p.eta_s)
+     qUV, Nc, Na, Ts) = attached_flow(*flow)
+
+    # flow regime (§1.5, §2 stand-in); the inflow of the ratio test and of the post-stall model
+    alpha_le = a_qc - 0.75 * ctd * inv_U
+    Vn = hn + 0.5 * ctd + U * sth                        # mid-chord normal velocity (§1.6)
+    V_res = np.sqrt(Vx * Vx + Vn * Vn)
+    regime = np.zeros(np.shape(Nc + Na), dtype=np.int8)
+    if p.separation:
+        ale = np.abs(alpha_le)
+        if p.dynamic_stall:
+            dyn = V_res < p.ds_ratio * np.abs(hdot)      # V_res/|hdot| < ds_ratio, hdot=0 -> False
+            lim = np.where(dyn, p.ds_factor * p.alpha_stall, p.alpha_stall)
+            # ds_factor >= 1, so lim >= alpha_stall: 0 + 0, 1 + 0 or 1 + 1
+            regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
+            if p.ds_limit == "clip":
+                clip = dyn & (ale > lim)
+                if np.any(clip):   # attached, the circulatory angle bounded at +-lim
+                    d_alpha = np.where(clip, alpha_le - np.copysign(lim, alpha_le), 0.0)
+                    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth,
+                     Vx, V, qcd, qUV, Nc, Na, Ts) = attached_flow(*flow, d_alpha)
+                    regime = np.where(clip, np.int8(DYNAMIC_STALL), regime).astype(np.int8)
+        else:
+            regime = 2 * (ale > p.alpha_stall).astype(np.int8)
+
+    # attached-flow loads (§1.4)
     Fx = Ts
     if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
         Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
@@ -359,19 +399,7 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
     M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
     P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
 
-    # flow regime (§1.5, §2 stand-in)
-    alpha_le = a_qc - 0.75 * ctd * inv_U
-    Vn = hn + 0.5 * ctd + U * sth                        # mid-chord normal velocity (§1.6)
-    V_res = np.sqrt(Vx * Vx + Vn * Vn)
     if p.separation:
-        ale = np.abs(alpha_le)
-        if p.dynamic_stall:
-            dyn = V_res < p.ds_ratio * np.abs(hdot)      # V_res/|hdot| < ds_ratio, hdot=0 -> False
-            lim = np.where(dyn, p.ds_factor * p.alpha_stall, p.alpha_stall)
-            # ds_factor >= 1, so lim >= alpha_stall: 0 + 0, 1 + 0 or 1 + 1
-            regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
-        else:
-            regime = 2 * (ale > p.alpha_stall).astype(np.int8)
         if not p.ds_suction:
             Fx = np.where(regime == DYNAMIC_STALL, Fx - Ts, Fx)
             P = np.where(regime == DYNAMIC_STALL, P - Ts * hdot * sphi, P)
@@ -386,8 +414,6 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
             Fx = np.where(sep, 0.0, Fx)
             M_le = np.where(sep, -0.5 * c * N_s, M_le)
             P = np.where(sep, N_s * (hn + 0.5 * ctd), P)
-    else:
-        regime = np.zeros(np.shape(N), dtype=np.int8)
 
     L = N * cth + Fx * sth
     T = Fx * cth - N * sth
