@@ -611,7 +611,31 @@ def _print_modes_text(s: dict) -> None:
         print(f"  wrote {f}")
 
 
+def _quiet_stdout() -> None:
+    """The reader of stdout has gone (`orni-exudyn ... | head -1`): point the stdout file
+    descriptor at os.devnull, so that the interpreter's flush at shutdown (of what is still
+    buffered) cannot fail a second time (exit 120 with "Exception ignored ...")."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv=None) -> int:
+    """The command line; returns the exit status (141 = 128 + SIGPIPE when the reader of
+    stdout has gone)."""
+    try:
+        rc = _main(argv)
+        sys.stdout.flush()   # now, inside the handler, not at interpreter shutdown
+        return rc
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141
+
+
+def _main(argv=None) -> int:
     args = None
     try:
         args = _parser().parse_args(argv)
@@ -683,13 +707,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("orni-exudyn: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:   # e.g. `orni-exudyn modes --json | head -1`: the reader left
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())   # no second error when Python flushes
-        except OSError:
-            pass
-        return 141
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """CLI faults of issue #13: negative numbers as values, --out checked before computing, a
 closed stdout pipe. One line on stderr, non-zero exit, no traceback."""
+import os
 import subprocess
 import sys
 import time
@@ -37,14 +38,23 @@ def test_a_bad_out_folder_is_refused_before_computing(capsys, tmp_path, cmd, kin
     assert len(err.splitlines()) == 1 and "--out" in err and "Traceback" not in err
 
 
-@pytest.mark.slow
-def test_a_closed_stdout_pipe_ends_quietly():
-    """`orni-exudyn ... | head -1`: the reader has gone; exit 141, no BrokenPipeError."""
+@pytest.mark.parametrize("argv", [["designs"], ["vehicle", "show", "--json"]],
+                         ids=["designs", "vehicle-show-json"])
+@pytest.mark.parametrize("buffered", [True, False], ids=["buffered", "unbuffered"])
+def test_a_closed_stdout_pipe_ends_quietly(argv, buffered):
+    """`orni-exudyn ... | head -1`: the reader has gone; exit 141, no BrokenPipeError. The
+    read end of stdout is closed before the CLI starts, so the write always fails: while
+    printing (unbuffered stdout) or at the final flush (block-buffered, the usual pipe: this
+    once escaped the handler and failed at interpreter shutdown with exit 120)."""
     code = ("import os, sys; r, w = os.pipe(); os.close(r); os.dup2(w, 1); "
-            "from orni_exudyn.cli import main; sys.exit(main(['modes', 'tail_wing', '--json']))")
+            f"from orni_exudyn.cli import main; sys.exit(main({argv!r}))")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120)
-    assert p.returncode == 141 and "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr
+                       env=env, timeout=300)   # a hang guard, not a speed limit
+    assert p.returncode == 141, (p.returncode, p.stderr)
+    assert p.stderr == "", p.stderr       # no "Exception ignored ... BrokenPipeError"
 
 
 @pytest.mark.parametrize("argv,option,match", [
