@@ -1,12 +1,15 @@
 """The bad-input corpus of issue #13: every entry must give a non-zero exit, ONE line on
 stderr starting with "orni-exudyn: error:" that names the option or field, no traceback, no
-file outside the test's folder, within its time limit."""
+file outside the test's folder, and no computation before the refusal (conftest's
+no_computation: no flight model, wing mesh, reduced wing or worker pool is created; a fact,
+not a wall-clock limit that a loaded machine breaks)."""
 import os
-import time
 
 import pytest
 
 from orni_exudyn.cli import main
+
+pytestmark = pytest.mark.usefixtures("no_computation")
 
 BASE = {"fly": ["fly", "--frequency", "12"],
         "tethered": ["tethered", "--frequency", "12", "--speed", "5", "--pitch", "3"],
@@ -82,14 +85,12 @@ RANGE = [
 CASES += RANGE
 
 
-def _run(argv, tmp_path, capsys, limit_s=10.0):
+def _run(argv, tmp_path, capsys):
     before = set(os.listdir(tmp_path.parent))
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
-        t0 = time.perf_counter()
         rc = main(argv)
-        wall = time.perf_counter() - t0
     finally:
         os.chdir(cwd)
     err = capsys.readouterr().err.strip()
@@ -97,7 +98,6 @@ def _run(argv, tmp_path, capsys, limit_s=10.0):
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("orni-exudyn: error:"), (argv, err)
     assert "Traceback" not in err
-    assert wall < limit_s, (argv, wall)
     assert set(os.listdir(tmp_path.parent)) == before      # nothing beside the test folder
     return lines[0]
 

@@ -3,7 +3,6 @@ closed stdout pipe. One line on stderr, non-zero exit, no traceback."""
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -27,13 +26,13 @@ CMDS = [["fly", "--frequency", "12", "--duration", "60"],
 
 @pytest.mark.parametrize("cmd", CMDS, ids=lambda c: c[0])
 @pytest.mark.parametrize("kind", ["file", "under-a-file"])
-def test_a_bad_out_folder_is_refused_before_computing(capsys, tmp_path, cmd, kind):
+def test_a_bad_out_folder_is_refused_before_computing(capsys, tmp_path, cmd, kind,
+                                                      no_computation):
     f = tmp_path / "a_file"
     f.write_text("x")
     out = f if kind == "file" else f / "sub"
-    t0 = time.perf_counter()
-    assert main(cmd + ["--out", str(out)]) == 2
-    assert time.perf_counter() - t0 < 5.0          # refused before any flight
+    assert main(cmd + ["--out", str(out)]) == 2      # refused before any flight
+    assert no_computation == []
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--out" in err and "Traceback" not in err
 
@@ -68,10 +67,10 @@ def test_a_closed_stdout_pipe_ends_quietly(argv, buffered):
     (["trim", "--frequency", "12", "--method", "time", "--max-time", "1e9"], "--max-time",
      "out of range"),
 ])
-def test_absurd_values_are_refused_at_once_naming_the_option(capsys, argv, option, match):
-    t0 = time.perf_counter()
-    assert main(argv) == 2
-    assert time.perf_counter() - t0 < 5.0
+def test_absurd_values_are_refused_at_once_naming_the_option(capsys, argv, option, match,
+                                                             no_computation):
+    assert main(argv) == 2      # "at once": before any model, mesh or worker is made
+    assert no_computation == []
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"option '{option}'" in err and match in err
 
@@ -94,11 +93,11 @@ def _design(tmp_path, old, new, name="bad.toml"):
      "stiffeners.LE1.points", "zero length"),
     ("n_strips = 27", "n_strips = 100000", "aero.n_strips", ""),
 ], ids=["mesh-20um", "span-1e6", "empty-name", "zero-length-stiffener", "n_strips"])
-def test_nonsense_designs_are_refused_before_building(capsys, tmp_path, old, new, field, match):
+def test_nonsense_designs_are_refused_before_building(capsys, tmp_path, old, new, field, match,
+                                                      no_computation):
     p = _design(tmp_path, old, new)
-    t0 = time.perf_counter()
-    assert main(["modes", str(p)]) == 2
-    assert time.perf_counter() - t0 < 5.0
+    assert main(["modes", str(p)]) == 2      # before the mesh is generated
+    assert no_computation == []
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and field in err and match in err
 
