@@ -640,10 +640,28 @@ def main(argv=None) -> int:
         return 141
 
 
+#: the options that name a file or folder to write: attribute -> (option, what it names)
+_OUTPUT_PATHS = {"out": ("--out", "folder"), "plot": ("--plot", "folder"),
+                 "animate": ("--animate", "file"), "solution_file": ("--solution-file", "file")}
+
+
+def _check_output_paths(args) -> None:
+    """An output path starting with '-' is a mistyped option (`--out --help` once wrote a
+    folder named --help): one line naming the option, before anything is written."""
+    for attr, (opt, what) in _OUTPUT_PATHS.items():
+        v = getattr(args, attr, None)
+        if isinstance(v, str) and v.startswith("-"):
+            if args.command == "animate" and attr == "out":
+                what = "file"
+            raise InputError(f"{v!r} starts with '-': an option, not a {what} name (for such "
+                             f"a name write ./{v})", opt)
+
+
 def _main(argv=None) -> int:
     args = None
     try:
         args = _parser().parse_args(argv)
+        _check_output_paths(args)
         if getattr(args, "out", None) is not None and args.command not in ("modes", "animate"):
             args.out = _out_dir(args.out)
         if getattr(args, "plot", None) is not None:
