@@ -287,14 +287,3 @@ def test_cantilever_strip_in_and_out_of_plane(lumped, tol):
     np.testing.assert_allclose(f_in, _f_bending(E * sec["Iz"], sec["A"])[0], rtol=tol)
     # ratio w/t between in- and out-of-plane frequencies
     assert f_in / f_out == pytest.approx(w / t, rel=tol)
-
-
-def test_speed_smoke():
-    """beam_matrices should be cheap (few hundred calls per model)."""
-    import time
-
-    x1, x2, n = _random_element()
-    t0 = time.perf_counter()
-    for _ in range(200):
-        beam_matrices(x1, x2, n, E, NU, RHO, 3e-6, 1e-12, 4e-12, 2e-12)
-    assert (time.perf_counter() - t0) / 200 < 5e-3

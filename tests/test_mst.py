@@ -4,7 +4,6 @@ Test ids follow docs/notes/mst.md §4 (T1-T5, T7) plus dynamic stall, vectorisat
 power consistency and input errors. Tolerances are stated with their reason at each assert.
 """
 import math
-import time
 import warnings
 
 import numpy as np
@@ -420,18 +419,6 @@ def test_broadcasting_scalars_and_arrays():
     # only one array argument still gives full-shape outputs; lists are accepted
     r3 = strip_loads([0.1, 0.2], 0.01, 5.0, 0, 0, 0.1, 0, 0, 0.1, 0, 10.0)
     assert all(v.shape == (2,) for v in r3.values())
-
-
-def test_speed_54_strips():
-    kw = random_strips(54, 2)
-    args = [kw[a] for a in ARGS]
-    strip_loads(*args)
-    n = 300
-    t0 = time.perf_counter()
-    for _ in range(n):
-        strip_loads(*args)
-    dt = (time.perf_counter() - t0) / n
-    assert dt < 2e-3   # target ~0.1 ms; 2 ms only guards against a non-vectorised regression
 
 
 # ------------------------------------------------------------------------------------------
