@@ -208,24 +208,30 @@ def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
     from orni_exudyn.aero.coupling_kernel import KernelMemory, coupling_step
     from orni_exudyn.aero.coupling_kernel_numba import coupling_step_numba
 
+    import dataclasses
+
     m = recorded[0]
     a = m.aero
     st = a.kernel_state(m, float(m.cfg.duration))
-    mem_a, mem_b = KernelMemory(), KernelMemory()
-    rng = np.random.default_rng(1)
-    regimes = set()
-    for i in range(30):   # the same state, varied: q, rates and body angle perturbed
-        s = copy.deepcopy(st)
-        s.q_W = s.q_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape))
-        s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.qd_W.shape))
-        s.om_B__G = s.om_B__G + 0.5 * rng.standard_normal(3)
-        s.v_B__G = s.v_B__G * (1.0 + 0.2 * i)      # up to 6.8x the speed: from stalled to attached
-        oa = coupling_step(a.geom, s, mem_a, 5e-4, 12.0, a.mst, a.tail_p, 2, strip_forces=True)
-        regimes.add(oa["separated_strips"] > 0)
-        ob = coupling_step_numba(a.geom, s, mem_b, 5e-4, 12.0, a.mst, a.tail_p, 2,
-                                 strip_forces=True)
-        for k, va in oa.items():
-            va, vb = np.asarray(va, float), np.asarray(ob[k], float)
-            assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (i, k)
-    assert np.abs(mem_a.theta_hist - mem_b.theta_hist).max() < 1e-12
-    assert regimes == {True, False}      # separated strips in some states, none in others
+    for ds_limit in ("separate", "clip"):       # both readings of the dynamic-stall range
+        mst = dataclasses.replace(a.mst, ds_limit=ds_limit)
+        mem_a, mem_b = KernelMemory(), KernelMemory()
+        rng = np.random.default_rng(1)
+        regimes = set()
+        for i in range(30):   # the same state, varied: q, rates and body angle perturbed
+            s = copy.deepcopy(st)
+            s.q_W = s.q_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape))
+            s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.qd_W.shape))
+            s.om_B__G = s.om_B__G + 0.5 * rng.standard_normal(3)
+            s.v_B__G = s.v_B__G * (1.0 + 0.2 * i)   # up to 6.8x the speed: stalled to attached
+            oa = coupling_step(a.geom, s, mem_a, 5e-4, 12.0, mst, a.tail_p, 2,
+                               strip_forces=True)
+            regimes.add(oa["separated_strips"] > 0)
+            ob = coupling_step_numba(a.geom, s, mem_b, 5e-4, 12.0, mst, a.tail_p, 2,
+                                     strip_forces=True)
+            for k, va in oa.items():
+                va, vb = np.asarray(va, float), np.asarray(ob[k], float)
+                assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (ds_limit,
+                                                                                      i, k)
+        assert np.abs(mem_a.theta_hist - mem_b.theta_hist).max() < 1e-12
+        assert regimes == {True, False}  # separated strips in some states, none in others

@@ -490,3 +490,45 @@ def test_ds_suction_off_drops_only_the_suction_of_dynamic_stall_strips():
     assert np.allclose((on["Fx"] - off["Fx"])[ds], Ts[ds], rtol=1e-12)
     assert np.array_equal(on["Fx"][~ds], off["Fx"][~ds])
     assert np.array_equal(on["N"], off["N"])
+
+
+# ------------------------------------------------------------------------------------------
+# The dynamic-stall range read as a bound (ds_limit = "clip")
+# ------------------------------------------------------------------------------------------
+def test_clipped_dynamic_stall_strip_is_attached_at_the_bounded_angle():
+    """A strip that meets the ratio criterion (a fast plunge) beyond ds_factor*alpha_stall:
+    "separate" makes it post-stall; "clip" keeps the attached equations with the leading-edge
+    angle bounded, so that with no pitch rate and no camber its circulatory normal force is
+    2 pi lim rho U V/2 c dy and its suction eta_s 2 pi lim^2 rho U V/2 c dy, V the 1/4-chord
+    speed of the bounded angle (closed forms of docs/notes/mst.md §1.4 at alpha_le = lim)."""
+    U, c, dy, rho = 4.0, 0.1, 0.01, 1.225
+    base = dict(c=c, dy=dy, U=U, hdot=6.0, hddot=0.0, theta=0.0, theta_dot=0.0,
+                theta_ddot=0.0, theta_bar=0.0, theta_a=0.0, omega=2 * math.pi * 12)
+    sep = strip_loads(**base, params=MSTParams(ds_limit="separate", friction="none"))
+    p = MSTParams(ds_limit="clip", friction="none")
+    clip = strip_loads(**base, params=p)
+    lim = p.ds_factor * p.alpha_stall
+    assert abs(float(sep["alpha_le"])) > lim and int(sep["regime"]) == SEPARATED
+    assert int(clip["regime"]) == DYNAMIC_STALL
+    # the reported flow angle is the unbounded one; the loads are those of the bound
+    assert float(clip["alpha_le"]) == pytest.approx(float(sep["alpha_le"]), rel=1e-12)
+    V = math.hypot(U, U * lim)            # V_x = U (theta = phi = 0), V_z = U lim
+    assert float(clip["N_c"]) == pytest.approx(2 * math.pi * lim * rho * U * V / 2 * c * dy,
+                                               rel=1e-12)
+    assert float(clip["Fx"]) == pytest.approx(p.eta_s * 2 * math.pi * lim ** 2 * rho * U * V
+                                              / 2 * c * dy, rel=1e-12)
+
+
+def test_clip_changes_nothing_below_the_bound_or_outside_the_criterion():
+    """Below ds_factor*alpha_stall, or when the criterion fails (slow plunge), both readings
+    give the same loads."""
+    kw = random_strips(200, 5)
+    a = strip_loads(**kw, params=MSTParams(ds_limit="separate"))
+    b = strip_loads(**kw, params=MSTParams(ds_limit="clip"))
+    p = MSTParams()
+    same = ~((a["V_res"] < p.ds_ratio * np.abs(kw["hdot"]))
+             & (np.abs(a["alpha_le"]) > p.ds_factor * p.alpha_stall))
+    assert same.any() and (~same).any()
+    for k in ("N", "Fx", "M_le", "P"):
+        np.testing.assert_array_equal(a[k][same], b[k][same])
+    assert np.all(b["regime"][~same] == DYNAMIC_STALL)
