@@ -45,6 +45,7 @@ import time
 
 import numpy as np
 
+from .budget import fly_budget
 from .errors import InputError
 from .orbit import OrbitState, PeriodMap
 from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
@@ -314,7 +315,11 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         if own:
             ev.close()
     res = fl.get("result")
+    # the force and moment budget of one period of the orbit, by source (budget.py)
+    budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
+    if budget is not None:
+        s["budget"] = budget
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
 

@@ -7,7 +7,7 @@ Layers, lowest first (a module imports only modules of its own or a lower layer)
    aerodynamic kernels, kinematics, rotations, elastic axis, analysis and the shooting kernel;
 1. results as plain data (``results``: FlightResult, files) and the vehicle file;
 2. the Exudyn side: bridge, wing model (FE -> CB -> Exudyn interface data, cache), flight
-   model, coupling shell, recording, tunnel, orbit, disturbance;
+   model, coupling shell, recording, tunnel, orbit, disturbance, trim budget;
 3. trim; 4. sweep; 5. figures (``plots``: data in, files out); 6. the CLI.
 The package ``__init__`` (the public facade) is not a layer.
 """
@@ -24,14 +24,14 @@ LAYERS = {
         "kinematics", "rotations", "elastic_axis", "analysis", "shooting", "vehicle"],
     1: ["results", "vehicle_file", "config"],
     2: ["bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
-        "disturbance"],
+        "disturbance", "budget"],
     3: ["trim", "trim_shooting"],
     4: ["sweep"],
     5: ["plots"],
     6: ["cli", "settings_doc"],
 }
 EXUDYN_SIDE = {"bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
-               "disturbance"}
+               "disturbance", "budget"}
 # optional dependencies whose import may stay inside a function
 OPTIONAL = {"numba", "matplotlib", "mpl_toolkits", "PIL"}
 

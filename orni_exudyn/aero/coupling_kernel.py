@@ -210,7 +210,7 @@ def _with_defects(g, s, d__W, dd__W, c__W, th, th_dot, alpha0):
 def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
                   frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
                   use_camber: bool = True, use_moment: bool = True,
-                  strip_forces: bool = False) -> dict:
+                  strip_forces: bool = False, details: bool = False) -> dict:
     """Loads of the state ``s`` (see the module docstring). Returns a dict:
 
     - ``loads``: the flat load vector (``g.layout``), the loads of this state (before any
@@ -221,7 +221,11 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
       ``aero_power_W``, ``separated_strips``, ``twist_max_deg``; ``twist_left`` (n,) the left
       strips' elastic twist theta_k - theta_body (rad);
     - with ``strip_forces``: ``F`` (2n, 3) strip forces at EA, ``fp`` (2n, 3) the couple's
-      force pair (+ on PAIR, - on EA).
+      force pair (+ on PAIR, - on EA);
+    - with ``details`` (the trim budget, ``budget.py``): ``details``, the strip theory's
+      inputs (``strip_args``, ``alpha0``) and output (``strip_out``), the strips' offsets of
+      P2, EA and PAIR from their wing origins in G (``r2``, ``rea``, ``rpr``), the tail's
+      ``tail_loads`` output, load point ``x_cp`` (from the tail origin, G) and ``theta_b``.
 
     Raises :class:`KernelDivergence` for a forward speed <= 0.05 m/s, an elastic displacement
     beyond ``g.max_elastic`` or non-finite strip loads.
@@ -352,4 +356,12 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
            "twist_left": th[:n] - theta_b}
     if strip_forces:
         res["F"], res["fp"] = F, fp
+    if details:
+        res["details"] = {
+            "strip_args": {"c": g.chord, "dy": g.width, "U": U, "hdot": hdot,
+                           "hddot": acc[:2 * n], "theta": th, "theta_dot": th_dot,
+                           "theta_ddot": acc[2 * n:], "theta_bar": theta_bar,
+                           "theta_a": theta_b, "omega": 2.0 * math.pi * f},
+            "alpha0": alpha0 if use_camber else None, "strip_out": out,
+            "r2": r2, "rea": rea, "rpr": rpr, "tail": tl, "x_cp": x_cp, "theta_b": theta_b}
     return res
