@@ -189,8 +189,8 @@ def main(argv=None):
         for vx in xs:
             vfile = point_vehicle(base, out, kx, vx, ky, vy)
             try:
-                trims = run_point(vfile, out / "sweeps" / vfile.name.split(".")[0], freqs,
-                                  a.workers)
+                trims = run_point(vfile, out / "sweeps" / vfile.name[:-len(".vehicle.toml")],
+                                  freqs, a.workers)
             except RuntimeError as e:
                 print(f"calibration_map: {e}", file=sys.stderr)
                 trims = []
