@@ -159,5 +159,6 @@ def markdown_table(table: dict, prefix: str = "") -> str:
         d = s.default
         dv = ("required" if type(d) is object else
               json.dumps(list(d) if isinstance(d, tuple) else d, default=str))
-        rows.append(f"| `{prefix}{k}` | {dv} | {s.unit} | {s.allowed()} | {s.description} |")
+        cells = (f"`{prefix}{k}`", dv, s.unit, s.allowed(), s.description)
+        rows.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(rows)
