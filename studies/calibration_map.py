@@ -11,7 +11,7 @@ Each grid point is a vehicle file written from --vehicle (default: the shipped o
 two settings replaced (``TABLE.KEY`` or ``TABLE.KEY[i]`` for a component of a vector) under
 DIR/vehicles/, and an ``orni-exudyn sweep --method shooting`` over the frequencies into
 DIR/sweeps/<point>/ (a rerun resumes from the saved points; an interrupted point is not
-saved). After every grid point DIR/map.csv and DIR/map.json (rows, parameters, versions) and
+saved; ``--saved`` only redraws the map from what the sweeps saved). After every grid point DIR/map.csv and DIR/map.json (rows, parameters, versions) and
 DIR/calibration_map.png are rewritten. The trend signs are those of the paper: mean speed
 strictly rising, mean pitch and tail angle strictly falling with frequency.
 """
@@ -114,15 +114,31 @@ def summarise(rows: list[dict], freqs: list[float]) -> dict:
             "pitch_12hz_deg": p12[0] if p12 else None}
 
 
+def saved_trims(sweep_dir: Path, freqs) -> list[dict]:
+    """The trims a sweep saved (points/f_*.json), for the frequencies asked."""
+    out = []
+    for f in freqs:
+        p = sweep_dir / "points" / f"f_{f:07.3f}.json"
+        if p.is_file():
+            out.append(json.loads(p.read_text())["trim"])
+    return out
+
+
 def run_point(vfile: Path, sweep_dir: Path, freqs, workers: int) -> list[dict]:
+    """The sweep of one grid point (resumes from its saved points); a point without an orbit
+    makes the sweep exit non-zero, but its converged points and the failed one's reason are
+    saved and read back."""
     cmd = ["orni-exudyn", "sweep", "--frequencies", ",".join(f"{f:g}" for f in freqs),
            "--method", "shooting", "--workers", str(workers), "--vehicle", str(vfile),
            "--out", str(sweep_dir), "--json"]
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if p.returncode != 0:
         last = (p.stderr.strip().splitlines() or ["?"])[-1]
-        raise RuntimeError(f"sweep of {vfile.name} failed (exit {p.returncode}): {last}")
-    return json.loads(p.stdout)
+        print(f"calibration_map: sweep of {vfile.name} exit {p.returncode}: {last}",
+              file=sys.stderr)
+        if p.returncode < 0 or p.returncode in (130, 143):
+            raise KeyboardInterrupt     # interrupted: nothing of this point is summarised
+    return saved_trims(sweep_dir, freqs)
 
 
 def plot(rows, kx, xs, ky, ys, path: Path) -> None:
@@ -172,6 +188,8 @@ def main(argv=None):
     ap.add_argument("--vehicle", default="")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/studies/calibration_map")
+    ap.add_argument("--saved", action="store_true",
+                    help="only redraw the map from the sweeps saved under --out (no new trims)")
     a = ap.parse_args(argv)
     kx, xs = parse_axis(a.x)
     ky, ys = parse_axis(a.y)
@@ -188,12 +206,9 @@ def main(argv=None):
     for vy in ys:
         for vx in xs:
             vfile = point_vehicle(base, out, kx, vx, ky, vy)
-            try:
-                trims = run_point(vfile, out / "sweeps" / vfile.name[:-len(".vehicle.toml")],
-                                  freqs, a.workers)
-            except RuntimeError as e:
-                print(f"calibration_map: {e}", file=sys.stderr)
-                trims = []
+            sdir = out / "sweeps" / vfile.name[:-len(".vehicle.toml")]
+            trims = (saved_trims(sdir, freqs) if a.saved else
+                     run_point(vfile, sdir, freqs, a.workers))
             rows = []
             for t in trims:
                 rows.append({"x": vx, "y": vy, "frequency_hz": t["frequency_hz"],
