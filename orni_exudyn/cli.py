@@ -508,11 +508,13 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
+    from .config import FSI_COMPARE_SPEED
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
     _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
     _flight_option(fc, "--pitch", "tether_pitch_deg", default=3.21)
     fc.add_argument("--speed", type=_num, default=None,
-                    help="inflow speed (m/s; default: the 12 Hz flight speed, 5.34 m/s)")
+                    help=f"inflow speed (m/s; default: the 12 Hz orbit speed, {FSI_COMPARE_SPEED} "
+                         "m/s)")
     _add_design_options(fc)
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")

@@ -8,6 +8,7 @@ import numpy as np
 
 from .analysis import amplitude, phase_deg
 from .errors import InputError
+from .config import FSI_COMPARE_SPEED
 from .flight import DEFAULT_DT, FlightConfig, FlightModel
 from .versions import versions
 from .vehicle import rot_x, rot_y
@@ -67,13 +68,8 @@ def _twist_series(m):
     return tr, tw
 
 
-#: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's 12 Hz
-#: flight once the trim search has frozen the tail angle (`orni-exudyn run`: delta_e = 15.80
-#: deg from t = 20.1 s; mean forward speed over t = 20.1-60 s, 5.340 m/s). That flight keeps a
-#: slow phugoid-period oscillation and has no flapping-locked trim (README "Trim and the
-#: paper"). The paper does not state the
-#: speed of this test; it holds the body at its mean trim attitude, 3.21 deg (Sec. II.D).
-FSI_COMPARE_SPEED = 5.34
+#: the FSI on/off comparison's inflow: config.FSI_COMPARE_SPEED (declared there, where the
+#: CLI's parser reads it without Exudyn)
 
 
 def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,

@@ -8,13 +8,15 @@ Geometry assumption (Fig. 3b has no dimensions): the body frame B has its origin
 **vehicle** centre of gravity (all bodies, undeformed, wings at kappa_mean, tail at the
 initial delta_e), x_B forward, z_B up. The joints are placed relative to it:
 
-- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.050, 0, +0.015) m:
+- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.035, 0, +0.015) m:
   the wing root sits ahead of and above the CG, as on a high-wing ornithopter whose wing lift
-  acts near the CG. **Calibration** (README, Calibrations): x_J1 = 0.05 m was chosen so that
-  trimmed level flight exists with |delta_e| < 45 deg over the paper's 6.5-16 Hz; with the
-  first guess 0.02 m the wing lift acted so far behind the CG that the 12 Hz trim needed
-  delta_e at the 45 deg limit and 8 Hz had none (tethered moments in the README). It is not
-  fitted to a paper number;
+  acts near the CG. **Calibration** (docs/MODEL.md, Calibrations): x_J1 sets the trim's
+  attitude level (Fig. 3b has no dimensions). 0.035 m is fitted to the paper's 12 Hz mean
+  attitude of 3.21 deg: its stable 12 Hz orbit flies at 2.90 deg; 0.040 / 0.045 / 0.050 m
+  give 3.68 / 4.36 / 4.93 deg, and from the default cold start 0.037 m and 0.030 m find no
+  12 Hz orbit (calibration map, docs/MODEL.md). The first
+  release's 0.050 m (trims inside |delta_e| < 45 deg) was chosen with the separating
+  dynamic-stall reading and DeLaurier's suction;
 - J2 follows from the wing design (0.025 m behind J1 on the same axis);
 - J3 (tail joint, apex of the delta tail) at (-0.160, 0, 0) m.
 
@@ -39,9 +41,9 @@ VEHICLE_SETTINGS = {
                          lo_open=True),
     "fuselage_width": S(0.03, "m", "width of the box", lo=0, lo_open=True),
     "fuselage_height": S(0.04, "m", "height of the box", lo=0, lo_open=True),
-    "J1": S((0.050, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
-            "CG, body frame (the right wing's is mirrored); x calibrated: trims exist over "
-            "6.5-16 Hz inside |delta_e| < 45 deg"),
+    "J1": S((0.035, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
+            "CG, body frame (the right wing's is mirrored); x calibrated to the paper's 12 Hz "
+            "mean attitude 3.21 deg (docs/MODEL.md, Calibrations)"),
     "J3": S((-0.160, 0.0, 0.0), "m", "tail joint relative to the vehicle CG, body frame"),
     "fuselage_drag_area_m2": S(0.0, "m^2", "parasite drag area C_D S of fuselage, boom and "
                                "fittings: drag 1/2 rho C_D S |v| v at the CG, against the CG "

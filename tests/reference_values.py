@@ -7,7 +7,9 @@ Regenerate (after a change that is meant to move them; say so in the commit):
     python tests/reference_values.py --write    # and rewrite VALUES below
 
 The 12 Hz trim is pinned in tests/test_trim_shooting.py (it is the suite's longest run); its
-reference is here too. Values from 2026-12-15, orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
+reference is here too. Values from 2026-12-19 (all
+regenerated for the recalibrated default vehicle: dynamic-stall range bounded, no leading-edge
+suction, J1 x 0.035 m; docs/MODEL.md), orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
 and numba kernel agree to 1e-10 (tests/test_coupling_kernel.py), so either may run them.
 """
 from __future__ import annotations
@@ -19,29 +21,30 @@ from pathlib import Path
 #: name -> {"value", "unit", "rtol" or "atol", "why", "date"}
 VALUES = {
     "tethered_0p1s_mean_lift_N": {
-        "value": 0.159293797714, "unit": "N", "rtol": 1e-4, "date": "2026-12-15",
+        "value": 0.158857551254, "unit": "N", "rtol": 1e-4, "date": "2026-12-19",
         "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s: Newton stops at a relative 1e-5, so "
                "a platform's round-off moves the mean by well under 1e-4 of it"},
     "tethered_0p1s_tip_P1_p2p_m": {
-        "value": 0.000906541158, "unit": "m", "rtol": 1e-4, "date": "2026-12-15",
+        "value": 0.00090641926, "unit": "m", "rtol": 1e-4, "date": "2026-12-19",
         "why": "the same run's tip P1 elastic deflection, peak to peak"},
     "vacuum_0p4s_final_pitch_deg": {
-        "value": -1.736199597216, "unit": "deg", "atol": 1e-3, "date": "2026-12-15",
+        "value": -0.682914296184, "unit": "deg", "atol": 1e-3, "date": "2026-12-19",
         "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
                "end; 1e-3 deg is 1e-4 of its few-degree swing"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 16.27, "unit": "deg", "atol": 0.15, "date": "2026-12-15",
+        "value": 2.651779660799, "unit": "deg", "atol": 0.15, "date": "2026-12-19",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
-               "depends on the start: first guesses 16.0 / 16.2 / 16.5 deg end at 16.18 / "
-               "16.27 / 16.20 deg; 0.15 deg is 1.5 times that spread"},
+               "depends on the start; 0.15 deg is carried over from the previous default's "
+               "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
+               "this stable one (|mu| 0.985)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 5.371, "unit": "m/s", "atol": 0.03, "date": "2026-12-15",
-        "why": "as above: 5.387 / 5.371 / 5.383 m/s from the three starts"},
+        "value": 11.696858819791, "unit": "m/s", "atol": 0.03, "date": "2026-12-19",
+        "why": "as above (previous three-start spread 0.016 m/s)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 13.48, "unit": "deg", "atol": 0.25, "date": "2026-12-15",
-        "why": "as above: 13.33 / 13.48 / 13.38 deg; the near-neutral phugoid (|mu| 1.007) "
-               "determines the orbit's mean pitch only to about 0.15 deg"},
+        "value": 2.898268597756, "unit": "deg", "atol": 0.25, "date": "2026-12-19",
+        "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
+               "calibration target of J1 x, so this pin also guards the calibration"},
 }
 
 

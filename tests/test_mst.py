@@ -3,6 +3,7 @@
 Test ids follow docs/notes/mst.md §4 (T1-T5, T7) plus dynamic stall, vectorisation,
 power consistency and input errors. Tolerances are stated with their reason at each assert.
 """
+import functools
 import math
 import warnings
 
@@ -19,6 +20,10 @@ from orni_exudyn.aero.mst import (
     strip_loads,
     theodorsen_exact,
 )
+
+#: the closed forms below are DeLaurier's model with his suction efficiency 0.98 (the default
+#: vehicle has none, aero/mst.py eta_s): every MSTParams of this file starts from it
+MSTParams = functools.partial(MSTParams, eta_s=0.98)
 
 ARGS = ("c", "dy", "U", "hdot", "hddot", "theta", "theta_dot", "theta_ddot", "theta_bar",
         "theta_a", "omega")
@@ -298,7 +303,7 @@ def test_t7_leading_edge_angle_stall_test():
 # Dynamic stall (MST improved stand-in)
 # ------------------------------------------------------------------------------------------
 def test_dynamic_stall_regimes():
-    p = MSTParams()
+    p = MSTParams(ds_limit="separate")   # the separating reading's three regimes
     a_s = p.alpha_stall
     U, c = 10.0, 0.1
     th = math.radians(-20.0)
@@ -332,7 +337,7 @@ def test_dynamic_stall_regimes():
 
 
 def test_regime_definition_random():
-    p = MSTParams()
+    p = MSTParams(ds_limit="separate")   # the separating reading's three regimes
     kw = random_strips(2000, 7)
     r = strip_loads(*(kw[a] for a in ARGS), params=p)
     ale = np.abs(r["alpha_le"])
@@ -481,7 +486,7 @@ def test_ds_suction_off_drops_only_the_suction_of_dynamic_stall_strips():
     attached and separated strips are unchanged."""
     kw = dict(c=0.1, dy=0.01, U=5.0, hdot=np.linspace(-6, 6, 25), hddot=0.0, theta=0.3,
               theta_dot=0.0, theta_ddot=0.0, theta_bar=0.05, theta_a=0.05, omega=75.0)
-    on = strip_loads(**kw)
+    on = strip_loads(**kw, params=MSTParams())
     off = strip_loads(**kw, params=MSTParams(ds_suction=False))
     ds = on["regime"] == 1
     assert ds.any() and (~ds).any()
@@ -504,8 +509,9 @@ def test_clipped_dynamic_stall_strip_is_attached_at_the_bounded_angle():
     U, c, dy, rho = 4.0, 0.1, 0.01, 1.225
     base = dict(c=c, dy=dy, U=U, hdot=6.0, hddot=0.0, theta=0.0, theta_dot=0.0,
                 theta_ddot=0.0, theta_bar=0.0, theta_a=0.0, omega=2 * math.pi * 12)
-    sep = strip_loads(**base, params=MSTParams(ds_limit="separate", friction="none"))
-    p = MSTParams(ds_limit="clip", friction="none")
+    sep = strip_loads(**base, params=MSTParams(ds_limit="separate", friction="none",
+                                               eta_s=0.98))
+    p = MSTParams(ds_limit="clip", friction="none", eta_s=0.98)
     clip = strip_loads(**base, params=p)
     lim = p.ds_factor * p.alpha_stall
     assert abs(float(sep["alpha_le"])) > lim and int(sep["regime"]) == SEPARATED

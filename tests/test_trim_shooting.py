@@ -44,6 +44,14 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
     assert 0.5 < s["mean_flapping_power_W"] < 30.0
     assert -45.0 < s["tail_angle_deg"] < 45.0
     assert "Traceback" not in p.stderr
+    # the budget closes: its inertial term is computed from the momenta, not as the remainder
+    # (budget.py); the generalized-alpha end-of-window term is ~1e-5 N on an orbit
+    b = s["budget"]
+    for name in ("gravity", "tail.lift", "tail.drag", "inertial", "left_wing.circulatory",
+                 "right_wing.separated"):
+        assert name in b["sources"], name
+    assert abs(b["sum"]["x_N"]) < 1e-3 and abs(b["sum"]["z_N"]) < 1e-3
+    assert abs(b["sum"]["m_Nm"]) < 1e-4
     # the README's 12 Hz trim, pinned (tests/reference_values.py: tolerances and reasons)
     from reference_values import check
 

@@ -119,9 +119,14 @@ class MSTParams:
     alpha0: float = declared(S(0.0, "rad", "zero-lift angle of the section (0: flat membrane at "
                                "rest)"))
     """Zero-lift angle of the section, rad: 0 for the flat membrane wing at rest."""
-    eta_s: float = declared(S(0.98, "-", "leading-edge suction efficiency (DeLaurier 0.98)",
+    eta_s: float = declared(S(0.0, "-", "leading-edge suction efficiency: 0, none, chosen by "
+                              "evidence (docs/MODEL.md; DeLaurier's rounded-nose airfoil: 0.98)",
                               lo=0))
-    """Leading-edge suction efficiency: DeLaurier's value, used by every public code."""
+    """Leading-edge suction efficiency. 0 (no suction), a modelling choice by evidence, not a
+    fit to the paper's numbers: the wing is a 0.04 mm membrane behind a 1-2 mm rod at
+    Re ~ 6e4, not DeLaurier's rounded-nose airfoil (0.98), and only without suction does the
+    wings' tethered thrust fall with the advance ratio, as measured on flapping membrane wings
+    (docs/MODEL.md, "Dynamic-stall range: the reading and its evidence")."""
     cmac: float = declared(S(0.0, "-", "section moment coefficient about the aerodynamic "
                              "centre, nose up +"))
     """Section moment coefficient about the a.c., nose-up positive: 0 for a flat plate."""
@@ -143,7 +148,7 @@ class MSTParams:
     ds_factor: float = declared(S(2.0, "-", "in dynamic stall the attached model holds up to "
                                   "ds_factor * alpha_stall (paper: double)", lo=1))
     """In dynamic stall the attached model holds up to ds_factor*alpha_stall (paper: double)."""
-    ds_limit: str = declared(S("separate", "-", "reading of the dynamic-stall range beyond "
+    ds_limit: str = declared(S("clip", "-", "reading of the dynamic-stall range beyond "
                                "ds_factor*alpha_stall: separate (post-stall flow) or clip (the "
                                "attached model with the angle bounded there)",
                                choices=("separate", "clip")))
@@ -151,7 +156,9 @@ class MSTParams:
     the resultant angle of attack is bounded by the double static stall angle" read two ways:
     "separate" -- attached up to ds_factor*alpha_stall, post-stall beyond; "clip" -- while the
     dynamic-stall criterion holds the strip stays attached, its circulatory angle bounded so
-    that the leading-edge flow angle does not exceed ds_factor*alpha_stall."""
+    that the leading-edge flow angle does not exceed ds_factor*alpha_stall (default: the
+    paper's "bounded", and the secondary note's instantaneous C_L,max up to ~2x static;
+    docs/MODEL.md)."""
     ds_suction: bool = declared(S(True, "-", "keep the leading-edge suction in the "
                                   "dynamic-stall range"))
     """In the dynamic-stall range keep the leading-edge suction T_s (True, attached model
