@@ -107,9 +107,10 @@ def summarise(rows: list[dict], freqs: list[float]) -> dict:
     th = [r["mean_pitch_deg"] for r in ok]
     de = [r["tail_angle_deg"] for r in ok]
     p12 = [r["mean_pitch_deg"] for r in ok if r["frequency_hz"] == 12.0]
-    return {"all_converged": full,
-            "speed_rising": full and strictly(U, +1), "pitch_falling": full and strictly(th, -1),
-            "tail_falling": full and strictly(de, -1),
+    two = len(ok) >= 2      # the trend signs over the frequencies that have an orbit
+    return {"all_converged": full, "orbits": len(ok),
+            "speed_rising": two and strictly(U, +1), "pitch_falling": two and strictly(th, -1),
+            "tail_falling": two and strictly(de, -1),
             "all_stable": full and all(r["stable"] for r in ok),
             "pitch_12hz_deg": p12[0] if p12 else None}
 
@@ -163,7 +164,7 @@ def plot(rows, kx, xs, ky, ys, path: Path) -> None:
     ax[0].set_title(f"12 Hz mean pitch (paper {PITCH_TARGET_DEG} deg)")
     im = ax[1].imshow(T, cmap="Greens", vmin=0, vmax=3, **ext)
     fig.colorbar(im, ax=ax[1], label="trends with the paper's sign (of 3)")
-    ax[1].set_title("U rising, pitch falling, tail angle falling")
+    ax[1].set_title("paper's trends held (of 3; over the orbits found)")
     im = ax[2].imshow(S, cmap="RdYlGn_r", vmin=0.8, vmax=1.2, **ext)
     fig.colorbar(im, ax=ax[2], label="largest |mu| over the frequencies")
     ax[2].set_title("stability (|mu| < 1 stable)")
