@@ -45,7 +45,9 @@ TRIM_SETTINGS = {
     "window_cycles": S(10, "cycles", "cycles per window for the means (paper: 10)", lo=2),
     "climb_tol_mps": S(0.01, "m/s", "level-flight tolerance on |mean climb rate| and on its "
                        "window change", lo=0, lo_open=True),
-    "speed_tol_mps": S(0.02, "m/s", "Eq. 15: change of mean speed between consecutive windows",
+    "speed_tol_mps": S(0.005, "m/s", "Eq. 15: change of mean speed between consecutive "
+                       "windows (the 12 Hz orbit's slow real mode, |mu| 0.985 per period, relaxes "
+                       "in 5.5 s: at 0.02 m/s the search stopped 0.18 m/s off the orbit)",
                        lo=0, lo_open=True),
     "pitch_tol_deg": S(0.2, "deg", "Eq. 15: change of mean pitch between consecutive windows",
                        lo=0, lo_open=True),
@@ -53,14 +55,24 @@ TRIM_SETTINGS = {
                          lo_open=True),
     "search_tol_mps": S(0.03, "m/s", "freeze delta_e when the averaged climb-rate residual is "
                         "below this", lo=0, lo_open=True),
-    "settle_time_s": S(1.5, "s", "wait after each delta_e change", lo=0),
-    "eval_time_s": S(2.5, "s", "averaging time of the climb-rate residual", lo=0, lo_open=True),
-    "max_time_s": S(60.0, "s", "simulated time limit of one trim search", lo=0, lo_open=True),
+    "launch_settle_s": S(20.0, "s", "wait after the hand launch before the first evaluation "
+                         "(from the 4 m/s launch at the 12 Hz orbit's delta_e the cycle-mean "
+                         "climb rate is -0.25 / -0.10 / -0.03 m/s over 10-15 / 15-20 / 20-30 s)",
+                         lo=0),
+    "settle_time_s": S(5.0, "s", "wait after each delta_e change (about one phugoid period "
+                       "at the 12 Hz orbit's 11.7 m/s, sqrt(2) pi U/g = 5.3 s)", lo=0),
+    "eval_time_s": S(5.5, "s", "averaging time of the climb-rate residual (one phugoid "
+                     "period, so that the phugoid averages out)", lo=0, lo_open=True),
+    "max_time_s": S(120.0, "s", "simulated time limit of one trim search", lo=0,
+                    lo_open=True),
     "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
     "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
-    "max_step_deg": S(8.0, "deg", "largest delta_e change per secant step", lo=0, lo_open=True),
-    "slope_guess_mps_per_deg": S(-0.05, "m/s/deg", "d(climb rate)/d(delta_e) for the first "
-                                 "step (the secant learns the true slope)", nonzero=True),
+    "max_step_deg": S(2.0, "deg", "largest delta_e change per secant step (1 deg moves the "
+                      "12 Hz climb rate by 0.4-1.0 m/s)", lo=0, lo_open=True),
+    "slope_guess_mps_per_deg": S(-0.5, "m/s/deg", "d(climb rate)/d(delta_e) for the first "
+                                 "step (measured at the 12 Hz orbit: -0.40 m/s for +1 deg, "
+                                 "+1.05 m/s for -1 deg; the secant learns the true slope)",
+                                 nonzero=True),
 }
 
 
@@ -184,12 +196,14 @@ class TrimSearch:
     outcome: dict | None = None
 
     def __post_init__(self):
-        self._t_change = 0.0
+        # the first evaluation averages from launch_settle_s on (the hand launch's transient)
+        self._t_change = self.opts.get("launch_settle_s", 0.0) - self.opts["settle_time_s"]
         self._k_cycle = None
         self._cyc = {k: [] for k in ("t0", "t1", "speed", "climb", "pitch", "pitch_min",
                                      "pitch_max")}
         self._cur = None        # running sums of the cycle in progress
         self._last = None       # previous sample (t, pitch)
+        self._settled = set()   # delta_e values whose residual was measured settled
 
     def _state(self, model):
         pos, A = model.fus_pose
@@ -292,6 +306,13 @@ class TrimSearch:
 
     def _evaluate(self, model, ts: float, r: float, note: str) -> None:
         o = self.opts
+        if note == "settled, not level":
+            # a settled residual is accurate: from the first one on, the residuals averaged
+            # during transients (the launch, the phugoid after a step) leave the secant, so
+            # that a stale bracket end cannot hold delta_e off the root (measured at 12 Hz:
+            # regula falsi stuck 0.02 deg off, at a settled +0.044 m/s climb)
+            self._settled.add(round(self.tail_deg, 12))
+            self.history = [h for h in self.history if round(h[0], 12) in self._settled]
         self._record(ts, r, note)
         d, how = secant_step(self.history, o)
         if how == "bound":
@@ -337,7 +358,7 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
     room; the floor is 0 m."""
     vehicle = check_trim_inputs(frequency_hz, vehicle)
     opts = trim_options(options)
-    d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
+    d0 = time_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
     if not (opts["tail_min_deg"] <= d0 <= opts["tail_max_deg"]):
         raise InputError(f"{d0!r} deg is outside [{opts['tail_min_deg']:g}, "
                          f"{opts['tail_max_deg']:g}]", "initial_tail_deg")
@@ -374,6 +395,15 @@ def default_initial_tail(frequency_hz: float) -> float:
     iterations to the orbit from 16.2 deg). A guess, not a calibration: the trim corrects it
     (a sweep starts its other points from their neighbours' orbits)."""
     return float(np.clip(16.2 + 1.25 * (frequency_hz - 12.0), -40.0, 44.0))
+
+
+def time_initial_tail(frequency_hz: float) -> float:
+    """First guess of delta_e (deg) of the in-flight search: the default vehicle's shooting
+    orbits, 2.65 deg at 12 Hz and 3.25 deg at 16 Hz, 1.58 deg at 8 Hz (docs/MODEL.md, 2026-12-19;
+    0.2 deg/Hz). Unlike the shooting's warm-up (``default_initial_tail``) the search flies on
+    from the hand launch at the guess, and a guess 13 deg off makes its first steps across a
+    dive. A guess, not a calibration."""
+    return float(np.clip(2.65 + 0.2 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def speed_pitch_statistics(res, n: int) -> dict:

@@ -68,7 +68,7 @@ def test_too_few_cycles_is_not_converged():
 
 
 def test_secant_finds_the_root_of_a_linear_residual_in_two_steps():
-    o = trim_options()
+    o = trim_options({"max_step_deg": 8.0})     # a step limit beyond the root's distance
     root, slope = 23.7, -0.08
     r = lambda d: slope * (d - root)  # noqa: E731
     h = [(30.0, r(30.0))]

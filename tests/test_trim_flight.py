@@ -1,10 +1,5 @@
-"""The in-flight trim of issue #5 on the coupled vehicle.
-
-With the default main wing of issue #9 (reading B) and the paper's strip kinematics, the
-default vehicle has no flapping-locked trim that the in-flight search can verify: a slow,
-phugoid-period oscillation persists at 8, 12 and 16 Hz (README "Trim and the paper"), so a
-full search runs its 60 s of flight (5 min) and reports *not converged*. Here the search runs
-with a short flight-time limit and must report that honestly: one JSON object on stdout with
+"""The in-flight trim on the coupled vehicle: a search cut short by its flight-time limit
+must report that honestly: one JSON object on stdout with
 `converged` false and the residuals of every criterion, one line on stderr naming the cause,
 exit status 2 (the synthetic-signal tests of the criteria and the secant are in
 test_trim_criteria.py)."""
@@ -31,7 +26,9 @@ def test_cli_trim_that_does_not_settle_reports_not_converged():
     c = s["criteria"]
     for k in ("change_speed", "change_pitch", "change_climb", "ok_level", "ok_bounded"):
         assert k in c, k
-    assert len(s["search"]) >= 1            # every tail angle tried is logged
+    # every tail angle tried is logged; the first evaluation waits for the hand launch
+    # (trim option launch_settle_s, 20 s), so a 6 s flight has tried none yet
+    assert isinstance(s["search"], list) and len(s["search"]) == 0
     lines = p.stderr.strip().splitlines()
     assert lines[-1].startswith("orni-exudyn: error: no trim at 12 Hz:")
     assert "Traceback" not in p.stderr
