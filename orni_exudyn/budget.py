@@ -216,11 +216,6 @@ def extrapolate_sources(raw: dict, prev: dict | None, order: int) -> dict:
 
 
 # ---------------------------------------------------------------------------- pure: momenta
-def _skew(v) -> np.ndarray:
-    x, y, z = v
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
 def body_momenta(kind: str, props: dict, p, A, v, om__G, q=None, qd=None):
     """Linear momentum P__G and angular momentum H__G about the body's reference point p of
     one body of the Exudyn model, from its generalized mass matrix times its velocities.

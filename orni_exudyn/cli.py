@@ -247,16 +247,11 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
     from .trim import trim, write_trim
 
     if method == "shooting":
-        from .trim_shooting import shooting_options, shooting_trim
+        from .trim_shooting import shooting_trim
 
         if options:
             raise InputError("--max-time applies to the time-marching trim only",
                              "--max-time")
-        o = shooting_options()   # shooting_trim checks this only after building its model
-        if initial_tail is not None and not (o["tail_min_deg"] <= initial_tail
-                                             <= o["tail_max_deg"]):
-            raise InputError(f"{initial_tail!r} deg is outside [{o['tail_min_deg']:g}, "
-                             f"{o['tail_max_deg']:g}]", "initial_tail_deg")
         s, res, _ = shooting_trim(f, launch=launch, initial_tail_deg=initial_tail,
                                   workers=workers, progress=not as_json,
                                   config_overrides=designs or None)

@@ -215,6 +215,11 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     over = dict(config_overrides or {})
     wall0 = time.perf_counter()
     spec = (float(frequency_hz), _freeze(vehicle), _freeze(launch), _freeze(over))
+    if initial_state is None:   # checked before the model is built
+        d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
+        if not (o["tail_min_deg"] <= d0 <= o["tail_max_deg"]):
+            raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
+                             f"{o['tail_max_deg']:g}]", "initial_tail_deg")
     pm = _period_map(spec)
     T = pm.T
     if initial_state is not None:
@@ -223,10 +228,6 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         ride.frequency_hz = pm.frequency_hz
         warm = "continuation"
     else:
-        d0 = default_initial_tail(frequency_hz) if initial_tail_deg is None else initial_tail_deg
-        if not (o["tail_min_deg"] <= d0 <= o["tail_max_deg"]):
-            raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
-                             f"{o['tail_max_deg']:g}]", "initial_tail_deg")
         try:
             ride = pm.warmup(o["warmup_s"], d0)
         except RuntimeError as e:

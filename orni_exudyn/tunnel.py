@@ -8,7 +8,7 @@ import numpy as np
 
 from .analysis import amplitude, phase_deg
 from .errors import InputError
-from .config import FSI_COMPARE_SPEED
+from .config import FSI_COMPARE_SPEED  # the FSI comparison's inflow (declared in config)
 from .flight import DEFAULT_DT, FlightConfig, FlightModel
 from .versions import versions
 from .vehicle import rot_x, rot_y
@@ -66,10 +66,6 @@ def _twist_series(m):
     tw = np.degrees(np.asarray(m.aero.strip_twist_left))          # (steps, n)
     tr = np.asarray(m.aero.records["t"])
     return tr, tw
-
-
-#: the FSI on/off comparison's inflow: config.FSI_COMPARE_SPEED (declared there, where the
-#: CLI's parser reads it without Exudyn)
 
 
 def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,

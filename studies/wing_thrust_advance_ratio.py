@@ -8,7 +8,7 @@ evidence behind the choice of the reading (docs/MODEL.md, "Dynamic-stall range")
 Each run holds the fuselage (gravity off) in a uniform inflow U and flaps 14 cycles; the means
 are over the last 10. The wing thrust is the x_G force of the two main wings alone (tail and
 fuselage excluded). The advance ratio J = U / (2 Phi f b) with the flapping amplitude Phi
-(peak to peak 2 x 35 deg) and the span b. Measured membrane flapping wings (Hu, Kumar, Abate &
+(peak to peak 2 x 35 deg) and the semispan b. Measured membrane flapping wings (Hu, Kumar, Abate &
 Albertani, Aerosp. Sci. Technol. 14 (2010) 575-586) lose thrust as J grows; the study shows
 which reading does. Writes wing_thrust_advance_ratio.csv and .json (rows, parameters,
 versions) to --out (default results/studies).
@@ -23,7 +23,7 @@ from orni_exudyn.results import write_rows_csv
 from orni_exudyn.tunnel import tethered, tethered_summary
 from orni_exudyn.versions import versions
 
-SPAN_M = 0.54
+SEMISPAN_M = 0.27
 
 
 def main(argv=None):
@@ -51,7 +51,7 @@ def main(argv=None):
                 s = tethered_summary(m, r)
                 amp = math.radians(s["amplitude_deg"])
                 row = {"case": json.dumps(case, sort_keys=True), "frequency_hz": f,
-                       "speed_mps": U, "advance_ratio": U / (2 * 2 * amp * f * SPAN_M / 2),
+                       "speed_mps": U, "advance_ratio": U / (2 * (2 * amp) * f * SEMISPAN_M),
                        "mean_wing_thrust_N": s["mean_wing_thrust_N"],
                        "mean_wing_lift_N": s["mean_wing_lift_N"],
                        "mean_net_x_force_N": s["mean_thrust_N"],
