@@ -17,7 +17,7 @@ import sys
 
 CHILD = """
 import time, json
-from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 cfg = FlightConfig(frequency_hz=12.0, duration={d}, vehicle={{"tail_angle_deg": 16.5}},
                    floor_altitude=-1e3)
 m = FlightModel(cfg)

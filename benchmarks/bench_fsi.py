@@ -25,7 +25,7 @@ def main():
     a = ap.parse_args()
     os.environ.setdefault("ORNI_EXUDYN_CACHE_DIR", tempfile.mkdtemp())
     from orni_exudyn import reduce_wing
-    from orni_exudyn.flight import DEFAULT_DT, FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
     from orni_exudyn.versions import versions
 
     mw, tw = reduce_wing("main_wing"), reduce_wing("tail_wing")

@@ -28,7 +28,7 @@ def main():
     a = ap.parse_args()
     os.environ.setdefault("ORNI_EXUDYN_CACHE_DIR", tempfile.mkdtemp())
     from orni_exudyn import reduce_wing
-    from orni_exudyn.sweep import parse_frequencies, sweep
+    from orni_exudyn.parametric.sweep import parse_frequencies, sweep
     from orni_exudyn.versions import versions
 
     reduce_wing("main_wing"), reduce_wing("tail_wing")   # fill the cache, not timed
@@ -36,11 +36,11 @@ def main():
     if not a.skip_single:
         t0 = time.perf_counter()
         if a.method == "shooting":
-            from orni_exudyn.trim_shooting import shooting_trim
+            from orni_exudyn.trimming.shooting import shooting_trim
 
             s, _, _ = shooting_trim(12.0, workers=a.workers)
         else:
-            from orni_exudyn.trim import trim
+            from orni_exudyn.trimming.time_marching import trim
 
             s, _ = trim(12.0)
         out["single_trim_12hz"] = {"wall_s": time.perf_counter() - t0,
@@ -53,7 +53,7 @@ def main():
     pts = sweep(freqs, workers=a.workers, out_dir=a.out or tempfile.mkdtemp(), method=a.method,
                 progress=True)
     if a.out:
-        from orni_exudyn.sweep import write_sweep
+        from orni_exudyn.parametric.sweep import write_sweep
 
         write_sweep(a.out, pts)
     wall = time.perf_counter() - t0

@@ -8,7 +8,7 @@ Public API (flat):
 - :func:`craig_bampton` — the reduction kernel on any (K, M)
 - :func:`ffrf_interface`, :func:`clamped_exudyn_frequencies` — bridge to Exudyn FFRF bodies
 """
-from ._version import __version__
+from orni_exudyn._version import __version__
 
 import os as _os
 
@@ -27,16 +27,16 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
                                                                ".cache", "orni-exudyn"),
     "numba"))
 
-from .design import Design, builtin_designs, load_design  # noqa: E402
-from .errors import DesignError, InputError, OrniError  # noqa: E402
-from .fem.model import build_fe_model, mass_properties  # noqa: E402
-from .reduction import craig_bampton  # noqa: E402
-from .wingmodel import ReducedWing, reduce_wing  # noqa: E402
+from orni_exudyn.fem.design import Design, builtin_designs, load_design  # noqa: E402
+from orni_exudyn.errors import DesignError, InputError, OrniError  # noqa: E402
+from orni_exudyn.fem.model import build_fe_model, mass_properties  # noqa: E402
+from orni_exudyn.fem.reduction import craig_bampton  # noqa: E402
+from orni_exudyn.multibody.wingmodel import ReducedWing, reduce_wing  # noqa: E402
 
 
 def __getattr__(name):  # lazy: importing exudyn only when the bridge is used
     if name in ("ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"):
-        from . import bridge
+        from orni_exudyn.multibody import bridge
 
         return getattr(bridge, name)
     raise AttributeError(name)

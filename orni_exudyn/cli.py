@@ -17,8 +17,8 @@ import re
 import sys
 from pathlib import Path
 
-from ._version import __version__
-from .errors import InputError, OrniError
+from orni_exudyn._version import __version__
+from orni_exudyn.errors import InputError, OrniError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -104,7 +104,7 @@ def _exit_status(status: dict, what: str) -> int:
 
 
 def _fly(args) -> int:
-    from .flight import DEFAULT_DT, FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 
     if args.dof not in ("longitudinal", "6dof"):
         raise InputError(f"unknown dof {args.dof!r} (choose longitudinal or 6dof)", "--dof")
@@ -129,7 +129,7 @@ def _fly(args) -> int:
                        floor_altitude=-1e3 if args.no_gravity else 0.0, **sol, **_designs(args))
     cfg.validated()
     if args.animate:
-        from .plots import check_animation_path
+        from orni_exudyn.io.plots import check_animation_path
 
         check_animation_path(args.animate)
     model = FlightModel(cfg)
@@ -138,7 +138,7 @@ def _fly(args) -> int:
     res = model.run()
     files = _write_flight(res, args.out) if args.out else []
     if args.animate and len(res.t) > 1:
-        from .plots import animate_flight
+        from orni_exudyn.io.plots import animate_flight
 
         p, n = animate_flight(res, {k: wb.rw for k, wb in model.wings.items()}, args.animate)
         files.append(str(p))
@@ -159,15 +159,15 @@ def _write_flight(res, out) -> list[str]:
     """The flight's files (FlightResult.write) and its figure flight.png."""
     files = res.write(out)
     if len(res.t) > 1:
-        from .plots import plot_flight
+        from orni_exudyn.io.plots import plot_flight
 
         files.append(str(plot_flight(res, Path(out) / "flight.png")))
     return files
 
 
 def _tethered(args) -> int:
-    from .flight import DEFAULT_DT
-    from .tunnel import tethered, tethered_summary
+    from orni_exudyn.multibody.flight import DEFAULT_DT
+    from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 
     m, r = tethered(args.frequency, args.speed, args.pitch, args.amplitude, rigid=args.rigid,
                     duration=args.duration, dt=DEFAULT_DT if args.dt is None else args.dt,
@@ -185,8 +185,8 @@ def _tethered(args) -> int:
 
 
 def _fsi_compare(args) -> int:
-    from .plots import write_fsi_figures
-    from .tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
+    from orni_exudyn.io.plots import write_fsi_figures
+    from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
 
     speed = FSI_COMPARE_SPEED if args.speed is None else args.speed
     res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True,
@@ -244,10 +244,10 @@ def _trim(args) -> int:
 
 def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool,
               method: str = "time", workers: int = 2, designs: dict | None = None) -> int:
-    from .trim import trim, write_trim
+    from orni_exudyn.trimming.time_marching import trim, write_trim
 
     if method == "shooting":
-        from .trim_shooting import shooting_trim
+        from orni_exudyn.trimming.shooting import shooting_trim
 
         if options:
             raise InputError("--max-time applies to the time-marching trim only",
@@ -262,7 +262,7 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
     if out and res is not None:
         s["files"] = write_trim(out, s, res)
         if len(res.t) > 1:   # Fig. 7 with the trim values (the main job's flight.png)
-            from .plots import plot_fig7
+            from orni_exudyn.io.plots import plot_fig7
 
             s["files"].append(str(plot_fig7(res, s, Path(out) / "flight.png")))
     if as_json:
@@ -279,7 +279,7 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
 
 
 def _sweep(args) -> int:
-    from .sweep import parse_frequencies, sweep, write_sweep
+    from orni_exudyn.parametric.sweep import parse_frequencies, sweep, write_sweep
 
     freqs = parse_frequencies(args.frequencies)
     out = args.out
@@ -293,8 +293,8 @@ def _sweep(args) -> int:
                     config_overrides=_designs(args) or None)
     finally:
         if out and pts:
-            from .plots import plot_sweep_figures
-            from .sweep import load_windows
+            from orni_exudyn.io.plots import plot_sweep_figures
+            from orni_exudyn.parametric.sweep import load_windows
 
             files = write_sweep(out, pts)
             files += plot_sweep_figures(out, pts, load_windows(out, pts))
@@ -343,8 +343,8 @@ def _designs(args) -> dict:
     """FlightConfig overrides vehicle_file / main_design / tail_design from --vehicle /
     --main-wing / --tail-wing, checked (one-line errors naming the option) and files made
     absolute (worker processes)."""
-    from .design import DesignError, load_design
-    from .vehicle_file import load_vehicle
+    from orni_exudyn.fem.design import DesignError, load_design
+    from orni_exudyn.vehicle.vehicle_file import load_vehicle
 
     out = {}
     v = getattr(args, "vehicle", None)
@@ -368,9 +368,9 @@ def _designs(args) -> dict:
 
 
 def _animate(args) -> int:
-    from .plots import animate_flight, check_animation_path
-    from .results import load_run
-    from .wingmodel import run_wings
+    from orni_exudyn.io.plots import animate_flight, check_animation_path
+    from orni_exudyn.io.results import load_run
+    from orni_exudyn.multibody.wingmodel import run_wings
 
     d = Path(args.run_dir)
     if not d.is_dir():
@@ -390,7 +390,7 @@ def _animate(args) -> int:
 
 
 def _vehicle(args) -> int:
-    from .vehicle_file import load_vehicle, write_vehicle_file
+    from orni_exudyn.vehicle.vehicle_file import load_vehicle, write_vehicle_file
 
     if args.action == "new":
         if args.file is None:
@@ -415,7 +415,7 @@ def _vehicle(args) -> int:
         print(json.dumps(res, indent=1))
         return 0
     print(f"vehicle {veh.name} ({veh.source}), content hash {res['content_hash'][:16]}")
-    from .vehicle_file import VEHICLE_FILE_SCHEMA
+    from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA
 
     for sec, table in res.items():
         if not isinstance(table, dict):
@@ -431,9 +431,9 @@ def _flight_option(sp, opt: str, name: str, note: str = "", **kw) -> None:
     """A numeric option whose help (unit, allowed range) comes from the declaration of
     ``name``: a FlightConfig field, or a vehicle setting as ``vehicle.NAME``; ``kw`` goes to
     add_argument (default None: the declared default applies)."""
-    from .config import FlightConfig
-    from .settings import field_settings
-    from .vehicle import VEHICLE_SETTINGS
+    from orni_exudyn.vehicle.config import FlightConfig
+    from orni_exudyn.settings import field_settings
+    from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS
 
     st = (VEHICLE_SETTINGS[name[8:]] if name.startswith("vehicle.")
           else field_settings(FlightConfig)[name])
@@ -444,7 +444,7 @@ def _flight_option(sp, opt: str, name: str, note: str = "", **kw) -> None:
 
 def _add_launch_options(sp) -> None:
     """The hand-launch options, generated from vehicle.LAUNCH_SETTINGS (unit, range, default)."""
-    from .vehicle import LAUNCH_SETTINGS
+    from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS
 
     for opt, name in LAUNCH_OPTIONS.items():
         st = LAUNCH_SETTINGS[name]
@@ -503,7 +503,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
-    from .config import FSI_COMPARE_SPEED
+    from orni_exudyn.vehicle.config import FSI_COMPARE_SPEED
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
     _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
     _flight_option(fc, "--pitch", "tether_pitch_deg", default=3.21)
@@ -572,19 +572,19 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _modes(design, n_modes, plot_dir, use_cache):
-    from .wingmodel import reduce_wing
+    from orni_exudyn.multibody.wingmodel import reduce_wing
 
     rw = reduce_wing(design, n_modes=n_modes, use_cache=use_cache)
     out = rw.summary()
     if plot_dir:
-        from .plots import plot_mesh, plot_modes
+        from orni_exudyn.io.plots import plot_mesh, plot_modes
 
         d = Path(plot_dir)
         try:
             d.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise InputError(f"cannot create {d}: {e}", "--plot") from None
-        from .wingmodel import safe_file_name
+        from orni_exudyn.multibody.wingmodel import safe_file_name
 
         stem = safe_file_name(rw.design.name)
         out["figures"] = [str(plot_mesh(rw, d / f"{stem}_mesh.png")),
@@ -664,7 +664,7 @@ def _main(argv=None) -> int:
         if getattr(args, "plot", None) is not None:
             args.plot = _out_dir(args.plot, "--plot")
         if args.command == "designs":
-            from .design import builtin_designs
+            from orni_exudyn.fem.design import builtin_designs
 
             print("\n".join(builtin_designs()))
         elif args.command == "animate":
@@ -672,8 +672,8 @@ def _main(argv=None) -> int:
         elif args.command == "vehicle":
             return _vehicle(args)
         elif args.command == "export":
-            from .design import load_design
-            from .fem.exchange import export_matrix_market
+            from orni_exudyn.fem.design import load_design
+            from orni_exudyn.fem.exchange import export_matrix_market
 
             design = load_design(args.design)
             if design.fe:
@@ -704,7 +704,7 @@ def _main(argv=None) -> int:
                                  "--max-time")
             res = {}
             designs = _designs(args)
-            from .vehicle_file import load_vehicle
+            from orni_exudyn.vehicle.vehicle_file import load_vehicle
 
             veh = load_vehicle(designs.get("vehicle_file"))
             for name, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):

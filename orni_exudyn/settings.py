@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import InputError
+from orni_exudyn.errors import InputError
 
 
 class SettingError(InputError, ValueError):

@@ -1,17 +1,17 @@
 """docs/SETTINGS.md: every settings table of the package, generated from the declarations
 (``python -m orni_exudyn.settings_doc > docs/SETTINGS.md``; a test checks it is current)."""
 from __future__ import annotations
-from .aero.mst import MSTParams
-from .aero.tail import TailParams
-from .design_schema import CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA, STIFFENER_SCHEMA
-from .fem.exchange import FE_SCHEMA
-from .config import FlightConfig
-from .settings import field_settings
-from .trim import TRIM_SETTINGS
-from .trim_shooting import SHOOTING_SETTINGS
-from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS
-from .vehicle_file import VEHICLE_FILE_SCHEMA
-from .settings import markdown_table
+from orni_exudyn.aero.mst import MSTParams
+from orni_exudyn.aero.tail import TailParams
+from orni_exudyn.fem.design_schema import CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA, STIFFENER_SCHEMA
+from orni_exudyn.fem.exchange import FE_SCHEMA
+from orni_exudyn.vehicle.config import FlightConfig
+from orni_exudyn.settings import field_settings
+from orni_exudyn.trimming.time_marching import TRIM_SETTINGS
+from orni_exudyn.trimming.shooting import SHOOTING_SETTINGS
+from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS
+from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA
+from orni_exudyn.settings import markdown_table
 
 
 def settings_tables() -> list[tuple[str, str, dict]]:

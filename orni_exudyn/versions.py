@@ -12,13 +12,13 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from ._version import __version__
+from orni_exudyn._version import __version__
 
 #: the files whose content produces a reduced wing (the cache is keyed on them)
 WING_MODEL_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.py",
-                    "fem/planform.py", "fem/model.py", "fem/exchange.py", "reduction.py",
-                    "wingmodel.py", "bridge.py", "design.py", "design_schema.py",
-                    "elastic_axis.py")
+                    "fem/planform.py", "fem/model.py", "fem/exchange.py", "fem/reduction.py",
+                    "multibody/wingmodel.py", "multibody/bridge.py", "fem/design.py",
+                    "fem/design_schema.py", "fem/elastic_axis.py")
 #: modules that do not take part in a trim (a sweep point made by other code of these is reused)
 NOT_IN_A_TRIM = ("cli.py", "plots.py", "sweep.py", "versions.py", "_version.py")
 _ROOT = Path(__file__).resolve().parent

@@ -19,7 +19,7 @@ def sweep_args(description: str) -> argparse.Namespace:
 
 def run_sweep(a):
     """Trims of the requested frequencies, reusing every saved point of the same parameters."""
-    from orni_exudyn.sweep import parse_frequencies, sweep, write_sweep
+    from orni_exudyn.parametric.sweep import parse_frequencies, sweep, write_sweep
 
     pts = sweep(parse_frequencies(a.frequencies), workers=a.workers, out_dir=a.sweep_dir,
                 progress=True, method=getattr(a, "method", "shooting"))
@@ -31,7 +31,7 @@ def figure_main(doc: str, plot_fn) -> None:
     """main() of a Figs. 9-12 script: run/resume the sweep, draw one figure, print where."""
     a = sweep_args(doc.splitlines()[0])
     pts, files, d = run_sweep(a)
-    from orni_exudyn.sweep import load_windows
+    from orni_exudyn.parametric.sweep import load_windows
 
     fig = plot_fn(d, pts, load_windows(d, pts))
     for f in files + ([fig] if fig else []):

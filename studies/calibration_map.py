@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.results import write_rows_csv
-from orni_exudyn.vehicle_file import default_vehicle_path
+from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.vehicle.vehicle_file import default_vehicle_path
 from orni_exudyn.versions import versions
 
 PITCH_TARGET_DEG = 3.21     # the paper's 12 Hz mean trim attitude (Sec. II.D, Figs. 5-6)

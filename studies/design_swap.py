@@ -17,7 +17,7 @@ from pathlib import Path
 
 
 def variants(out: Path) -> dict:
-    from orni_exudyn.design import design_dir
+    from orni_exudyn.fem.design import design_dir
 
     src = (design_dir() / "main_wing.toml").read_text()
     i = src.index('name = "LE1"')
@@ -40,9 +40,9 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--frequency", type=float, default=12.0)
     a = ap.parse_args()
-    from orni_exudyn.results import write_rows_csv
-    from orni_exudyn.trim_shooting import shooting_trim
-    from orni_exudyn.wingmodel import reduce_wing
+    from orni_exudyn.io.results import write_rows_csv
+    from orni_exudyn.trimming.shooting import shooting_trim
+    from orni_exudyn.multibody.wingmodel import reduce_wing
 
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)

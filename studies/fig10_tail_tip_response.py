@@ -9,7 +9,7 @@ figure into the sweep folder and prints where.
 """
 from _common import figure_main
 
-from orni_exudyn.plots import plot_fig10
+from orni_exudyn.io.plots import plot_fig10
 
 if __name__ == "__main__":
     figure_main(__doc__, plot_fig10)

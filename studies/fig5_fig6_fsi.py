@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.plots import write_fsi_figures
-from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
+from orni_exudyn.io.plots import write_fsi_figures
+from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
 
 
 def main():

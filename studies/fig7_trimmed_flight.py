@@ -10,8 +10,8 @@ the launch, on the right the last 10 flapping cycles (the limit cycle the trim c
 import argparse
 from pathlib import Path
 
-from orni_exudyn.plots import plot_fig7
-from orni_exudyn.trim import trim, write_trim
+from orni_exudyn.io.plots import plot_fig7
+from orni_exudyn.trimming.time_marching import trim, write_trim
 
 
 def main():

@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.analysis import orbit_distance, recovery_time, reference_cycle
-from orni_exudyn.disturbance import Pulse, PulseTrain
-from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.plots import plot_fig8
-from orni_exudyn.results import write_rows_csv
-from orni_exudyn.sweep import sweep
+from orni_exudyn.dynamics.analysis import orbit_distance, recovery_time, reference_cycle
+from orni_exudyn.multibody.disturbance import Pulse, PulseTrain
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.io.plots import plot_fig8
+from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.parametric.sweep import sweep
 
 
 def main():

@@ -87,7 +87,7 @@ def markdown_table(pts) -> str:
         ots = ", ".join(f"{m['modulus']:.2f}" for m in uniq) or "—"
         half = (p.get("floquet_convergence") or {}).get("half_window_moduli")
         if modes and half:   # the verdict from the largest modulus and its resolution
-            from orni_exudyn.trim_shooting import stability_verdict
+            from orni_exudyn.trimming.shooting import stability_verdict
 
             res_ = abs(modes[0]["modulus"] - half[0])
             verdict = stability_verdict(modes[0]["modulus"], res_)
@@ -109,8 +109,8 @@ def markdown_table(pts) -> str:
 
 def _crosscheck(a):
     import numpy as np
-    from orni_exudyn.flight import FlightConfig, FlightModel
-    from orni_exudyn.trim_shooting import shooting_trim
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+    from orni_exudyn.trimming.shooting import shooting_trim
 
     over = {"aero_params": {"eta_s": a.eta_s}} if a.eta_s is not None else {}
     s, _, _ = shooting_trim(a.frequency, workers=a.workers, progress=True,
@@ -132,7 +132,7 @@ def _crosscheck(a):
               "mean_climb_rate_mps": float((z[-1] - z[0]) / (tw[-1] - tw[0])),
               "duration_s": a.duration, "status": r.status}
         # decay of the cycle-mean speed transient (envelope of |speed - final|)
-        from orni_exudyn.trim import cycle_table
+        from orni_exudyn.trimming.time_marching import cycle_table
         cyc = cycle_table(r.t, r["x_m"], r["z_m"], r["pitch_deg"], r.cycle_starts)
         dev = np.abs(cyc["speed"] - tm["mean_speed_mps"])
         t0 = cyc["t0"]

@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 
 from orni_exudyn import load_design, reduce_wing
-from orni_exudyn.results import write_rows_csv
+from orni_exudyn.io.results import write_rows_csv
 
 SIZES = {"main_wing": [0.009, 0.006, 0.004, 0.003], "tail_wing": [0.01, 0.0065, 0.004, 0.003]}
 

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.results import write_rows_csv
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.io.results import write_rows_csv
 
 
 def _range(design="main_wing"):

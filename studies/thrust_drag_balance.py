@@ -11,8 +11,8 @@ and a zero net x-force at the same speed. Writes thrust_drag_balance.csv.
 import argparse
 from pathlib import Path
 
-from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.results import write_rows_csv
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.io.results import write_rows_csv
 
 
 def main():

@@ -24,8 +24,8 @@ import argparse
 import json
 from pathlib import Path
 
-from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.results import write_rows_csv
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.io.results import write_rows_csv
 
 DTS = [5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
 

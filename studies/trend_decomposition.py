@@ -353,7 +353,7 @@ def explain(dec: dict) -> list[str]:
 # ------------------------------------------------------------------ runs (Exudyn)
 def tethered_means(job: dict) -> dict:
     """One tethered run (fuselage held, gravity off, tail at delta_e): the cycle means."""
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     f = job["f"]
     cfg = FlightConfig(frequency_hz=f, duration=0.25 + CYCLES / f, dof="tethered",
@@ -406,7 +406,7 @@ def main(argv=None):
         steps = parse_steps(a.steps)
     except ValueError as e:
         sys.exit(f"trend_decomposition: --steps: {e}")
-    from orni_exudyn.vehicle_file import load_vehicle
+    from orni_exudyn.vehicle.vehicle_file import load_vehicle
     from orni_exudyn.versions import versions
 
     orbit_doc = _load(a.orbit) if a.orbit else None
@@ -431,7 +431,7 @@ def main(argv=None):
                             f"{o['frequency_hz']:g} Hz")
         orbit_src = {"file": str(Path(a.orbit).resolve())}
     else:
-        from orni_exudyn.trim_shooting import shooting_trim
+        from orni_exudyn.trimming.shooting import shooting_trim
 
         print(f"shooting trim at {a.frequency:g} Hz ...", file=sys.stderr, flush=True)
         tr, _r, _orb = shooting_trim(a.frequency, workers=max(1, a.workers),

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.flight import FlightConfig, FlightModel
-from orni_exudyn.results import write_rows_csv
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.io.results import write_rows_csv
 
 
 def main():

@@ -9,8 +9,8 @@ duration, initial speed and pitch, first guess of delta_e) and tabulates the tri
 import argparse
 from pathlib import Path
 
-from orni_exudyn.results import write_rows_csv
-from orni_exudyn.trim import trim
+from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.trimming.time_marching import trim
 
 LAUNCHES = [
     ("default", {}, None),

@@ -50,7 +50,7 @@ def _design(x):
 
 def tethered_row(design, U, f=12.0, pitch=3.21, aero=None, cycles=6, vehicle=None):
     """Cycle means of one tethered run (gravity off)."""
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     cfg = FlightConfig(frequency_hz=f, duration=0.25 + (cycles + 2) / f, dof="tethered",
                        tether_pitch_deg=pitch, tether_speed=U,
@@ -83,7 +83,7 @@ def _patch(defect):
 
 
 def _write(rows, what, header):
-    from orni_exudyn.results import write_rows_csv
+    from orni_exudyn.io.results import write_rows_csv
 
     p = write_rows_csv(Path("results/studies") / f"wing_regime_{what}.csv", rows, header)
     print(f"wrote {p}")
@@ -135,7 +135,7 @@ def main():
         _write(rows, f"defects_{_design(a.design)}",
                "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
     elif a.what == "fsi":
-        from orni_exudyn.tunnel import FSI_COMPARE_SPEED, fsi_compare
+        from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare
 
         for d in a.designs.split(","):
             for moment in (True, False):
@@ -163,7 +163,7 @@ def main():
         _write(rows, f"ds_tethered_{_design(a.design)}",
                "12 Hz, 3.21 deg, tethered, gravity off; one stand-in parameter changed")
     elif a.what == "free":
-        from orni_exudyn.flight import FlightConfig, FlightModel
+        from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
         aero = json.loads(a.aero) if a.aero else {}
         for de in [float(x) for x in a.tail_angles.split(",")]:
@@ -184,7 +184,7 @@ def main():
                 print(json.dumps(row), flush=True)
         _write(rows, f"free_{a.frequency:g}Hz", "free flight at fixed delta_e, 2-s means")
     elif a.what == "ds":
-        from orni_exudyn.trim import trim
+        from orni_exudyn.trimming.time_marching import trim
 
         cases = json.loads(a.cases) if a.cases else DS_CASES
         for c in cases:

@@ -19,8 +19,8 @@ import math
 import sys
 from pathlib import Path
 
-from orni_exudyn.results import write_rows_csv
-from orni_exudyn.tunnel import tethered, tethered_summary
+from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 from orni_exudyn.versions import versions
 
 SEMISPAN_M = 0.27

@@ -3,7 +3,7 @@ import tomllib
 
 import pytest
 
-from orni_exudyn.design import design_dir
+from orni_exudyn.fem.design import design_dir
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -57,8 +57,8 @@ def no_computation(monkeypatch):
     import concurrent.futures
 
     from orni_exudyn.fem.mesh import Mesh
-    from orni_exudyn.flight import FlightModel
-    from orni_exudyn.wingmodel import ReducedWing
+    from orni_exudyn.multibody.flight import FlightModel
+    from orni_exudyn.multibody.wingmodel import ReducedWing
 
     started = []
 

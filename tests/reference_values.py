@@ -49,7 +49,7 @@ VALUES = {
 
 
 def tethered_short():
-    from orni_exudyn.tunnel import tethered, tethered_summary
+    from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 
     s = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.1))
     return {"tethered_0p1s_mean_lift_N": s["mean_lift_N"],
@@ -57,14 +57,14 @@ def tethered_short():
 
 
 def vacuum_short():
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     r = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.4, aero=False)).run()
     return {"vacuum_0p4s_final_pitch_deg": float(r["pitch_deg"][-1])}
 
 
 def trim_12hz():
-    from orni_exudyn.trim_shooting import shooting_trim
+    from orni_exudyn.trimming.shooting import shooting_trim
 
     s, _res, _orbit = shooting_trim(12.0, workers=2)
     return {"trim_12Hz_tail_angle_deg": s["tail_angle_deg"],

@@ -23,8 +23,8 @@ def run_dir(tmp_path_factory):
 
 @pytest.mark.slow
 def test_a_saved_run_reloads_with_its_frames(run_dir):
-    from orni_exudyn.results import load_run
-    from orni_exudyn.wingmodel import run_wings
+    from orni_exudyn.io.results import load_run
+    from orni_exudyn.multibody.wingmodel import run_wings
 
     r = load_run(run_dir / "run")
     n = len(r.t)
@@ -72,7 +72,7 @@ def test_animate_refuses_a_changed_design_and_a_run_without_frames(run_dir, tmp_
 def test_the_solution_file_has_every_coordinate(run_dir):
     from exudyn.utilities import LoadSolutionFile
 
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     sol = LoadSolutionFile(str(run_dir / "flight.sol"), verbose=False)
     m = FlightModel(FlightConfig(frequency_hz=12, vehicle={"tail_angle_deg": 30}))
@@ -86,8 +86,8 @@ def test_the_solution_file_has_every_coordinate(run_dir):
 
 @pytest.mark.slow
 def test_a_reloaded_run_has_the_same_cycles_and_statistics(tmp_path):
-    from orni_exudyn.flight import FlightConfig, FlightModel
-    from orni_exudyn.results import load_run
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+    from orni_exudyn.io.results import load_run
 
     r = FlightModel(FlightConfig(frequency_hz=12, duration=0.5, aero=False)).run()
     r.write(tmp_path)

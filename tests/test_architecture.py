@@ -1,14 +1,23 @@
-"""The package's import structure (issue #14): every import, those inside functions
-included, follows the layers; no circle; Exudyn only on the Exudyn side; kernels free of it.
+"""The package's import structure: the folder tree is the layer diagram. Every import,
+those inside functions included, follows the layers; no circle; Exudyn only on the Exudyn
+side; kernels free of it.
 
-Layers, lowest first (a module imports only modules of its own or a lower layer):
+Layers by package, lowest first (a module imports only modules of its own package or of a
+lower layer):
 
-0. kernels: version, errors, settings tables, designs and their schema, FE, reduction, the
-   aerodynamic kernels, kinematics, rotations, elastic axis, analysis and the shooting kernel;
-1. results as plain data (``results``: FlightResult, files) and the vehicle file;
-2. the Exudyn side: bridge, wing model (FE -> CB -> Exudyn interface data, cache), flight
-   model, coupling shell, recording, tunnel, orbit, disturbance, trim budget;
-3. trim; 4. sweep; 5. figures (``plots``: data in, files out); 6. the CLI.
+0. the base modules directly in the package: version, errors, the settings declarations,
+   versions and source hashes;
+1. kernels: ``fem`` (wing designs, FE, reduction, elastic axis) and ``dynamics`` (flapping
+   kinematics, rotations, cycle analysis, the shooting kernel);
+2. ``aero``: the aerodynamic kernels (MST strips, tail, the per-step coupling kernel);
+3. ``vehicle`` (the vehicle's parameters, its file, the resolved configuration) and ``io``
+   (results as plain data, their files and the figures: data in, files out);
+4. ``multibody``: the Exudyn side (bridge, wing models, flight model, coupling shell,
+   recording, tunnel, orbit, disturbance, trim budget);
+5. ``trimming``: the time-marching and the shooting trim;
+6. ``parametric``: the frequency sweep and the study runner;
+7. ``api`` (the public Python functions, with the CLI's defaults) and ``settings_doc``;
+8. ``cli``, a thin command line over ``api``.
 The package ``__init__`` (the public facade) is not a layer.
 """
 from __future__ import annotations
@@ -19,19 +28,19 @@ from pathlib import Path
 PKG = Path(__file__).resolve().parents[1] / "orni_exudyn"
 
 LAYERS = {
-    0: ["_version", "versions", "errors", "settings", "design_schema", "design", "fem",
-        "reduction", "aero",
-        "kinematics", "rotations", "elastic_axis", "analysis", "shooting", "vehicle"],
-    1: ["results", "vehicle_file", "config"],
-    2: ["bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
-        "disturbance", "budget"],
-    3: ["trim", "trim_shooting"],
-    4: ["sweep"],
-    5: ["plots"],
-    6: ["cli", "settings_doc"],
+    0: ["_version", "errors", "settings", "versions"],
+    1: ["fem", "dynamics"],
+    2: ["aero"],
+    3: ["vehicle", "io"],
+    4: ["multibody"],
+    5: ["trimming"],
+    6: ["parametric"],
+    7: ["api", "settings_doc"],
+    8: ["cli"],
 }
-EXUDYN_SIDE = {"bridge", "wingmodel", "flight", "coupling", "recording", "tunnel", "orbit",
-               "disturbance", "budget"}
+EXUDYN_SIDE = {"multibody"}
+#: at most this many modules directly in orni_exudyn/ (``__init__`` and ``_version`` count)
+MAX_TOP_MODULES = 8
 # optional dependencies whose import may stay inside a function
 OPTIONAL = {"numba", "matplotlib", "mpl_toolkits", "PIL"}
 
@@ -148,9 +157,10 @@ def test_exudyn_only_on_the_exudyn_side():
 #: package imports that stay inside functions, and why (every other import is at the top)
 LAZY = {
     "cli": "the command line imports what a command needs (no Exudyn for `modes`, `designs`)",
+    "api": "`import orni_exudyn` stays light: a function imports its layer when it is called",
     "": "the package facade loads the Exudyn bridge on first use (__getattr__)",
-    "wingmodel": "Exudyn is optional for the FE model and the reduction (the bridge)",
-    "coupling": "numba is optional (the compiled kernel)",
+    "multibody.wingmodel": "Exudyn is optional for the FE model and the reduction (the bridge)",
+    "multibody.coupling": "numba is optional (the compiled kernel)",
     "aero": "numba is optional (aero.numba_available, coupling_kernel_function)",
 }
 
@@ -164,9 +174,10 @@ def test_imports_stay_inside_functions_only_for_a_declared_reason():
             if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 continue
             for node in ast.walk(fn):
-                if isinstance(node, ast.ImportFrom) and node.level > 0 and m not in LAZY \
-                        and m.split(".")[0] not in LAZY:
-                    bad.append(f"{m}:{node.lineno} imports .{node.module} inside {fn.name}")
+                internal = isinstance(node, ast.ImportFrom) and (
+                    node.level > 0 or (node.module or "").startswith("orni_exudyn"))
+                if internal and m not in LAZY and m.split(".")[0] not in LAZY:
+                    bad.append(f"{m}:{node.lineno} imports {node.module} inside {fn.name}")
     assert not bad, "\n".join(bad)
 
 
@@ -197,3 +208,16 @@ def test_only_optional_dependencies_are_imported_inside_functions():
                             continue
                         bad.append(f"{m}:{node.lineno} imports {n} inside a function")
     assert not bad, "\n".join(bad)
+
+
+def test_the_folder_tree_is_the_layer_diagram():
+    """At most MAX_TOP_MODULES modules lie directly in the package, every subpackage is a
+    layer of its own, and setup.cfg installs each of them (a fresh install is the check)."""
+    top = sorted(p.stem for p in PKG.glob("*.py"))
+    assert len(top) <= MAX_TOP_MODULES, f"{len(top)} modules directly in orni_exudyn/: {top}"
+    subs = sorted(p.parent.name for p in PKG.glob("*/__init__.py"))
+    layered = {n for names in LAYERS.values() for n in names}
+    assert set(subs) <= layered, f"subpackages without a layer: {set(subs) - layered}"
+    cfg = (PKG.parent / "setup.cfg").read_text()
+    missing = [s for s in subs if f"orni_exudyn.{s}\n" not in cfg]
+    assert not missing, f"subpackages not listed in setup.cfg [options] packages: {missing}"

@@ -132,7 +132,7 @@ DESIGN_EDITS = [
                                                               for e in DESIGN_EDITS])
 @pytest.mark.parametrize("how", ["modes", "--main-wing"])
 def test_bad_design_file(capsys, tmp_path, old, new, token, how):
-    from orni_exudyn.design import design_dir
+    from orni_exudyn.fem.design import design_dir
 
     s = (design_dir() / "main_wing.toml").read_text()
     assert old in s, old

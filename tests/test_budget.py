@@ -1,11 +1,11 @@
-"""The trim budget (orni_exudyn/budget.py): the strip-theory terms add up to the strip loads,
+"""The trim budget (orni_exudyn/multibody/budget.py): the strip-theory terms add up to the strip loads,
 the conventions of the period means, the momenta against Exudyn's own mass matrix, and the
 closure of the budget (every source and the momentum change) on one period of a real flight."""
 import math
 import numpy as np
 import pytest
 
-from orni_exudyn import budget as B
+from orni_exudyn.multibody import budget as B
 from orni_exudyn.aero.mst import ATTACHED, DYNAMIC_STALL, SEPARATED, MSTParams, strip_loads
 from orni_exudyn.aero.tail import TailParams, tail_loads
 
@@ -121,7 +121,7 @@ def test_period_means_conventions_and_the_closure_of_a_point_mass():
 # ---------------------------------------------------------------------------- real flight
 @pytest.fixture(scope="module")
 def period_map():
-    from orni_exudyn.orbit import PeriodMap
+    from orni_exudyn.multibody.orbit import PeriodMap
 
     pm = PeriodMap(12.0, launch={"initial_altitude": 500.0})
     return pm, pm.warmup(None, 4.0)      # to the first flap-phase-0 instant after the ramp

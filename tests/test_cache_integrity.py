@@ -4,9 +4,9 @@ unwritable cache folder is reported once; design names cannot escape the cache f
 import numpy as np
 import pytest
 
-from orni_exudyn import wingmodel
+from orni_exudyn.multibody import wingmodel
 from orni_exudyn.cli import main
-from orni_exudyn.wingmodel import reduce_wing
+from orni_exudyn.multibody.wingmodel import reduce_wing
 
 
 @pytest.fixture

@@ -30,7 +30,7 @@ def test_modes_option_and_plots(capsys, tmp_path):
 
 
 def test_modes_design_path(capsys, tmp_path):
-    from orni_exudyn.design import design_dir
+    from orni_exudyn.fem.design import design_dir
 
     p = tmp_path / "my_tail.toml"
     p.write_text((design_dir() / "tail_wing.toml").read_text()

@@ -76,7 +76,7 @@ def test_absurd_values_are_refused_at_once_naming_the_option(capsys, argv, optio
 
 
 def _design(tmp_path, old, new, name="bad.toml"):
-    from orni_exudyn.design import design_dir
+    from orni_exudyn.fem.design import design_dir
 
     s = (design_dir() / "main_wing.toml").read_text()
     assert old in s, old

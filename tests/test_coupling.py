@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from orni_exudyn.cli import main
-from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
 
 def tethered(**kw):
@@ -69,7 +69,7 @@ def test_rigid_wings_have_no_elastic_motion():
 def test_aero_nan_stops_with_cause(monkeypatch, kernel):
     """A NaN reaching the strip loads (here: in the modal rates from step 21 on) stops the run
     with that cause and the time, with either kernel."""
-    import orni_exudyn.coupling as cp
+    import orni_exudyn.multibody.coupling as cp
     from orni_exudyn.aero import numba_available
 
     if kernel == "numba" and not numba_available():
@@ -119,7 +119,7 @@ def test_diverging_coupled_solution_is_reported():
     """With the light structural damping of the first release (beta = 1e-4 s) the loosely
     coupled steady wing diverges at 30 m/s (measured: at t = 0.037 s; README, point of
     application): the run must stop with that cause instead of returning garbage."""
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     r = FlightModel(FlightConfig(frequency_hz=0.0, duration=0.3, dof="tethered",
                                  tether_speed=30.0, tether_pitch_deg=3.0,
@@ -147,7 +147,7 @@ def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
     """The optional parasite drag (vehicle setting fuselage_drag_area_m2) acts at the CG against
     its velocity: tethered at 8 m/s it is 1/2 rho C_D S U^2 and lowers the net x-force by just
     that (the wings see the same flow: the fuselage is held)."""
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     out = {}
     for cds in (0.0, 0.01):
@@ -171,7 +171,7 @@ def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
     amplitude of the most-twisting strip unchanged (measured x0.99; the paper: "the same
     value"); the first release's wing, with the axis on the leading edge, x5. The bound 1.5
     separates the two readings."""
-    from orni_exudyn.tunnel import FSI_COMPARE_SPEED
+    from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED
 
     assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
@@ -201,7 +201,7 @@ def test_fsi_compare_out_writes_figs_5_and_6(capsys, tmp_path):
 def test_strip_camber_is_a_declared_switch_that_changes_the_loads():
     """FlightConfig.strip_camber (issue #14: no undeclared knob): off, every strip takes the
     MST's alpha0 instead of its deformed camber; the flight runs and the mean lift moves."""
-    from orni_exudyn.tunnel import tethered, tethered_summary
+    from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 
     on = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.06))
     off = tethered_summary(*tethered(12.0, 5.4, 3.21, duration=0.06, strip_camber=False))

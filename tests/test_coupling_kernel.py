@@ -18,8 +18,8 @@ import exudyn as exu
 from orni_exudyn.aero import numba_available
 from orni_exudyn.aero.strips import section_angle, section_loads, strip_kinematics
 from orni_exudyn.aero.tail import tail_loads
-from orni_exudyn.coupling import backward_acceleration
-from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.multibody.coupling import backward_acceleration
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
 OVT = exu.OutputVariableType
 
@@ -181,7 +181,7 @@ def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
     matrices, velocities and angular velocities of the fuselage and the three wing frames, for
     both rigid-node kinds, after 0.05 s of flight (|ep| differs from 1 by ~1e-12 there: the
     diagonal form matters, rotations.py)."""
-    from orni_exudyn.coupling import _StateReader
+    from orni_exudyn.multibody.coupling import _StateReader
 
     m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.05, rigid_nodes=nodes))
     assert m.run().status["ok"]

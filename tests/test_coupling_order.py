@@ -4,7 +4,7 @@ the scheme setting."""
 import numpy as np
 import pytest
 
-from orni_exudyn.coupling import backward_acceleration, extrapolate_midpoint
+from orni_exudyn.multibody.coupling import backward_acceleration, extrapolate_midpoint
 from orni_exudyn.errors import InputError
 
 
@@ -32,7 +32,7 @@ def test_bdf2_acceleration_is_exact_for_quadratic_rates_and_first_order_lags():
 
 @pytest.mark.parametrize("bad", [0, 3, True, 1.5])
 def test_unknown_coupling_order_is_refused(bad):
-    from orni_exudyn.flight import FlightConfig
+    from orni_exudyn.multibody.flight import FlightConfig
 
     with pytest.raises(InputError, match="coupling_order"):
         FlightConfig(coupling_order=bad).validated()
@@ -45,7 +45,7 @@ def test_halving_the_default_step_changes_the_12hz_cycle_means_by_less_than_1_pe
     the coupled vehicle at 12 Hz near its orbit (13.3 deg, 5.38 m/s, delta_e 16.2 deg), the
     default scheme and step against half the step. Forces in % of the weight, pitch of
     max(|pitch|, 1 deg); the study measured 0.24 % (tethered) and 0.37 % (free) at 1.5-2 s."""
-    from orni_exudyn.flight import DEFAULT_DT, FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 
     def fly(dt):
         common = dict(frequency_hz=12.0, dt=dt, vehicle={"tail_angle_deg": 16.2})

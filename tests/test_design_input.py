@@ -6,7 +6,7 @@ import pytest
 
 from orni_exudyn import DesignError, InputError, load_design, reduce_wing
 from orni_exudyn.cli import main
-from orni_exudyn.design import validate
+from orni_exudyn.fem.design import validate
 
 
 def _err(raw, match):

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from orni_exudyn.cli import main
-from orni_exudyn.design import load_design, design_dir
+from orni_exudyn.fem.design import load_design, design_dir
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_a_missing_design_file_is_one_line_naming_the_option(capsys, cmd, opt, t
 
 
 def test_sweep_key_includes_the_designs(thick_le1):
-    from orni_exudyn.sweep import sweep_key
+    from orni_exudyn.parametric.sweep import sweep_key
 
     base = sweep_key({}, {}, {}, "shooting")
     assert sweep_key({}, {}, {}, "shooting", {"main_design": "main_wing"}) == base

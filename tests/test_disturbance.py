@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from orni_exudyn.analysis import orbit_distance, recovery_time
-from orni_exudyn.disturbance import Pulse, PulseTrain
+from orni_exudyn.dynamics.analysis import orbit_distance, recovery_time
+from orni_exudyn.multibody.disturbance import Pulse, PulseTrain
 from orni_exudyn.errors import InputError
-from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
 
 def test_force_pulse_changes_the_momentum_by_its_impulse():

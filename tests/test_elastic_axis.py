@@ -1,4 +1,4 @@
-"""Elastic axis per strip (orni_exudyn.elastic_axis): physical facts on rectangular test wings,
+"""Elastic axis per strip (orni_exudyn.fem.elastic_axis): physical facts on rectangular test wings,
 the sign-change rule, reciprocity, and the `modes --json` output of the default main wing."""
 import json
 
@@ -9,8 +9,8 @@ from scipy.sparse.linalg import splu
 
 from orni_exudyn import build_fe_model
 from orni_exudyn.cli import main
-from orni_exudyn.design import validate
-from orni_exudyn.elastic_axis import compute_elastic_axis, first_zero, strip_rows
+from orni_exudyn.fem.design import validate
+from orni_exudyn.fem.elastic_axis import compute_elastic_axis, first_zero, strip_rows
 
 H = 0.006  # mesh size of the test wings (m), = main_wing's
 

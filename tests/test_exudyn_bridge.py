@@ -7,7 +7,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import exudyn.utilities as exuu
 
-from orni_exudyn.bridge import add_wing_body, clamped_exudyn_frequencies, exudyn_body_mass_properties
+from orni_exudyn.multibody.bridge import add_wing_body, clamped_exudyn_frequencies, exudyn_body_mass_properties
 
 
 @pytest.mark.parametrize("wing", ["main_wing", "tail_wing"])

@@ -13,10 +13,10 @@ import scipy.io
 import scipy.sparse as sp
 
 from orni_exudyn import cli
-from orni_exudyn.design import load_design
+from orni_exudyn.fem.design import load_design
 from orni_exudyn.errors import DesignError
 from orni_exudyn.fem.exchange import DOF_LABELS, export_matrix_market
-from orni_exudyn.wingmodel import reduce_wing
+from orni_exudyn.multibody.wingmodel import reduce_wing
 
 
 @pytest.fixture(scope="module")
@@ -146,7 +146,7 @@ def test_an_equation_map_with_foreign_node_ids_reads_the_same_wing(tail_export, 
 @pytest.mark.slow
 def test_a_flight_with_the_imported_wings_equals_the_built_in_one(tmp_path):
     """Tethered FSI run with both wings imported: the same loads as the built-in designs."""
-    from orni_exudyn.tunnel import tethered, tethered_summary
+    from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 
     export_matrix_market(load_design("main_wing"), tmp_path / "m")
     export_matrix_market(load_design("tail_wing"), tmp_path / "t")

@@ -5,7 +5,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from orni_exudyn.plots import _mark_unconverged  # noqa: E402
+from orni_exudyn.io.plots import _mark_unconverged  # noqa: E402
 
 
 def test_failed_and_unconverged_sweep_points_are_marked_apart():

@@ -8,7 +8,7 @@ import pytest
 import exudyn.itemInterface as eii
 
 from orni_exudyn import InputError
-from orni_exudyn.flight import FlightConfig, FlightModel
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
 G = 9.81
 
@@ -128,7 +128,7 @@ def test_flapping_power_is_rate_of_work():
     assert abs(m.flap.kappa_dot(ta)) < 0.05 and abs(m.flap.kappa_dot(tb)) < 0.05
     mw = m.main.mass
     # wing COM height: J1 + rot_x(kappa) com, both wings the same height change
-    from orni_exudyn.vehicle import rot_x
+    from orni_exudyn.vehicle.parameters import rot_x
 
     def zc(k):
         return (rot_x(k) @ m.main.com)[2]

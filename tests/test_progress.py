@@ -1,6 +1,6 @@
 """Progress a person can follow (issue #12, part 6): the flight's progress line names the
 frequency and, during a time-marching trim, the search state."""
-from orni_exudyn.trim import TrimSearch, trim_options
+from orni_exudyn.trimming.time_marching import TrimSearch, trim_options
 
 
 def test_the_trim_search_reports_its_state():
@@ -14,7 +14,7 @@ def test_the_trim_search_reports_its_state():
 
 
 def test_the_progress_line_names_the_frequency(capsys):
-    from orni_exudyn.flight import FlightConfig, FlightModel
+    from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     class Hook:
         def __call__(self, model, t):

@@ -5,7 +5,7 @@ import scipy.linalg as sla
 
 from orni_exudyn import build_fe_model, craig_bampton, load_design, reduce_wing
 from orni_exudyn.fem.model import rigid_body_modes
-from orni_exudyn import wingmodel
+from orni_exudyn.multibody import wingmodel
 
 
 @pytest.fixture(scope="module")

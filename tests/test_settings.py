@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from orni_exudyn.design_schema import REQUIRED
+from orni_exudyn.fem.design_schema import REQUIRED
 from orni_exudyn.settings import Setting, SettingError
 from orni_exudyn.settings_doc import settings_markdown, settings_tables
 

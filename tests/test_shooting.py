@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from orni_exudyn.shooting import (fd_monodromy, floquet_modes, reduced_monodromy,
+from orni_exudyn.dynamics.shooting import (fd_monodromy, floquet_modes, reduced_monodromy,
                                   solve_shooting, time_to_decay)
 
 # a linear T-periodic system solvable in closed form: x' = R(t) A0 R(t)^T x with
@@ -126,7 +126,7 @@ def test_reduced_monodromy_recovers_the_slow_map_beside_fast_states():
 # ---------------------------------------------------------------------------- the flight map
 @pytest.fixture(scope="module")
 def period_map():
-    from orni_exudyn.orbit import PeriodMap
+    from orni_exudyn.multibody.orbit import PeriodMap
 
     pm = PeriodMap(12.0, launch={"initial_altitude": 500.0},
                    config_overrides={"aero_params": {"eta_s": 0.0}})

@@ -6,7 +6,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from orni_exudyn import sweep as sw
+from orni_exudyn.parametric import sweep as sw
 
 
 class _FakeResult:
@@ -112,8 +112,8 @@ def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predicto
     method is part of the resume key."""
     import numpy as np
 
-    import orni_exudyn.trim_shooting as ts
-    from orni_exudyn.orbit import OrbitState
+    import orni_exudyn.trimming.shooting as ts
+    from orni_exudyn.multibody.orbit import OrbitState
 
     calls = []
 

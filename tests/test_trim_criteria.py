@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from orni_exudyn.errors import InputError
-from orni_exudyn.kinematics import Flapping
-from orni_exudyn.sweep import chains, parse_frequencies
-from orni_exudyn.trim import TrimSearch, check_trim, cycle_table, secant_step, trim_options
+from orni_exudyn.dynamics.kinematics import Flapping
+from orni_exudyn.parametric.sweep import chains, parse_frequencies
+from orni_exudyn.trimming.time_marching import TrimSearch, check_trim, cycle_table, secant_step, trim_options
 
 F = 12.0
 

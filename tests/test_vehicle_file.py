@@ -13,9 +13,9 @@ import pytest
 from orni_exudyn import cli
 from orni_exudyn.aero.mst import MSTParams
 from orni_exudyn.aero.tail import TailParams
-from orni_exudyn.flight import FlightConfig
-from orni_exudyn.vehicle import VEHICLE_SETTINGS
-from orni_exudyn.vehicle_file import (VEHICLE_FILE_SCHEMA, default_vehicle_path, load_vehicle,
+from orni_exudyn.multibody.flight import FlightConfig
+from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS
+from orni_exudyn.vehicle.vehicle_file import (VEHICLE_FILE_SCHEMA, default_vehicle_path, load_vehicle,
                                       settings_table_markdown, write_vehicle_file)
 
 
@@ -81,7 +81,7 @@ def test_a_vehicle_file_sets_the_flight_and_explicit_settings_override_it(tmp_pa
 def test_a_design_path_is_relative_to_the_vehicle_file(tmp_path):
     import shutil
 
-    from orni_exudyn.design import design_dir
+    from orni_exudyn.fem.design import design_dir
 
     (tmp_path / "wings").mkdir()
     shutil.copy(design_dir() / "main_wing.toml", tmp_path / "wings" / "mine.toml")
@@ -102,7 +102,7 @@ def test_the_content_hash_follows_the_content_not_the_path(tmp_path):
 
 
 def test_the_sweep_key_includes_the_vehicle(tmp_path):
-    from orni_exudyn.sweep import sweep_key
+    from orni_exudyn.parametric.sweep import sweep_key
 
     p0 = _vehicle(tmp_path, "v0")
     p1 = _vehicle(tmp_path, "v1", structure__structural_damping=5e-4)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from orni_exudyn import build_fe_model, load_design, reduce_wing
-from orni_exudyn.design import validate
+from orni_exudyn.fem.design import validate
 from orni_exudyn.fem.planform import Planform
 
 G = 1e-3  # kg per gram

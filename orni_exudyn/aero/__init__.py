@@ -14,9 +14,9 @@ def coupling_kernel_function(name: str):
     """The per-step kernel for ``FlightConfig.coupling_kernel``: "numpy", "numba" or "auto"
     (numba when installed). Returns (function, the name actually used)."""
     if name == "numba" or (name == "auto" and numba_available()):
-        from .coupling_kernel_numba import coupling_step_numba
+        from orni_exudyn.aero.coupling_kernel_numba import coupling_step_numba
 
         return coupling_step_numba, "numba"
-    from .coupling_kernel import coupling_step
+    from orni_exudyn.aero.coupling_kernel import coupling_step
 
     return coupling_step, "numpy"

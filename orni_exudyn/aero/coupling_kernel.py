@@ -31,9 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mst import MSTParams, strip_loads
-from .strips import CAMBER_FACTOR, StripSet, cross_rows
-from .tail import TailParams, tail_loads
+from orni_exudyn.aero.mst import MSTParams, strip_loads
+from orni_exudyn.aero.strips import CAMBER_FACTOR, StripSet, cross_rows
+from orni_exudyn.aero.tail import TailParams, tail_loads
 
 #: first-release defects put back on purpose, for the ablation study only
 #: (``studies/wing_regime.py defects``): "eq5_xz" (pitch = atan2 of the flapped chord in the

@@ -16,12 +16,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
+from orni_exudyn.aero.coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
                               KernelMemory, KernelState, prepare_memory)
-from .mst import MSTParams, jones_coefficients
-from .mst import attached_flow as mst_attached_flow
-from .strips import CAMBER_FACTOR
-from .tail import TailParams
+from orni_exudyn.aero.mst import MSTParams, jones_coefficients
+from orni_exudyn.aero.mst import attached_flow as mst_attached_flow
+from orni_exudyn.aero.strips import CAMBER_FACTOR
+from orni_exudyn.aero.tail import TailParams
 
 _TWO_PI = 2.0 * math.pi
 

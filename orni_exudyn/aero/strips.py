@@ -6,7 +6,7 @@ centre (``elastic_axis.strip_rows``, the one rule) and to these nodes of that ro
 
 - P2: the leading-edge node, P3: the node nearest the mid-chord, P4: the trailing-edge node;
 - EA: the stiffener node nearest the design's COMPUTED elastic axis on that strip
-  (``x_over_c`` of ``orni_exudyn/elastic_axis.py``: where a transverse load gives no Eq.-5
+  (``x_over_c`` of ``orni_exudyn/fem/elastic_axis.py``: where a transverse load gives no Eq.-5
   section twist), for every strip, the outer ones beyond the EA stiffeners included (paper
   Sec. II.C.1: "applied to the structural nodal point nearest to the elastic axis on the
   AST"). Stiffener nodes only: a point force or a force pair on a bare 0.04 mm skin node dents
@@ -57,8 +57,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..elastic_axis import strip_rows
-from .mst import strip_loads
+from orni_exudyn.fem.elastic_axis import strip_rows
+from orni_exudyn.aero.mst import strip_loads
 
 
 CAMBER_FACTOR = 0.818  # (pi/2 + 1)/pi: zero-lift-angle shift per unit rear-half deflection

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..settings import S, check_fields, declared
+from orni_exudyn.settings import S, check_fields, declared
 
 
 @dataclass(frozen=True)

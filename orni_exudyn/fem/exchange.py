@@ -29,7 +29,7 @@ neither fits a 6-DOF shell + beam wing; ``scipy.io.mmread`` reads the Matrix Mar
 
 :func:`export_matrix_market` writes a built-in design in this format (the round trip is
 tested: same frequencies and mass); :func:`load_fe_export` validates a folder into a
-:class:`~orni_exudyn.design.Design` whose ``fe`` table holds the files' content hashes, and
+:class:`~orni_exudyn.fem.design.Design` whose ``fe`` table holds the files' content hashes, and
 :func:`build_imported_fe_model` turns it into the same FE model the mesher would give.
 Everything wrong with an export raises one :class:`~orni_exudyn.errors.DesignError` line
 naming the manifest field.
@@ -43,13 +43,13 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from ..design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _check_table,
+from orni_exudyn.fem.design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _check_table,
                              read_toml)
-from ..errors import DesignError
-from ..settings import S
-from .model import build_fe_model
-from .model import FEModel, mass_properties
-from .mesh import Mesh
+from orni_exudyn.errors import DesignError
+from orni_exudyn.settings import S
+from orni_exudyn.fem.model import build_fe_model
+from orni_exudyn.fem.model import FEModel, mass_properties
+from orni_exudyn.fem.mesh import Mesh
 
 MANIFEST = "wing.toml"
 DOF_LABELS = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")

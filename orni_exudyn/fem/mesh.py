@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import DesignError
-from .planform import Planform
+from orni_exudyn.errors import DesignError
+from orni_exudyn.fem.planform import Planform
 
 _EPS = 1e-9
 

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .assembly import SparseAssembler
-from .beam import beam_matrices, section_properties
-from .mesh import Mesh, generate_mesh
-from .shell import shell_tri_matrices_batch
+from orni_exudyn.fem.assembly import SparseAssembler
+from orni_exudyn.fem.beam import beam_matrices, section_properties
+from orni_exudyn.fem.mesh import Mesh, generate_mesh
+from orni_exudyn.fem.shell import shell_tri_matrices_batch
 
 WING_NORMAL = np.array([0.0, 0.0, 1.0])  # z_W: beam reference normal
 

@@ -1,4 +1,4 @@
-"""A model's record: its sensors read into a :class:`~orni_exudyn.results.FlightResult`
+"""A model's record: its sensors read into a :class:`~orni_exudyn.io.results.FlightResult`
 (the derived states, flapping power, modal coordinates, air loads, the bodies' frames, the
 system centre of mass and momentum), and what it flew. The Exudyn side of the results."""
 from __future__ import annotations
@@ -7,8 +7,8 @@ from dataclasses import asdict
 
 import numpy as np
 
-from .results import FlightResult
-from .vehicle import pitch_from_rotation
+from orni_exudyn.io.results import FlightResult
+from orni_exudyn.vehicle.parameters import pitch_from_rotation
 
 
 def _data(mbs, s):

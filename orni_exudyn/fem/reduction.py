@@ -29,7 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .errors import DesignError, InputError
+from orni_exudyn.errors import DesignError, InputError
 
 #: the free-DOF count must be at least this multiple of the requested modes
 MIN_DOF_PER_MODE = 10

@@ -33,15 +33,15 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from .aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,  # noqa: F401
+from orni_exudyn.aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,  # noqa: F401
                                    backward_acceleration, build_geometry)
-from .aero.mst import MSTParams
-from .aero.strips import build_strips, cross_rows
-from .aero.tail import TailParams
-from .errors import OrniError
-from .rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
-from .aero import coupling_kernel_function
-from .fem.planform import Planform
+from orni_exudyn.aero.mst import MSTParams
+from orni_exudyn.aero.strips import build_strips, cross_rows
+from orni_exudyn.aero.tail import TailParams
+from orni_exudyn.errors import OrniError
+from orni_exudyn.dynamics.rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
+from orni_exudyn.aero import coupling_kernel_function
+from orni_exudyn.fem.planform import Planform
 
 OVT = exu.OutputVariableType
 
@@ -78,7 +78,7 @@ class _StateReader:
         mbs = model.mbs
         self._compiled = None
         if compiled:
-            from .aero.coupling_kernel_numba import rigid_states
+            from orni_exudyn.aero.coupling_kernel_numba import rigid_states
 
             self._compiled = rigid_states
         sd = mbs.systemData

@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DesignError
-from .settings import S, Setting, SettingError
-from .fem.planform import Planform
+from orni_exudyn.errors import DesignError
+from orni_exudyn.settings import S, Setting, SettingError
+from orni_exudyn.fem.planform import Planform
 
 REQUIRED = object()
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import DesignError, InputError
-from .settings import S, check_fields, declared
-from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
-from .vehicle_file import load_vehicle
-from .aero import numba_available
+from orni_exudyn.errors import DesignError, InputError
+from orni_exudyn.settings import S, check_fields, declared
+from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
+from orni_exudyn.vehicle.vehicle_file import load_vehicle
+from orni_exudyn.aero import numba_available
 
 DOF_MODES = ("longitudinal", "6dof", "tethered")
 LINEAR_SOLVERS = ("EigenDense", "EXUdense", "EigenSparse")

@@ -30,15 +30,15 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import DesignError, InputError
-from .aero.mst import MSTParams
-from .aero.tail import TailParams
-from .settings import S, field_settings
-from .vehicle import VEHICLE_SETTINGS
-from .design import design_dir
-from .design_schema import read_toml
-from .design import load_design
-from .settings import markdown_table
+from orni_exudyn.errors import DesignError, InputError
+from orni_exudyn.aero.mst import MSTParams
+from orni_exudyn.aero.tail import TailParams
+from orni_exudyn.settings import S, field_settings
+from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS
+from orni_exudyn.fem.design import design_dir
+from orni_exudyn.fem.design_schema import read_toml
+from orni_exudyn.fem.design import load_design
+from orni_exudyn.settings import markdown_table
 
 DEFAULT_VEHICLE_FILE = "default.vehicle.toml"
 VEHICLE_SUFFIX = ".vehicle.toml"
@@ -212,7 +212,7 @@ def settings_table_markdown() -> str:
 
 def write_vehicle_file(path, name: str = "default", description: str = "") -> Path:
     """Write a vehicle file with every key at its declared default (the default vehicle)."""
-    lines = ["# orni-exudyn vehicle file (schema: orni_exudyn/vehicle_file.py; README 'Vehicle file').",
+    lines = ["# orni-exudyn vehicle file (schema: orni_exudyn/vehicle/vehicle_file.py; README 'Vehicle file').",
              "# Lengths m, masses kg, angles deg unless the key says rad; design paths relative",
              "# to this file.", ""]
     cur = None

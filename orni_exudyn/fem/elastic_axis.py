@@ -76,7 +76,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from .fem.planform import Planform
+from orni_exudyn.fem.planform import Planform
 
 #: per-strip float arrays returned by compute_elastic_axis (the npz cache stores these)
 ARRAY_KEYS = ("x_over_c", "chord_line_x_over_c", "tip_torque_x_over_c",

@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from .errors import InputError
+from orni_exudyn.errors import InputError
 
 
 def _plt():

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .versions import versions
-from .errors import InputError
-from .kinematics import Flapping
+from orni_exudyn.versions import versions
+from orni_exudyn.errors import InputError
+from orni_exudyn.dynamics.kinematics import Flapping
 
 
 @dataclass

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from .versions import code_version_hash, versions  # noqa: F401 - versions: re-exported
-from .design import Design, load_design
-from .elastic_axis import compute_elastic_axis
-from .errors import DesignError, InputError
-from .fem.exchange import build_imported_fe_model
-from .fem.mesh import Mesh
-from .fem.model import build_fe_model, mass_properties, rigid_body_modes
-from .reduction import craig_bampton
+from orni_exudyn.versions import code_version_hash, versions  # noqa: F401 - versions: re-exported
+from orni_exudyn.fem.design import Design, load_design
+from orni_exudyn.fem.elastic_axis import compute_elastic_axis
+from orni_exudyn.errors import DesignError, InputError
+from orni_exudyn.fem.exchange import build_imported_fe_model
+from orni_exudyn.fem.mesh import Mesh
+from orni_exudyn.fem.model import build_fe_model, mass_properties, rigid_body_modes
+from orni_exudyn.fem.reduction import craig_bampton
 
 CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
 
@@ -212,7 +212,7 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
         elastic_axis=ea,
         info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1, "t_elastic_axis_s": t4 - t3})
     try:
-        from .bridge import ffrf_interface_data
+        from orni_exudyn.multibody.bridge import ffrf_interface_data
 
         rw.cms_data = ffrf_interface_data(rw)
     except ImportError:  # exudyn missing: FE/CB still usable
@@ -393,7 +393,7 @@ def mirror_wing(rw: ReducedWing) -> ReducedWing:
                       for k, v in rw.elastic_axis.items()},
         info=dict(rw.info, mirrored=True))
     out.info = copy.deepcopy(out.info)
-    from .bridge import ffrf_interface_data
+    from orni_exudyn.multibody.bridge import ffrf_interface_data
 
     out.cms_data = ffrf_interface_data(out)
     return out

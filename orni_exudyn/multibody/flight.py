@@ -35,24 +35,24 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import exudyn.utilities as exuu
 
-from .bridge import add_wing_body
-from .errors import InputError
-from .kinematics import Flapping, smoothstep5
-from .vehicle import box_inertia, pitch_from_rotation, rot_x, rot_y
-from .wingmodel import ReducedWing, mirror_wing, reduce_wing
+from orni_exudyn.multibody.bridge import add_wing_body
+from orni_exudyn.errors import InputError
+from orni_exudyn.dynamics.kinematics import Flapping, smoothstep5
+from orni_exudyn.vehicle.parameters import box_inertia, pitch_from_rotation, rot_x, rot_y
+from orni_exudyn.multibody.wingmodel import ReducedWing, mirror_wing, reduce_wing
 
 if TYPE_CHECKING:
-    from .results import FlightResult
+    from orni_exudyn.io.results import FlightResult
 
-from .config import (DEFAULT_DT, DOF_MODES, LINEAR_SOLVERS, MAX_STEPS,  # noqa: F401
+from orni_exudyn.vehicle.config import (DEFAULT_DT, DOF_MODES, LINEAR_SOLVERS, MAX_STEPS,  # noqa: F401
                      FlightConfig)
-from .rotations import RIGID_NODE_TYPES
-from .aero.mst import MSTParams
-from .aero.tail import TailParams
-from .coupling import AeroCoupling
-from .fem.planform import Planform
-from .recording import flight_result
-from .results import write_json_atomic
+from orni_exudyn.dynamics.rotations import RIGID_NODE_TYPES
+from orni_exudyn.aero.mst import MSTParams
+from orni_exudyn.aero.tail import TailParams
+from orni_exudyn.multibody.coupling import AeroCoupling
+from orni_exudyn.fem.planform import Planform
+from orni_exudyn.multibody.recording import flight_result
+from orni_exudyn.io.results import write_json_atomic
 
 OVT = exu.OutputVariableType
 

@@ -58,11 +58,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from .aero.coupling_kernel import coupling_step
-from .aero.mst import ATTACHED, DYNAMIC_STALL, SEPARATED, MSTParams, strip_loads
-from .aero.strips import cross_rows
-from .coupling import extrapolate_midpoint
-from .rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
+from orni_exudyn.aero.coupling_kernel import coupling_step
+from orni_exudyn.aero.mst import ATTACHED, DYNAMIC_STALL, SEPARATED, MSTParams, strip_loads
+from orni_exudyn.aero.strips import cross_rows
+from orni_exudyn.multibody.coupling import extrapolate_midpoint
+from orni_exudyn.dynamics.rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
 
 #: the strip-theory terms of a main wing, in output order
 WING_TERMS = ("circulatory", "apparent_mass", "suction", "friction", "camber_drag",
@@ -381,7 +381,7 @@ class MomentumSampler:
 
 
 class BudgetRecorder:
-    """Installed on a :class:`~orni_exudyn.flight.FlightModel` for one recorded flight: runs
+    """Installed on a :class:`~orni_exudyn.multibody.flight.FlightModel` for one recorded flight: runs
     the numpy coupling kernel with its details in place of the model's kernel, and a load hook
     after the coupling's that records, per step, the state (:class:`MomentumSampler`) and the
     applied loads by source (their sum checked against the loads the coupling wrote)."""

@@ -2,18 +2,18 @@
 (schema and validation: ``design_schema.py``) or an FE tool's export (``fem/exchange.py``).
 
 Coordinates are in the *wing reference frame* (AXES.md). Everything of ``design_schema`` is
-re-exported here (``from orni_exudyn.design import Design, SCHEMA, validate``).
+re-exported here (``from orni_exudyn.fem.design import Design, SCHEMA, validate``).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from .design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA,  # noqa: F401
+from orni_exudyn.fem.design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA,  # noqa: F401
                             MAX_MESH_NODES, PLANFORM_FAMILIES, REQUIRED, SCHEMA,
                             SECTION_SHAPES, STIFFENER_SCHEMA, TOP_KEYS, Design, _check_table,
                             _resolve_field, _to_raw, read_toml, validate)
-from .errors import DesignError
-from .fem.exchange import is_fe_export, load_fe_export
+from orni_exudyn.errors import DesignError
+from orni_exudyn.fem.exchange import is_fe_export, load_fe_export
 
 __all__ = ["CALIBRATION_SCHEMA", "INTERFACE_SCHEMA", "MATERIAL_SCHEMA", "MAX_MESH_NODES",
            "PLANFORM_FAMILIES", "REQUIRED", "SCHEMA", "SECTION_SHAPES", "STIFFENER_SCHEMA",
@@ -23,8 +23,8 @@ __all__ = ["CALIBRATION_SCHEMA", "INTERFACE_SCHEMA", "MATERIAL_SCHEMA", "MAX_MES
 
 def design_dir() -> Path:
     """Folder of the shipped designs (the repository's fem_models/, installed as package data)."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "fem_models", here.parent / "fem_models"):
+    pkg = Path(__file__).resolve().parents[1]   # orni_exudyn/
+    for cand in (pkg / "fem_models", pkg.parent / "fem_models"):
         if cand.is_dir() and any(cand.glob("*.toml")):
             return cand
     try:  # installed wheel: package data orni_exudyn.fem_models

@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 
-from .analysis import amplitude, phase_deg
-from .errors import InputError
-from .config import FSI_COMPARE_SPEED  # the FSI comparison's inflow (declared in config)
-from .flight import DEFAULT_DT, FlightConfig, FlightModel
-from .versions import versions
-from .vehicle import rot_x, rot_y
+from orni_exudyn.dynamics.analysis import amplitude, phase_deg
+from orni_exudyn.errors import InputError
+from orni_exudyn.vehicle.config import FSI_COMPARE_SPEED  # the FSI comparison's inflow (declared in config)
+from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
+from orni_exudyn.versions import versions
+from orni_exudyn.vehicle.parameters import rot_x, rot_y
 
 
 def _check(name, v, lo, hi):

@@ -26,15 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import trim_shooting as _shooting   # module attribute: late-bound (tests replace it)
-from .design import load_design
-from .errors import InputError
-from .results import write_rows_csv
-from .trim import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
-from .trim_shooting import Evaluator, shooting_options
-from .vehicle import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
-from .vehicle_file import load_vehicle
-from .versions import source_hash, versions
+from orni_exudyn.trimming import shooting as _shooting   # module attribute: late-bound (tests replace it)
+from orni_exudyn.fem.design import load_design
+from orni_exudyn.errors import InputError
+from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
+from orni_exudyn.trimming.shooting import Evaluator, shooting_options
+from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
+from orni_exudyn.vehicle.vehicle_file import load_vehicle
+from orni_exudyn.versions import source_hash, versions
 
 SWEEP_ROW_KEYS = ("frequency_hz", "converged", "tail_angle_deg", "mean_speed_mps",
                   "mean_pitch_deg", "rms_pitch_deg", "p2p_pitch_deg", "mean_climb_rate_mps",

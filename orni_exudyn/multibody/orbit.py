@@ -1,6 +1,6 @@
 r"""The flight model as a flapping-period map, for the shooting trim (Exudyn side).
 
-One :class:`PeriodMap` owns one longitudinal :class:`~orni_exudyn.flight.FlightModel` at one
+One :class:`PeriodMap` owns one longitudinal :class:`~orni_exudyn.multibody.flight.FlightModel` at one
 flapping frequency f and integrates it over whole flapping periods T = 1/f from a given state,
 always starting at the same flap phase 0 (t0 = ramp_time / 2 + k T after the C2 start ramp, where
 the imposed motion is exactly T-periodic). The time step is T / N with N = ceil(T / dt), so a
@@ -39,9 +39,9 @@ from exudyn.rigidBodyUtilities import (AngularVelocity2EulerParameters_t,
                                        RotationMatrix2EulerParameters,
                                        RotationMatrix2RotationVector)
 
-from .vehicle import pitch_from_rotation, rot_x, rot_y
-from .flight import DEFAULT_DT, FlightConfig, FlightModel
-from .recording import flight_result
+from orni_exudyn.vehicle.parameters import pitch_from_rotation, rot_x, rot_y
+from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
+from orni_exudyn.multibody.recording import flight_result
 
 OVT = exu.OutputVariableType
 SLOW_NAMES = ("vx_mps", "vz_mps", "q_rad_s", "theta_rad")

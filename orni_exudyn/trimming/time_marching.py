@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .settings import S
-from .vehicle import check_settings, pitch_from_rotation
-from .flight import FlightConfig, FlightModel
-from .versions import versions
+from orni_exudyn.errors import InputError
+from orni_exudyn.settings import S
+from orni_exudyn.vehicle.parameters import check_settings, pitch_from_rotation
+from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.versions import versions
 
 #: name: Setting (settings.py) -- declared once (SHARPy style)
 TRIM_SETTINGS = {

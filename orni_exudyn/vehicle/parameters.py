@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .settings import S, check_table
+from orni_exudyn.settings import S, check_table
 
 
 # name: Setting (settings.py: default, unit, description, bounds)

@@ -3,7 +3,7 @@
 A :class:`Pulse` is a force and/or torque on the fuselage at the CG, in the global frame, of
 constant value during [t0, t0 + duration] (the model holds it for the whole steps that start
 in that interval). :class:`PulseTrain` is the per-step hook (``FlightModel.load_hooks``) that
-applies a list of them. The recovery is measured with :func:`orni_exudyn.analysis.orbit_distance`
+applies a list of them. The recovery is measured with :func:`orni_exudyn.dynamics.analysis.orbit_distance`
 against the undisturbed limit cycle.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from orni_exudyn.errors import InputError
 
 
 @dataclass

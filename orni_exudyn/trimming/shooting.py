@@ -45,17 +45,17 @@ import time
 
 import numpy as np
 
-from .budget import fly_budget
-from .errors import InputError
-from .orbit import OrbitState, PeriodMap
-from .shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
+from orni_exudyn.multibody.budget import fly_budget
+from orni_exudyn.errors import InputError
+from orni_exudyn.multibody.orbit import OrbitState, PeriodMap
+from orni_exudyn.dynamics.shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
                        time_to_decay)
-from .settings import S
-from .trim import speed_pitch_statistics
-from .vehicle import check_settings
-from .trim import check_trim_inputs, default_initial_tail
-from .versions import versions
-from .trim import cycle_table
+from orni_exudyn.settings import S
+from orni_exudyn.trimming.time_marching import speed_pitch_statistics
+from orni_exudyn.vehicle.parameters import check_settings
+from orni_exudyn.trimming.time_marching import check_trim_inputs, default_initial_tail
+from orni_exudyn.versions import versions
+from orni_exudyn.trimming.time_marching import cycle_table
 
 #: name: Setting (settings.py) -- declared once, as TRIM_SETTINGS
 _POS = {"lo": 0, "lo_open": True}

@@ -32,8 +32,8 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
-from .reduction import skew
-from .rotations import RIGID_NODE_TYPES
+from orni_exudyn.fem.reduction import skew
+from orni_exudyn.dynamics.rotations import RIGID_NODE_TYPES
 
 
 def ffrf_interface_data(rw) -> dict:
