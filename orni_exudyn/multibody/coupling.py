@@ -60,6 +60,11 @@ COUPLING_ORDERS = {
        "the second-order backward difference (3 r_n - 4 r_n-1 + r_n-2) / (2 dt)",
 }
 
+#: the kernel's outputs recorded every step (AeroCoupling.records, besides "t")
+RECORDED = ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N", "aero_power_W",
+            "separated_strips", "twist_max_deg", "fuselage_drag_N", "wing_lift_N",
+            "wing_thrust_N")
+
 
 def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
     """Loads to apply during the step from the loads of the current state ``raw`` and of the
@@ -116,6 +121,98 @@ class _StateReader:
         return c[:, :3], A, ct[:, :3], om, u, ut
 
 
+def coupling_geometry(model):
+    """The kernel's fixed geometry of a model: per main wing its strips, loaded nodes and their
+    index map (``wings``), the kernel's ``Geometry``, the tail's nodal weights and its lift
+    arm. The tail's lift and drag are distributed over its nodes with area weights shifted so
+    that the resultant acts at the quarter-chord point of the mean aerodynamic chord (the
+    mid-chord of a triangle)."""
+    wings = {}
+    strips, xs, psis = [], [], []
+    for key in ("left", "right"):
+        rw = model.wings[key].rw
+        s = build_strips(rw)
+        nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
+        wings[key] = {"strips": s, "nodes": nodes, "idx": inv.reshape(5, -1)}
+        strips.append(s)
+        xs.append(rw.mesh.nodes)
+        psis.append(rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :])
+    wt = model.wings["tail"]
+    Xt = wt.rw.mesh.nodes
+    w = _nodal_areas(Xt, wt.rw.mesh.triangles)
+    c0 = float(wt.rw.design.planform["root_chord"])
+    x_cp = -0.5 * c0 if wt.rw.design.planform["family"] == "triangle" else -0.25 * c0
+    xm = (w * Xt[:, 0]).sum() / w.sum()
+    vx = ((w * (Xt[:, 0] - xm) ** 2).sum()) / w.sum()
+    beta = (x_cp - xm) / vx
+    tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
+    psi_t = wt.rw.phi.reshape(wt.rw.n_nodes, 6, -1)[:, :3, :]
+    J3 = np.asarray(model.cfg.vehicle["J3"])
+    tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
+                              else 0.0))
+    geom = build_geometry(
+        tuple(strips), tuple(xs), tuple(psis), tail_x_cp__T=tail_w @ Xt,
+        tail_psi_cp=np.einsum("k,kim->im", tail_w, psi_t), tail_lx=tail_lx,
+        fuselage_drag_area=float(model.cfg.vehicle["fuselage_drag_area_m2"]),
+        max_elastic=0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max()))
+    return wings, geom, tail_w, tail_lx
+
+
+class _LoadTargets:
+    """The Exudyn loads the kernel's loads are written to. Fast path: per body a force and
+    a torque on the reference node and the modal loads as the force vector of one
+    ``ObjectGenericODE2`` on the modal node (one write for all modes; it has no mass,
+    stiffness or damping). Nodal path: one force per loaded node. Both: the fuselage drag at
+    the CG."""
+
+    def __init__(self, model, load_path: str, wings: dict, geom):
+        mbs = self.mbs = model.mbs
+        self.load_path, self.geom = load_path, geom
+        self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=model.mFusNode,
+                                                        loadVector=[0, 0, 0]))
+        self.targets = {}
+        self._writes = None
+        for key in ("left", "right", "tail"):
+            wb = model.wings[key]
+            nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
+            if load_path == "fast":
+                mR = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nR))
+                self.targets[key] = (
+                    mbs.AddLoad(eii.LoadForceVector(markerNumber=mR, loadVector=[0, 0, 0])),
+                    mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mR, loadVector=[0, 0, 0])),
+                    mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[nG],
+                                                        forceVector=[0.0] * wb.rw.n_modes)))
+            else:
+                nodes = wings[key]["nodes"] if key != "tail" else np.arange(wb.rw.n_nodes)
+                o = wb.body["oFFRFreducedOrder"]
+                self.targets[key] = [mbs.AddLoad(eii.LoadForceVector(
+                    markerNumber=mbs.AddMarker(eii.MarkerSuperElementPosition(
+                        bodyNumber=o, meshNodeNumbers=[int(i)], weightingFactors=[1.0])),
+                    loadVector=[0, 0, 0])) for i in nodes]
+
+    def write(self, L: np.ndarray) -> None:
+        """Set the Exudyn loads to the flat load vector L (fast: the kernel's layout; nodal:
+        the nodal forces of the three bodies, then the drag)."""
+        mbs = self.mbs
+        if self._writes is None:
+            lay = self.geom.layout
+            if self.load_path == "fast":
+                self._writes = [(f, t, q, *lay.slices(k))
+                                for k, (f, t, q) in self.targets.items()]
+            else:
+                self._writes = [l for loads in self.targets.values() for l in loads]
+        if self.load_path == "fast":
+            for lF, lT, oQ, sF, sT, sQ in self._writes:
+                mbs.SetLoadParameter(lF, "loadVector", L[sF])
+                mbs.SetLoadParameter(lT, "loadVector", L[sT])
+                mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
+        else:
+            for i, lN in enumerate(self._writes):
+                mbs.SetLoadParameter(lN, "loadVector", L[3 * i:3 * i + 3])
+        if self.geom.fuselage_drag_area > 0:
+            mbs.SetLoadParameter(self.lFusDrag, "loadVector", L[-3:])
+
+
 class AeroCoupling:
     """The Exudyn shell of the coupling kernel (``aero/coupling_kernel.py``): reads the state,
     calls the kernel, applies the predicted loads, records."""
@@ -138,80 +235,18 @@ class AeroCoupling:
         # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic
         # torsional stiffness and damping explicitly; measured (first release): it diverges
         # within 20 ms at 12 m/s (P2/P3) or even at 5 m/s (P2/P4).
-        mbs = model.mbs
         self.load_path = load_path
-        self.wings = {}
-        strips, xs, psis = [], [], []
-        for key in ("left", "right"):
-            rw = model.wings[key].rw
-            s = build_strips(rw)
-            nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
-            self.wings[key] = {"strips": s, "nodes": nodes, "idx": inv.reshape(5, -1)}
-            strips.append(s)
-            xs.append(rw.mesh.nodes)
-            psis.append(rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :])
-        # tail: lift/drag distributed over the tail nodes with area weights shifted so that the
-        # resultant acts at the quarter-chord point of the mean aerodynamic chord
-        wt = model.wings["tail"]
-        Xt = wt.rw.mesh.nodes
-        w = _nodal_areas(Xt, wt.rw.mesh.triangles)
-        c0 = float(wt.rw.design.planform["root_chord"])
-        x_cp = -0.5 * c0 if wt.rw.design.planform["family"] == "triangle" else -0.25 * c0
-        xm = (w * Xt[:, 0]).sum() / w.sum()
-        vx = ((w * (Xt[:, 0] - xm) ** 2).sum()) / w.sum()
-        beta = (x_cp - xm) / vx
-        self.tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
-        psi_t = wt.rw.phi.reshape(wt.rw.n_nodes, 6, -1)[:, :3, :]
-        J3 = np.asarray(model.cfg.vehicle["J3"])
-        tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
-                                  else 0.0))
-        self.geom = build_geometry(
-            tuple(strips), tuple(xs), tuple(psis), tail_x_cp__T=self.tail_w @ Xt,
-            tail_psi_cp=np.einsum("k,kim->im", self.tail_w, psi_t), tail_lx=tail_lx,
-            fuselage_drag_area=float(model.cfg.vehicle["fuselage_drag_area_m2"]),
-            max_elastic=0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max()))
-        self.tail_lx = tail_lx
+        self.wings, self.geom, self.tail_w, self.tail_lx = coupling_geometry(model)
         self.mem = KernelMemory()
         self._last = None       # the loads applied during the last step (flat vector)
         self._prev_raw = None   # the loads of the previous state (order 2: extrapolation)
-        self._add_loads(mbs)
+        self.targets = _LoadTargets(model, load_path, self.wings, self.geom)
         self._reader = None
-        self.records: dict[str, list] = {k: [] for k in (
-            "t", "lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
-            "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N",
-            "wing_lift_N", "wing_thrust_N")}
+        self.records: dict[str, list] = {k: [] for k in ("t", *RECORDED)}
         self._n = self.geom.n
         self.strip_twist_left: list[np.ndarray] = []   # elastic twist theta_k - theta_body (rad)
         self.strip_F_left: list[np.ndarray] = []       # nodal forces of the left wing (N)
         model.load_hooks.append(self.step)
-
-    def _add_loads(self, mbs) -> None:
-        """The Exudyn loads the kernel's loads are written to. Fast path: per body a force and
-        a torque on the reference node and the modal loads as the force vector of one
-        ``ObjectGenericODE2`` on the modal node (one write for all modes; it has no mass,
-        stiffness or damping). Nodal path: one force per loaded node."""
-        m = self.m
-        self.lFusDrag = mbs.AddLoad(eii.LoadForceVector(markerNumber=m.mFusNode,
-                                                        loadVector=[0, 0, 0]))
-        self._targets = {}
-        self._writes = None
-        for key in ("left", "right", "tail"):
-            wb = m.wings[key]
-            nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
-            if self.load_path == "fast":
-                mR = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nR))
-                self._targets[key] = (
-                    mbs.AddLoad(eii.LoadForceVector(markerNumber=mR, loadVector=[0, 0, 0])),
-                    mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mR, loadVector=[0, 0, 0])),
-                    mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[nG],
-                                                        forceVector=[0.0] * wb.rw.n_modes)))
-            else:
-                nodes = self.wings[key]["nodes"] if key != "tail" else np.arange(wb.rw.n_nodes)
-                o = wb.body["oFFRFreducedOrder"]
-                self._targets[key] = [mbs.AddLoad(eii.LoadForceVector(
-                    markerNumber=mbs.AddMarker(eii.MarkerSuperElementPosition(
-                        bodyNumber=o, meshNodeNumbers=[int(i)], weightingFactors=[1.0])),
-                    loadVector=[0, 0, 0])) for i in nodes]
 
     # ------------------------------------------------------------------ memory (restarts)
     def get_memory(self) -> dict | None:
@@ -273,26 +308,7 @@ class AeroCoupling:
         return f
 
     def _write(self, L: np.ndarray) -> None:
-        """Set the Exudyn loads to the flat load vector L (fast: the kernel's layout; nodal:
-        the nodal forces of the three bodies, then the drag)."""
-        mbs = self.m.mbs
-        if self._writes is None:
-            lay = self.geom.layout
-            if self.load_path == "fast":
-                self._writes = [(f, t, q, *lay.slices(k))
-                                for k, (f, t, q) in self._targets.items()]
-            else:
-                self._writes = [l for loads in self._targets.values() for l in loads]
-        if self.load_path == "fast":
-            for lF, lT, oQ, sF, sT, sQ in self._writes:
-                mbs.SetLoadParameter(lF, "loadVector", L[sF])
-                mbs.SetLoadParameter(lT, "loadVector", L[sT])
-                mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
-        else:
-            for i, lN in enumerate(self._writes):
-                mbs.SetLoadParameter(lN, "loadVector", L[3 * i:3 * i + 3])
-        if self.geom.fuselage_drag_area > 0:
-            mbs.SetLoadParameter(self.lFusDrag, "loadVector", L[-3:])
+        self.targets.write(L)
 
     def kernel_state(self, model, t: float) -> KernelState:
         """The kernel's input at the current (start-of-step) configuration; t the state time."""
@@ -339,9 +355,7 @@ class AeroCoupling:
         # records (state time t)
         rc = self.records
         rc["t"].append(t)
-        for k in ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N",
-                  "aero_power_W", "separated_strips", "twist_max_deg", "fuselage_drag_N",
-                  "wing_lift_N", "wing_thrust_N"):
+        for k in RECORDED:
             rc[k].append(out[k])
         self.strip_twist_left.append(out["twist_left"])
 

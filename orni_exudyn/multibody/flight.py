@@ -128,173 +128,20 @@ class FlightModel:
         cfg = self.cfg
         self.SC = exu.SystemContainer()
         mbs = self.mbs = self.SC.AddSystem()
-        A0, p0, vel0 = self._initial_state()
+        A0, p0, vel0 = _initial_state(self)
         g = [0.0, 0.0, -cfg.vehicle["gravity"]]
-        rws, A_BW, r_BW = self._placements()
-        self._add_fuselage(mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
+        rws, A_BW, r_BW = _placements(self)
+        _add_fuselage(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
         oGround = mbs.AddObject(eii.ObjectGround())
-        self._add_wings(mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
-        self._fuselage_dof(mbs, oGround, A0, p0)
-        self._add_external_loads(mbs)
-        self.aero = self._air_loads() if cfg.aero else None
+        _add_wings(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW)
+        _fuselage_dof(self, mbs, oGround, A0, p0)
+        _add_external_loads(self, mbs)
+        self.aero = _air_loads(self) if cfg.aero else None
         if cfg.rigid:
-            self._freeze_modes(mbs)
-        self._add_sensors()
+            _freeze_modes(self, mbs)
+        _add_sensors(self)
         mbs.SetPreStepUserFunction(self._pre_step)
         mbs.Assemble()
-
-    def _initial_state(self):
-        """A_GB, r_B__G and v_B__G at t = 0 (tethered: the mount's pitch and inflow)."""
-        cfg, L = self.cfg, self.cfg.launch
-        if cfg.dof == "tethered":
-            theta0, U0 = math.radians(cfg.tether_pitch_deg), cfg.tether_speed
-        else:
-            theta0, U0 = math.radians(L["initial_pitch_deg"]), L["launch_speed"]
-        A0 = rot_y(-theta0)  # nose up = negative rotation about y_B (AXES.md)
-        p0 = np.array([0.0, 0.0, L["initial_altitude"]])
-        self.A_fus0, self.p0 = A0, p0
-        return A0, p0, [U0, 0.0, 0.0]
-
-    def _placements(self):
-        """The reduced wings and their undeformed placements in B at t = 0 (A_BW, r_BW)."""
-        v = self.cfg.vehicle
-        J1 = np.array(v["J1"])
-        km = math.radians(v["kappa_mean_deg"])
-        de0 = math.radians(v["tail_angle_deg"])
-        A_BW = {"left": rot_x(km), "right": rot_x(-km), "tail": rot_y(de0)}
-        r_BW = {"left": J1, "right": J1 * [1, -1, 1], "tail": np.array(v["J3"])}
-        rws = {"left": self.main, "right": self.main_right, "tail": self.tail}
-        return rws, A_BW, r_BW
-
-    def _add_fuselage(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
-        """The rigid fuselage, its centre of mass placed so that the vehicle CG is B's origin."""
-        cfg, v = self.cfg, self.cfg.vehicle
-        mf = v["fuselage_mass"]
-        first = sum(rw.mass * (r_BW[k] + A_BW[k] @ rw.com) for k, rw in rws.items())
-        self.r_fus_com__B = -first / mf
-        self.total_mass = mf + sum(rw.mass for rw in rws.values())
-        I_fus = box_inertia(mf, v["fuselage_length"], v["fuselage_width"], v["fuselage_height"])
-        inertia = exuu.RigidBodyInertia(mass=mf, inertiaTensor=I_fus, com=self.r_fus_com__B,
-                                        inertiaTensorAtCOM=True)
-        node_type = getattr(exu.NodeType, RIGID_NODE_TYPES[cfg.rigid_nodes])
-        self.oFus = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(p0),
-                                        referenceRotationMatrix=A0, initialVelocity=vel0,
-                                        gravity=g, nodeType=node_type)
-        self.nFus = mbs.GetObject(self.oFus)["nodeNumber"]
-        self.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self.nFus))
-
-    def _add_wings(self, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
-        """The three flexible bodies, each on a locked joint whose rotation offset imposes
-        +-kappa(t) about x_B (main wings) or delta_e(t) about y_B (tail)."""
-        cfg = self.cfg
-        self.wings: dict[str, WingBody] = {}
-        for key in ("left", "right", "tail"):
-            rw = rws[key]
-            pos = p0 + A0 @ r_BW[key]
-            body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
-                                 gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
-                                 name=key, rigid_nodes=cfg.rigid_nodes)
-            wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
-            mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.oFus,
-                                                   localPosition=list(r_BW[key])))
-            mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
-            # the offset at position level; Exudyn 1.13.6 does not implement the joint's
-            # offsetUserFunction_t ("NOT IMPLEMENTED YET" in its docstring), so none is given
-            if key == "tail":
-                uf = lambda mbs_, t, i, p: [0, 0, 0, 0, self.tail_angle(t), 0]  # noqa: E731
-            else:
-                s = wb.side
-                uf = (lambda s: lambda mbs_, t, i, p: [0, 0, 0, s * self.flap.kappa(t), 0, 0])(s)
-            wb.joint = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf))
-            self.wings[key] = wb
-
-    def _fuselage_dof(self, mbs, oGround, A0, p0) -> None:
-        """Longitudinal: x-z translation and pitch free; tethered: all held, moving at U along
-        x_G; 6dof: free. The ground marker sits at the initial CG with the initial attitude."""
-        cfg = self.cfg
-        mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround,
-                                               localHT=exu.HT(rotation=A0, translation=p0)))
-        self.jFus = None
-        if cfg.dof == "longitudinal":
-            self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, self.mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1]))
-        elif cfg.dof == "tethered":
-            U = cfg.tether_speed
-            # the translation offset acts along the ground marker axes (= x_G), measured
-
-            def off(mbs_, t, i, p, U=U):
-                return [U * t, 0, 0, 0, 0, 0]
-
-            self.jFus = mbs.AddObject(eii.ObjectJointGeneric(
-                markerNumbers=[mG, self.mFusNode], constrainedAxes=[1] * 6,
-                offsetUserFunction=off))
-
-    def _add_external_loads(self, mbs) -> None:
-        """The hand-launch force (set in preStep) and the disturbance force and torque (G) at
-        the CG (zero unless a hook sets them)."""
-        cfg, L = self.cfg, self.cfg.launch
-        m = self.mFusNode
-        self.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
-        self.lDistF = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
-        self.lDistM = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=m, loadVector=[0, 0, 0]))
-        a = math.radians(L["launch_angle_deg"])
-        self.F_launch = L["launch_force"] * np.array([math.cos(a), 0.0, math.sin(a)])
-        if cfg.dof == "tethered":
-            self.F_launch = np.zeros(3)
-
-    def _air_loads(self):
-        """The air-load coupling (coupling.AeroCoupling) with the vehicle's MST and tail
-        parameters; the strip theory's aspect ratio from the main wing's planform."""
-        cfg = self.cfg
-        ar = Planform.from_design(self.main.design).aspect_ratio()
-        try:
-            mst = MSTParams(**{"aspect_ratio": ar, **cfg.aero_params})
-            tail = TailParams(**cfg.tail_params)
-        except TypeError as e:
-            raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
-        return AeroCoupling(self, mst, tail, load_path=cfg.load_path, apply_loads=cfg.fsi,
-                            record_nodal_forces=cfg.record_nodal_forces)
-
-    def _freeze_modes(self, mbs) -> None:
-        """Rigid wings: every modal coordinate held at zero by a coordinate constraint."""
-        nG = mbs.AddNode(eii.NodePointGround())
-        mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-        for wb in self.wings.values():
-            for j in range(wb.rw.n_modes):
-                mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
-                    nodeNumber=wb.body["nGenericODE2"], coordinate=j))
-                mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mGc, mq]))
-
-    def _add_sensors(self) -> None:
-        mbs = self.mbs
-        S = lambda **kw: mbs.AddSensor(eii.SensorNode(storeInternal=True, **kw))  # noqa: E731
-        self.sFus = {k: S(nodeNumber=self.nFus, outputVariableType=o) for k, o in (
-            ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
-            ("omega", OVT.AngularVelocity))}
-        for key, wb in self.wings.items():
-            n = wb.body["nRigidBody"]
-            wb.sensors = {k: S(nodeNumber=n, outputVariableType=o) for k, o in (
-                ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
-                ("omega", OVT.AngularVelocity))}
-            ng = wb.body["nGenericODE2"]
-            wb.sensors["q"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates)
-            wb.sensors["q_t"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates_t)
-            for k, o in (("torque", OVT.TorqueLocal), ("force", OVT.ForceLocal)):
-                wb.sensors[k] = mbs.AddSensor(eii.SensorObject(
-                    objectNumber=wb.joint, outputVariableType=o, storeInternal=True))
-            wb.tip_node = self._tip_node(wb.rw, key)
-            wb.sensors["tip"] = mbs.AddSensor(eii.SensorSuperElement(
-                bodyNumber=wb.body["oFFRFreducedOrder"], meshNodeNumber=int(wb.tip_node),
-                outputVariableType=OVT.DisplacementLocal, storeInternal=True))
-
-    @staticmethod
-    def _tip_node(rw: ReducedWing, key: str) -> int:
-        X = rw.mesh.nodes
-        if key == "tail":  # farthest from the joint J3: trailing edge on the centreline
-            return int(np.argmin(np.hypot(X[:, 0] - X[:, 0].min(), X[:, 1])))
-        le = rw.mesh.node_sets["leading_edge"]  # wingtip point P1: leading-edge tip
-        return int(le[np.argmax(np.abs(X[le, 1]))])
 
     # ------------------------------------------------------------------ run
     def _pre_step(self, mbs, t: float) -> bool:
@@ -324,13 +171,7 @@ class FlightModel:
             if self.finish_reason is not None:
                 return False
             if self.cfg.progress and t >= self._next_progress:
-                el = time.perf_counter() - self._t_wall0
-                extra = "".join(f"; {h.progress_text()}" for h in self.load_hooks
-                                if hasattr(h, "progress_text"))   # e.g. the trim search's state
-                print(f"  {self.cfg.frequency_hz:g} Hz: t = {t:7.3f} / {self.cfg.duration:g} s "
-                      f"({100 * t / self.cfg.duration:5.1f} %), wall {el:6.1f} s{extra}",
-                      file=sys.stderr, flush=True)
-                self._next_progress += max(self.cfg.duration / 10, 0.5)
+                _print_progress(self, t)
             return True
         except KeyboardInterrupt:  # Ctrl-C: stop after this step and keep what was computed
             return self._stop(f"interrupted by the user at t = {t - self.cfg.dt:.4f} s",
@@ -339,30 +180,8 @@ class FlightModel:
             return self._stop(f"error in the per-step update at t = {t:.4f} s: {e}", t)
 
     def checkpoint_to(self, out_dir, every_s: float = 0.5) -> None:
-        """Write the run to ``out_dir`` as it goes: ``run.json`` with status "running" and the
-        parameters now, then the time series and summary so far every ``every_s`` of
-        simulated time or a fifth of the time flown, whichever is longer (atomic files): a
-        killed run leaves its data up to the last checkpoint, marked ``"partial": true``. The
-        final write replaces them."""
-        from dataclasses import asdict
-
-        d = Path(out_dir)
-        d.mkdir(parents=True, exist_ok=True)
-        write_json_atomic(d / "run.json", {"parameters": asdict(self.cfg),
-                                           "summary": {"status": {"ok": None,
-                                                                  "running": True}}})
-        nxt = [every_s]
-
-        def hook(model, t):
-            if t < nxt[0]:
-                return
-            nxt[0] = t + max(every_s, 0.2 * t)   # O(n log n) writing for long runs
-            r = flight_result(model, time.perf_counter() - model._t_wall0)
-            r.status.update({"ok": None, "running": True, "partial": True,
-                             "reason": f"checkpoint at t = {float(r.t[-1]):.3f} s"})
-            r.write(d)
-
-        self.load_hooks.append(hook)
+        """Write the run to ``out_dir`` as it goes (``add_checkpoint_hook``)."""
+        add_checkpoint_hook(self, out_dir, every_s)
 
     def set_disturbance(self, force__G=(0.0, 0.0, 0.0), torque__G=(0.0, 0.0, 0.0)) -> None:
         """External force and torque on the fuselage at the CG, global frame (held until
@@ -380,65 +199,11 @@ class FlightModel:
         return False
 
     def simulation_settings(self) -> exu.SimulationSettings:
-        cfg = self.cfg
-        ss = exu.SimulationSettings()
-        n = max(int(round(cfg.duration / cfg.dt)), 1)
-        ti = ss.timeIntegration
-        ti.numberOfSteps = n
-        ti.endTime = n * cfg.dt
-        ti.verboseMode = 0
-        ti.adaptiveStep = False
-        ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
-        ti.generalizedAlpha.computeInitialAccelerations = True
-        ti.newton.useModifiedNewton = True
-        ti.newton.relativeTolerance = cfg.newton_tolerance
-        ti.newton.absoluteTolerance = 1e-2 * cfg.newton_tolerance
-        ss.solution.file.write = bool(cfg.solution_file)
-        if cfg.solution_file:   # every coordinate, every solution_write_period (SolutionViewer)
-            ss.solution.file.name = str(cfg.solution_file)
-            ss.solution.file.writePeriod = max(cfg.solution_write_period, cfg.dt)
-        ss.solution.sensors.writePeriod = cfg.dt
-        ss.linearSolver.solverType = getattr(exu.LinearSolverType, cfg.linear_solver)
-        ss.show.computationTime = False
-        ss.show.statistics = False
-        return ss
+        return simulation_settings(self.cfg)
 
     def solve(self, ss) -> bool:
-        """``SolveDynamic`` with these settings: Exudyn's console output off (it warns about
-        the preStep's allocations in every step, which would corrupt --json output; solver
-        errors still arrive as exceptions and become the stop reason), and Ctrl-C turned into
-        a request that the next preStep honours (a clean stop "interrupted by the user", never
-        an exception inside Exudyn's C++ callbacks, which would come out as a Newton failure).
-        Returns Exudyn's ok."""
-        import signal
-        import threading
-
-        self._interrupt = False
-        main = threading.current_thread() is threading.main_thread()
-        old = None
-        if main:
-            def on_sigint(signum, frame):
-                self._interrupt = True
-
-            old = signal.signal(signal.SIGINT, on_sigint)
-        exu.config.suppressWarnings = True
-        exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
-        try:
-            ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except (RuntimeError, ValueError) as e:
-            ok = False
-            if self.stop_reason is None or self._interrupt:
-                self.stop_reason = (f"{INTERRUPTED} (during the solve)" if self._interrupt
-                                    else solver_failure_reason(e))
-        finally:
-            exu.SetWriteToConsole(True)
-            exu.config.suppressWarnings = False
-            if main:
-                signal.signal(signal.SIGINT, old)
-        if self._interrupt and not str(self.stop_reason or "").startswith(INTERRUPTED):
-            self.stop_reason = f"{INTERRUPTED} (during the solve)"
-            ok = False
-        return ok
+        """``SolveDynamic`` with these settings, quiet and interruptible (``solve_quietly``)."""
+        return solve_quietly(self, ss)
 
     def run(self) -> "FlightResult":
         ss = self.simulation_settings()
@@ -449,3 +214,270 @@ class FlightModel:
         if not ok and self.stop_reason is None and self.finish_reason is None:
             self.stop_reason = "solver failure (Newton did not converge)"
         return flight_result(self, wall)
+
+
+# ------------------------------------------------------------------ build
+def _initial_state(model):
+    """A_GB, r_B__G and v_B__G at t = 0 (tethered: the mount's pitch and inflow)."""
+    cfg, L = model.cfg, model.cfg.launch
+    if cfg.dof == "tethered":
+        theta0, U0 = math.radians(cfg.tether_pitch_deg), cfg.tether_speed
+    else:
+        theta0, U0 = math.radians(L["initial_pitch_deg"]), L["launch_speed"]
+    A0 = rot_y(-theta0)  # nose up = negative rotation about y_B (AXES.md)
+    p0 = np.array([0.0, 0.0, L["initial_altitude"]])
+    model.A_fus0, model.p0 = A0, p0
+    return A0, p0, [U0, 0.0, 0.0]
+
+
+def _placements(model):
+    """The reduced wings and their undeformed placements in B at t = 0 (A_BW, r_BW)."""
+    v = model.cfg.vehicle
+    J1 = np.array(v["J1"])
+    km = math.radians(v["kappa_mean_deg"])
+    de0 = math.radians(v["tail_angle_deg"])
+    A_BW = {"left": rot_x(km), "right": rot_x(-km), "tail": rot_y(de0)}
+    r_BW = {"left": J1, "right": J1 * [1, -1, 1], "tail": np.array(v["J3"])}
+    rws = {"left": model.main, "right": model.main_right, "tail": model.tail}
+    return rws, A_BW, r_BW
+
+
+def _add_fuselage(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
+    """The rigid fuselage, its centre of mass placed so that the vehicle CG is B's origin."""
+    cfg, v = model.cfg, model.cfg.vehicle
+    mf = v["fuselage_mass"]
+    first = sum(rw.mass * (r_BW[k] + A_BW[k] @ rw.com) for k, rw in rws.items())
+    model.r_fus_com__B = -first / mf
+    model.total_mass = mf + sum(rw.mass for rw in rws.values())
+    I_fus = box_inertia(mf, v["fuselage_length"], v["fuselage_width"], v["fuselage_height"])
+    inertia = exuu.RigidBodyInertia(mass=mf, inertiaTensor=I_fus, com=model.r_fus_com__B,
+                                    inertiaTensorAtCOM=True)
+    node_type = getattr(exu.NodeType, RIGID_NODE_TYPES[cfg.rigid_nodes])
+    model.oFus = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(p0),
+                                     referenceRotationMatrix=A0, initialVelocity=vel0,
+                                     gravity=g, nodeType=node_type)
+    model.nFus = mbs.GetObject(model.oFus)["nodeNumber"]
+    model.mFusNode = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=model.nFus))
+
+
+def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
+    """The three flexible bodies, each on a locked joint whose rotation offset imposes
+    +-kappa(t) about x_B (main wings) or delta_e(t) about y_B (tail)."""
+    cfg = model.cfg
+    model.wings = {}   # key -> WingBody
+    for key in ("left", "right", "tail"):
+        rw = rws[key]
+        pos = p0 + A0 @ r_BW[key]
+        body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
+                             gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
+                             name=key, rigid_nodes=cfg.rigid_nodes)
+        wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
+        mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=model.oFus,
+                                               localPosition=list(r_BW[key])))
+        mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
+        # the offset at position level; Exudyn 1.13.6 does not implement the joint's
+        # offsetUserFunction_t ("NOT IMPLEMENTED YET" in its docstring), so none is given
+        if key == "tail":
+            uf = lambda mbs_, t, i, p: [0, 0, 0, 0, model.tail_angle(t), 0]  # noqa: E731
+        else:
+            s = wb.side
+            uf = (lambda s: lambda mbs_, t, i, p: [0, 0, 0, s * model.flap.kappa(t), 0, 0])(s)
+        wb.joint = mbs.AddObject(eii.ObjectJointGeneric(
+            markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf))
+        model.wings[key] = wb
+
+
+def _fuselage_dof(model, mbs, oGround, A0, p0) -> None:
+    """Longitudinal: x-z translation and pitch free; tethered: all held, moving at U along
+    x_G; 6dof: free. The ground marker sits at the initial CG with the initial attitude."""
+    cfg = model.cfg
+    mG = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=oGround,
+                                           localHT=exu.HT(rotation=A0, translation=p0)))
+    model.jFus = None
+    if cfg.dof == "longitudinal":
+        model.jFus = mbs.AddObject(eii.ObjectJointGeneric(
+            markerNumbers=[mG, model.mFusNode], constrainedAxes=[0, 1, 0, 1, 0, 1]))
+    elif cfg.dof == "tethered":
+        U = cfg.tether_speed
+        # the translation offset acts along the ground marker axes (= x_G), measured
+
+        def off(mbs_, t, i, p, U=U):
+            return [U * t, 0, 0, 0, 0, 0]
+
+        model.jFus = mbs.AddObject(eii.ObjectJointGeneric(
+            markerNumbers=[mG, model.mFusNode], constrainedAxes=[1] * 6,
+            offsetUserFunction=off))
+
+
+def _add_external_loads(model, mbs) -> None:
+    """The hand-launch force (set in preStep) and the disturbance force and torque (G) at
+    the CG (zero unless a hook sets them)."""
+    cfg, L = model.cfg, model.cfg.launch
+    m = model.mFusNode
+    model.lLaunch = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
+    model.lDistF = mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, 0, 0]))
+    model.lDistM = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=m, loadVector=[0, 0, 0]))
+    a = math.radians(L["launch_angle_deg"])
+    model.F_launch = L["launch_force"] * np.array([math.cos(a), 0.0, math.sin(a)])
+    if cfg.dof == "tethered":
+        model.F_launch = np.zeros(3)
+
+
+def _air_loads(model):
+    """The air-load coupling (coupling.AeroCoupling) with the vehicle's MST and tail
+    parameters; the strip theory's aspect ratio from the main wing's planform."""
+    cfg = model.cfg
+    ar = Planform.from_design(model.main.design).aspect_ratio()
+    try:
+        mst = MSTParams(**{"aspect_ratio": ar, **cfg.aero_params})
+        tail = TailParams(**cfg.tail_params)
+    except TypeError as e:
+        raise InputError(f"unknown aerodynamic parameter ({e})", "aero_params") from None
+    return AeroCoupling(model, mst, tail, load_path=cfg.load_path, apply_loads=cfg.fsi,
+                        record_nodal_forces=cfg.record_nodal_forces)
+
+
+def _freeze_modes(model, mbs) -> None:
+    """Rigid wings: every modal coordinate held at zero by a coordinate constraint."""
+    nG = mbs.AddNode(eii.NodePointGround())
+    mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
+    for wb in model.wings.values():
+        for j in range(wb.rw.n_modes):
+            mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
+                nodeNumber=wb.body["nGenericODE2"], coordinate=j))
+            mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mGc, mq]))
+
+
+def _add_sensors(model) -> None:
+    """The fuselage's and every body's node states, modal coordinates, joint loads, tip."""
+    mbs = model.mbs
+    S = lambda **kw: mbs.AddSensor(eii.SensorNode(storeInternal=True, **kw))  # noqa: E731
+    model.sFus = {k: S(nodeNumber=model.nFus, outputVariableType=o) for k, o in (
+        ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
+        ("omega", OVT.AngularVelocity))}
+    for key, wb in model.wings.items():
+        n = wb.body["nRigidBody"]
+        wb.sensors = {k: S(nodeNumber=n, outputVariableType=o) for k, o in (
+            ("pos", OVT.Position), ("vel", OVT.Velocity), ("A", OVT.RotationMatrix),
+            ("omega", OVT.AngularVelocity))}
+        ng = wb.body["nGenericODE2"]
+        wb.sensors["q"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates)
+        wb.sensors["q_t"] = S(nodeNumber=ng, outputVariableType=OVT.Coordinates_t)
+        for k, o in (("torque", OVT.TorqueLocal), ("force", OVT.ForceLocal)):
+            wb.sensors[k] = mbs.AddSensor(eii.SensorObject(
+                objectNumber=wb.joint, outputVariableType=o, storeInternal=True))
+        wb.tip_node = tip_node(wb.rw, key)
+        wb.sensors["tip"] = mbs.AddSensor(eii.SensorSuperElement(
+            bodyNumber=wb.body["oFFRFreducedOrder"], meshNodeNumber=int(wb.tip_node),
+            outputVariableType=OVT.DisplacementLocal, storeInternal=True))
+
+
+def tip_node(rw: ReducedWing, key: str) -> int:
+    """The recorded tip node: P1 of a main wing, the tail's trailing edge on the centreline."""
+    X = rw.mesh.nodes
+    if key == "tail":  # farthest from the joint J3: trailing edge on the centreline
+        return int(np.argmin(np.hypot(X[:, 0] - X[:, 0].min(), X[:, 1])))
+    le = rw.mesh.node_sets["leading_edge"]  # wingtip point P1: leading-edge tip
+    return int(le[np.argmax(np.abs(X[le, 1]))])
+
+
+def _print_progress(model, t: float) -> None:
+    """One progress line on stderr (FlightConfig.progress), then the next one's time."""
+    cfg = model.cfg
+    el = time.perf_counter() - model._t_wall0
+    extra = "".join(f"; {h.progress_text()}" for h in model.load_hooks
+                    if hasattr(h, "progress_text"))   # e.g. the trim search's state
+    print(f"  {cfg.frequency_hz:g} Hz: t = {t:7.3f} / {cfg.duration:g} s "
+          f"({100 * t / cfg.duration:5.1f} %), wall {el:6.1f} s{extra}",
+          file=sys.stderr, flush=True)
+    model._next_progress += max(cfg.duration / 10, 0.5)
+
+
+def add_checkpoint_hook(model, out_dir, every_s: float = 0.5) -> None:
+    """Write the run to ``out_dir`` as it goes: ``run.json`` with status "running" and the
+    parameters now, then the time series and summary so far every ``every_s`` of
+    simulated time or a fifth of the time flown, whichever is longer (atomic files): a
+    killed run leaves its data up to the last checkpoint, marked ``"partial": true``. The
+    final write replaces them."""
+    from dataclasses import asdict
+
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(d / "run.json", {"parameters": asdict(model.cfg),
+                                       "summary": {"status": {"ok": None,
+                                                              "running": True}}})
+    nxt = [every_s]
+
+    def hook(model, t):
+        if t < nxt[0]:
+            return
+        nxt[0] = t + max(every_s, 0.2 * t)   # O(n log n) writing for long runs
+        r = flight_result(model, time.perf_counter() - model._t_wall0)
+        r.status.update({"ok": None, "running": True, "partial": True,
+                         "reason": f"checkpoint at t = {float(r.t[-1]):.3f} s"})
+        r.write(d)
+
+    model.load_hooks.append(hook)
+
+
+def simulation_settings(cfg: FlightConfig) -> exu.SimulationSettings:
+    """Exudyn's settings of a flight: generalized-alpha, modified Newton, sensors every step."""
+    ss = exu.SimulationSettings()
+    n = max(int(round(cfg.duration / cfg.dt)), 1)
+    ti = ss.timeIntegration
+    ti.numberOfSteps = n
+    ti.endTime = n * cfg.dt
+    ti.verboseMode = 0
+    ti.adaptiveStep = False
+    ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
+    ti.generalizedAlpha.computeInitialAccelerations = True
+    ti.newton.useModifiedNewton = True
+    ti.newton.relativeTolerance = cfg.newton_tolerance
+    ti.newton.absoluteTolerance = 1e-2 * cfg.newton_tolerance
+    ss.solution.file.write = bool(cfg.solution_file)
+    if cfg.solution_file:   # every coordinate, every solution_write_period (SolutionViewer)
+        ss.solution.file.name = str(cfg.solution_file)
+        ss.solution.file.writePeriod = max(cfg.solution_write_period, cfg.dt)
+    ss.solution.sensors.writePeriod = cfg.dt
+    ss.linearSolver.solverType = getattr(exu.LinearSolverType, cfg.linear_solver)
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    return ss
+
+
+def solve_quietly(model, ss) -> bool:
+    """``SolveDynamic`` with these settings: Exudyn's console output off (it warns about
+    the preStep's allocations in every step, which would corrupt --json output; solver
+    errors still arrive as exceptions and become the stop reason), and Ctrl-C turned into
+    a request that the next preStep honours (a clean stop "interrupted by the user", never
+    an exception inside Exudyn's C++ callbacks, which would come out as a Newton failure).
+    Returns Exudyn's ok."""
+    import signal
+    import threading
+
+    model._interrupt = False
+    main = threading.current_thread() is threading.main_thread()
+    old = None
+    if main:
+        def on_sigint(signum, frame):
+            model._interrupt = True
+
+        old = signal.signal(signal.SIGINT, on_sigint)
+    exu.config.suppressWarnings = True
+    exu.SetWriteToConsole(False)   # the warning is written with Exudyn's own print
+    try:
+        ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    except (RuntimeError, ValueError) as e:
+        ok = False
+        if model.stop_reason is None or model._interrupt:
+            model.stop_reason = (f"{INTERRUPTED} (during the solve)" if model._interrupt
+                                else solver_failure_reason(e))
+    finally:
+        exu.SetWriteToConsole(True)
+        exu.config.suppressWarnings = False
+        if main:
+            signal.signal(signal.SIGINT, old)
+    if model._interrupt and not str(model.stop_reason or "").startswith(INTERRUPTED):
+        model.stop_reason = f"{INTERRUPTED} (during the solve)"
+        ok = False
+    return ok
