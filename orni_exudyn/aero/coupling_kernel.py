@@ -207,37 +207,12 @@ def _with_defects(g, s, d__W, dd__W, c__W, th, th_dot, alpha0):
     return th, th_dot, alpha0
 
 
-def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
-                  frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
-                  use_camber: bool = True, use_moment: bool = True,
-                  strip_forces: bool = False, details: bool = False) -> dict:
-    """Loads of the state ``s`` (see the module docstring). Returns a dict:
-
-    - ``loads``: the flat load vector (``g.layout``), the loads of this state (before any
-      predictor);
-    - ``lift_N``, ``thrust_N`` (global z and x sums of all air loads), ``wing_lift_N``,
-      ``wing_thrust_N`` (the same of the two main wings alone), ``moment_cg_Nm``
-      (nose-up about the CG), ``tail_lift_N``, ``tail_drag_N``, ``fuselage_drag_N``,
-      ``aero_power_W``, ``separated_strips``, ``twist_max_deg``; ``twist_left`` (n,) the left
-      strips' elastic twist theta_k - theta_body (rad);
-    - with ``strip_forces``: ``F`` (2n, 3) strip forces at EA, ``fp`` (2n, 3) the couple's
-      force pair (+ on PAIR, - on EA);
-    - with ``details`` (the trim budget, ``budget.py``): ``details``, the strip theory's
-      inputs (``strip_args``, ``alpha0``) and output (``strip_out``), the strips' offsets of
-      P2, EA and PAIR from their wing origins in G (``r2``, ``rea``, ``rpr``), the tail's
-      ``tail_loads`` output, load point ``x_cp`` (from the tail origin, G) and ``theta_b``.
-
-    Raises :class:`KernelDivergence` for a forward speed <= 0.05 m/s, an elastic displacement
-    beyond ``g.max_elastic`` or non-finite strip loads.
-    """
+def _strip_kinematics(g: KernelGeometry, s: KernelState) -> tuple:
+    """Step 1: the strip nodes in the wing frames (elastic part first), the strip kinematics
+    of Eqs. 5-7 from the local vectors and the global offsets of P2, EA and PAIR from the wing
+    origins. Returns (th, th_dot, alpha0, hdot, xa, x0_p2)."""
     n = g.n
     A_GB, om_B__G = s.A_GB, s.om_B__G
-    U = float(s.v_B__G[0])
-    if not (U > 0.05):
-        raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
-                               f"(U must stay > 0.05 m/s)")
-    theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
-    # --- 1. strip nodes in the wing frames, elastic part first
     u__W = np.matmul(g.psi, s.q_W[:, :, None]).reshape(2, 5, n, 3)
     el = float(np.sqrt((u__W * u__W).sum(-1)).max())
     if el > g.max_elastic:
@@ -266,15 +241,24 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     v2z = (s.v_W__G[:, None, 2] + (om_W__G[..., 0] * xa[:, 0, :, 1] - om_W__G[..., 1] * xa[:, 0, :, 0])
            + np.matmul(ud__W[:, 0], s.A_GW.transpose(0, 2, 1))[..., 2])
     hdot = -v2z.reshape(2 * n)
-    # --- 2. rigid (floating-frame) rates: the apparent-mass accelerations use these only
-    # (a lagged apparent-mass load on the elastic modes, as large as the membrane's own mass,
-    # is unstable: coupling.py)
+    return th, th_dot, alpha0, hdot, xa, x0_p2
+
+
+def _rigid_rates_memory(g: KernelGeometry, s: KernelState, mem: KernelMemory, th, x0_p2,
+                        dt: float, frequency_hz: float, order: int) -> tuple:
+    """Step 2: the rigid (floating-frame) strip rates, the running mean pitch over the last
+    period and the backward-difference accelerations (``mem`` updated in place). The
+    apparent-mass accelerations use the rigid rates only (a lagged apparent-mass load on the
+    elastic modes, as large as the membrane's own mass, is unstable: coupling.py). Returns
+    (theta_bar, acc)."""
+    n = g.n
+    A_GB, om_B__G = s.A_GB, s.om_B__G
+    om_W__G = s.om_W__G[:, None, :]
     e0 = g.d0__W @ A_GB.T
     thd0 = _angle_rate(e0, cross_rows(om_B__G, e0))
     w2z = s.v_W__G[:, None, 2] + (om_W__G[..., 0] * x0_p2[..., 1] - om_W__G[..., 1] * x0_p2[..., 0])
     rates = np.concatenate([-w2z.reshape(2 * n), thd0])
-    f = frequency_hz
-    n_hist = prepare_memory(mem, th, rates, f, dt)
+    n_hist = prepare_memory(mem, th, rates, frequency_hz, dt)
     j = mem.hist_i % n_hist
     mem.hist_sum += th - mem.theta_hist[j]
     mem.theta_hist[j] = th
@@ -283,16 +267,14 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     acc = backward_acceleration(rates, mem.prev, mem.prev2, dt, order)
     mem.diffs = (rates - mem.prev, None if mem.prev2 is None else mem.prev - mem.prev2)
     mem.prev2, mem.prev = mem.prev, rates
-    # --- 3. MST strip loads (Eq. 8 is applied inside the kernel, once)
-    if "eq8_twice" in DEFECTS:
-        hdot = hdot * np.cos(th - theta_b)
-    out = strip_loads(g.chord, g.width, U, hdot, acc[:2 * n], th, th_dot, acc[2 * n:],
-                      theta_bar, theta_b, 2.0 * math.pi * f, mst,
-                      alpha0=alpha0 if use_camber else None)
+    return theta_bar, acc
+
+
+def _strip_forces(g: KernelGeometry, th, out: dict, xa, use_moment: bool) -> tuple:
+    """Step 4: the strip force F at EA (global) and the strip couple about EA as a force pair
+    +fp on PAIR and -fp on EA. Returns (F, fp, r2, rea, rpr)."""
+    n = g.n
     N, Fx = out["N"], out["Fx"]
-    if not (np.all(np.isfinite(N)) and np.all(np.isfinite(Fx))):
-        raise KernelDivergence("the strip aerodynamics produced NaN")
-    # --- 4. strip force at EA, couple about EA as a force pair on PAIR (+fp) and EA (-fp)
     ct, st_ = np.cos(th), np.sin(th)
     F = np.zeros((2 * n, 3))
     F[:, 0] = Fx * ct - N * st_
@@ -312,7 +294,17 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
         fp[~g.has_pair] = 0.0
     else:
         fp = np.zeros_like(F)
-    # --- 5. body loads: resultant, torque about the frame origin, modal loads
+    return F, fp, r2, rea, rpr
+
+
+def _body_loads(g: KernelGeometry, s: KernelState, F, fp, rea, rpr, U: float, theta_b: float,
+                mst: MSTParams, tail: TailParams) -> tuple:
+    """Step 5: per body the resultant force, its torque about the frame origin and the modal
+    loads (summed over the strips), the tail loads and the fuselage parasite drag. Returns
+    (L, mom, Ft, Fd, tl, x_cp): the flat load vector, the air loads' moment about the CG (G),
+    the tail force, the drag force, the tail's ``tail_loads`` output and its load point."""
+    n = g.n
+    A_GB, om_B__G = s.A_GB, s.om_B__G
     lay = g.layout
     L = np.zeros(lay.size)
     f_ea = (F - fp).reshape(2, n, 3)
@@ -344,6 +336,54 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
     # (the vehicle's air density: the strip theory's, which the vehicle file sets for both)
     Fd = -0.5 * mst.rho * g.fuselage_drag_area * float(np.linalg.norm(s.v_B__G)) * s.v_B__G
     L[lay.drag] = Fd
+    return L, mom, Ft, Fd, tl, x_cp
+
+
+def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: float,
+                  frequency_hz: float, mst: MSTParams, tail: TailParams, order: int = 2,
+                  use_camber: bool = True, use_moment: bool = True,
+                  strip_forces: bool = False, details: bool = False) -> dict:
+    """Loads of the state ``s`` (see the module docstring). Returns a dict:
+
+    - ``loads``: the flat load vector (``g.layout``), the loads of this state (before any
+      predictor);
+    - ``lift_N``, ``thrust_N`` (global z and x sums of all air loads), ``wing_lift_N``,
+      ``wing_thrust_N`` (the same of the two main wings alone), ``moment_cg_Nm``
+      (nose-up about the CG), ``tail_lift_N``, ``tail_drag_N``, ``fuselage_drag_N``,
+      ``aero_power_W``, ``separated_strips``, ``twist_max_deg``; ``twist_left`` (n,) the left
+      strips' elastic twist theta_k - theta_body (rad);
+    - with ``strip_forces``: ``F`` (2n, 3) strip forces at EA, ``fp`` (2n, 3) the couple's
+      force pair (+ on PAIR, - on EA);
+    - with ``details`` (the trim budget, ``budget.py``): ``details``, the strip theory's
+      inputs (``strip_args``, ``alpha0``) and output (``strip_out``), the strips' offsets of
+      P2, EA and PAIR from their wing origins in G (``r2``, ``rea``, ``rpr``), the tail's
+      ``tail_loads`` output, load point ``x_cp`` (from the tail origin, G) and ``theta_b``.
+
+    Raises :class:`KernelDivergence` for a forward speed <= 0.05 m/s, an elastic displacement
+    beyond ``g.max_elastic`` or non-finite strip loads.
+    """
+    n = g.n
+    A_GB = s.A_GB
+    U = float(s.v_B__G[0])
+    if not (U > 0.05):
+        raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
+                               f"(U must stay > 0.05 m/s)")
+    theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
+    # --- 1. strip kinematics; 2. running mean pitch and rigid-rate accelerations
+    th, th_dot, alpha0, hdot, xa, x0_p2 = _strip_kinematics(g, s)
+    f = frequency_hz
+    theta_bar, acc = _rigid_rates_memory(g, s, mem, th, x0_p2, dt, f, order)
+    # --- 3. MST strip loads (Eq. 8 is applied inside the kernel, once)
+    if "eq8_twice" in DEFECTS:
+        hdot = hdot * np.cos(th - theta_b)
+    out = strip_loads(g.chord, g.width, U, hdot, acc[:2 * n], th, th_dot, acc[2 * n:],
+                      theta_bar, theta_b, 2.0 * math.pi * f, mst,
+                      alpha0=alpha0 if use_camber else None)
+    if not (np.all(np.isfinite(out["N"])) and np.all(np.isfinite(out["Fx"]))):
+        raise KernelDivergence("the strip aerodynamics produced NaN")
+    # --- 4. strip forces and couples; 5. body loads
+    F, fp, r2, rea, rpr = _strip_forces(g, th, out, xa, use_moment)
+    L, mom, Ft, Fd, tl, x_cp = _body_loads(g, s, F, fp, rea, rpr, U, theta_b, mst, tail)
     res = {"loads": L,
            "lift_N": float(F[:, 2].sum()) + Ft[2] + float(Fd[2]),
            "thrust_N": float(F[:, 0].sum()) + Ft[0] + float(Fd[0]),
