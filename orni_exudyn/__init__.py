@@ -1,6 +1,16 @@
 """orni-exudyn: flight simulation of flapping-wing ornithopters with flexible wings on Exudyn.
 
-Public API (flat):
+Public API (flat). The flight commands of the CLI, with its defaults, each returning the
+object the command prints with ``--json``:
+
+- :func:`fly` — free flight from the hand launch
+- :func:`tethered` — wind-tunnel run (fuselage held in a uniform inflow)
+- :func:`fsi_compare` — FSI on/off phases (the paper's Figs. 5-6)
+- :func:`trim` — trimmed level flight at one frequency (shooting + Floquet multipliers)
+- :func:`sweep` — trims over a frequency range (Figs. 9-12)
+- :func:`load_vehicle` — read and validate a vehicle file (default: the shipped one)
+
+The wing models:
 
 - :func:`load_design` — read and validate a wing design (built-in name or TOML path)
 - :func:`build_fe_model` — full 6-DOF beam + shell finite-element model of a design
@@ -27,6 +37,7 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
                                                                ".cache", "orni-exudyn"),
     "numba"))
 
+from orni_exudyn.api import fly, fsi_compare, load_vehicle, sweep, tethered, trim  # noqa: E402
 from orni_exudyn.fem.design import Design, builtin_designs, load_design  # noqa: E402
 from orni_exudyn.errors import DesignError, InputError, OrniError  # noqa: E402
 from orni_exudyn.fem.model import build_fe_model, mass_properties  # noqa: E402
@@ -42,6 +53,7 @@ def __getattr__(name):  # lazy: importing exudyn only when the bridge is used
     raise AttributeError(name)
 
 
-__all__ = ["Design", "DesignError", "InputError", "OrniError", "ReducedWing", "build_fe_model",
+__all__ = ["fly", "tethered", "fsi_compare", "trim", "sweep", "load_vehicle",
+           "Design", "DesignError", "InputError", "OrniError", "ReducedWing", "build_fe_model",
            "builtin_designs", "craig_bampton", "load_design", "mass_properties", "reduce_wing",
            "ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"]

@@ -41,28 +41,19 @@ LAUNCH_OPTIONS = {"--launch-force": "launch_force", "--launch-angle": "launch_an
 _FLIGHT_OPTIONS = {"frequency_hz": "--frequency", "dt": "--dt", "duration": "--duration",
                    "tail_angle_deg": "--tail-angle",
                    **{name: opt for opt, name in LAUNCH_OPTIONS.items()}}
-_OPTION_OF = {"fly": _FLIGHT_OPTIONS, "tethered": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
-              "fsi-compare": {**_FLIGHT_OPTIONS, "frequency": "--frequency"},
-              "trim": {**_FLIGHT_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
-                       "initial_tail_deg": "--initial-tail"},
-              "sweep": {**_FLIGHT_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time"},
-              "run": {"duration": "--max-time", "max_time_s": "--max-time"}}
-
-
-def _out_dir(path, option: str = "--out"):
-    """The output folder, created now (before any computation): one line naming the option
-    when it is a file or cannot be created."""
-    if path is None:
-        return None
-    d = Path(path)
-    if d.exists() and not d.is_dir():
-        raise InputError(f"{str(d)!r} is a file, not a folder", option)
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise InputError(f"cannot create the folder {str(d)!r}: {e.strerror or e}",
-                         option) from None
-    return str(d)
+_DESIGN_OPTIONS = {"vehicle": "--vehicle", "main_wing": "--main-wing", "tail_wing": "--tail-wing"}
+_OPTION_OF = {"fly": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "dof": "--dof",
+                      "solution_file": "--solution-file", "animate": "--animate"},
+              "tethered": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "frequency": "--frequency",
+                           "speed": "--speed", "pitch": "--pitch"},
+              "fsi-compare": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "frequency": "--frequency"},
+              "trim": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "duration": "--max-time",
+                       "max_time_s": "--max-time", "initial_tail_deg": "--initial-tail",
+                       "method": "--method"},
+              "sweep": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "duration": "--max-time",
+                        "max_time_s": "--max-time", "method": "--method"},
+              "run": {**_DESIGN_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
+                      "method": "--method"}}
 
 
 class _Help(argparse.ArgumentDefaultsHelpFormatter):
@@ -104,47 +95,14 @@ def _exit_status(status: dict, what: str) -> int:
 
 
 def _fly(args) -> int:
-    from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
+    from orni_exudyn import api
 
-    if args.dof not in ("longitudinal", "6dof"):
-        raise InputError(f"unknown dof {args.dof!r} (choose longitudinal or 6dof)", "--dof")
-    launch = _launch_args(args)
-    vehicle = {"tail_angle_deg": args.tail_angle}
-    if args.no_gravity:
-        vehicle["gravity"] = 0.0
-    if args.frequency <= 0:
-        raise InputError(f"must be > 0 Hz for free flight, got {args.frequency:g}",
-                         "--frequency")
-    sol = {}
-    if args.solution_file:
-        sp = Path(args.solution_file)
-        if sp.is_dir() or not sp.parent.is_dir():
-            raise InputError(f"{str(sp)!r} is a folder or its folder does not exist",
-                             "--solution-file")
-        sol = {"solution_file": str(sp)}
-    cfg = FlightConfig(frequency_hz=args.frequency, duration=args.duration,
-                       dt=DEFAULT_DT if args.dt is None else args.dt, dof=args.dof,
-                       vehicle=vehicle, launch=launch, aero=not args.no_aero,
-                       progress=args.duration >= 1.0,
-                       floor_altitude=-1e3 if args.no_gravity else 0.0, **sol, **_designs(args))
-    cfg.validated()
-    if args.animate:
-        from orni_exudyn.io.plots import check_animation_path
-
-        check_animation_path(args.animate)
-    model = FlightModel(cfg)
-    if args.out:   # run.json at once, the data so far every 0.5 s (a killed run keeps it)
-        model.checkpoint_to(args.out)
-    res = model.run()
-    files = _write_flight(res, args.out) if args.out else []
-    if args.animate and len(res.t) > 1:
-        from orni_exudyn.io.plots import animate_flight
-
-        p, n = animate_flight(res, {k: wb.rw for k, wb in model.wings.items()}, args.animate)
-        files.append(str(p))
-    s = res.summary()
-    if files:
-        s["files"] = files
+    s, res = api.fly(args.frequency, tail_angle_deg=args.tail_angle, duration=args.duration,
+                     dt=args.dt, dof=args.dof, launch=_launch_args(args), aero=not args.no_aero,
+                     gravity=not args.no_gravity, out=args.out, animate=args.animate,
+                     solution_file=args.solution_file, progress=args.duration >= 1.0,
+                     record=True, **_design_args(args))
+    files = s.get("files", [])
     if args.json:
         print(json.dumps(s, indent=1))
     else:
@@ -155,26 +113,12 @@ def _fly(args) -> int:
     return _exit_status(res.status, "flight")
 
 
-def _write_flight(res, out) -> list[str]:
-    """The flight's files (FlightResult.write) and its figure flight.png."""
-    files = res.write(out)
-    if len(res.t) > 1:
-        from orni_exudyn.io.plots import plot_flight
-
-        files.append(str(plot_flight(res, Path(out) / "flight.png")))
-    return files
-
-
 def _tethered(args) -> int:
-    from orni_exudyn.multibody.flight import DEFAULT_DT
-    from orni_exudyn.multibody.tunnel import tethered, tethered_summary
+    from orni_exudyn import api
 
-    m, r = tethered(args.frequency, args.speed, args.pitch, args.amplitude, rigid=args.rigid,
-                    duration=args.duration, dt=DEFAULT_DT if args.dt is None else args.dt,
-                    progress=True, **_designs(args))
-    s = tethered_summary(m, r)
-    if args.out:
-        s["files"] = _write_flight(r, args.out)
+    s, r = api.tethered(args.frequency, args.speed, args.pitch, amplitude_deg=args.amplitude,
+                        rigid=args.rigid, duration=args.duration, dt=args.dt, out=args.out,
+                        progress=True, record=True, **_design_args(args))
     if args.json:
         print(json.dumps(s, indent=1))
     else:
@@ -185,17 +129,10 @@ def _tethered(args) -> int:
 
 
 def _fsi_compare(args) -> int:
-    from orni_exudyn.io.plots import write_fsi_figures
-    from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
+    from orni_exudyn import api
 
-    speed = FSI_COMPARE_SPEED if args.speed is None else args.speed
-    res, runs, series = fsi_compare(args.frequency, args.pitch, speed, progress=True,
-                                    **_designs(args))
-    if args.out:
-        res["files"] = write_fsi_figures(res, fsi_snapshots(runs), series, args.out)
-        p = Path(args.out) / "fsi_compare.json"
-        p.write_text(json.dumps(res, indent=1))
-        res["files"].append(str(p))
+    res = api.fsi_compare(args.frequency, args.pitch, args.speed, out=args.out, progress=True,
+                          **_design_args(args))
     if args.json:
         print(json.dumps(res, indent=1))
     else:
@@ -216,10 +153,6 @@ def _launch_args(args) -> dict:
     return {k: v for k, v in vals.items() if v is not None}
 
 
-def _trim_options(args) -> dict:
-    return {"max_time_s": args.max_time} if args.max_time is not None else {}
-
-
 def _print_trim(s: dict) -> None:
     state = "converged" if s["converged"] else f"NOT converged ({s['reason']})"
     print(f"trim at {s['frequency_hz']:g} Hz ({s.get('method', 'time')}): {state}")
@@ -237,37 +170,20 @@ def _print_trim(s: dict) -> None:
 
 
 def _trim(args) -> int:
-    return _run_trim(args.frequency, _launch_args(args), _trim_options(args), args.initial_tail,
+    return _run_trim(args.frequency, _launch_args(args), args.max_time, args.initial_tail,
                      args.out, args.json, method=args.method, workers=args.workers,
-                     designs=_designs(args))
+                     designs=_design_args(args))
 
 
-def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json: bool,
-              method: str = "time", workers: int = 2, designs: dict | None = None) -> int:
-    from orni_exudyn.trimming.time_marching import trim, write_trim
+def _run_trim(f: float, launch: dict, max_time, initial_tail, out, as_json: bool,
+              method: str, workers: int = 2, designs: dict | None = None) -> int:
+    from orni_exudyn import api
 
-    if method == "shooting":
-        from orni_exudyn.trimming.shooting import shooting_trim
-
-        if options:
-            raise InputError("--max-time applies to the time-marching trim only",
-                             "--max-time")
-        s, res, _ = shooting_trim(f, launch=launch, initial_tail_deg=initial_tail,
-                                  workers=workers, progress=not as_json,
-                                  config_overrides=designs or None)
-    else:
-        s, res = trim(f, launch=launch, options=options, initial_tail_deg=initial_tail,
-                      progress=not as_json, config_overrides=designs or None)
-        s["method"] = "time"
-    if out and res is not None:
-        s["files"] = write_trim(out, s, res)
-        if len(res.t) > 1:   # Fig. 7 with the trim values (the main job's flight.png)
-            from orni_exudyn.io.plots import plot_fig7
-
-            s["files"].append(str(plot_fig7(res, s, Path(out) / "flight.png")))
+    s = api.trim(f, method=method, launch=launch, initial_tail_deg=initial_tail,
+                 max_time_s=max_time, workers=workers, out=out, progress=not as_json,
+                 **(designs or {}))
     if as_json:
-        print(json.dumps({k: v for k, v in s.items() if k not in ("options",)}, indent=1,
-                         default=str))
+        print(json.dumps(s, indent=1))
     else:
         _print_trim(s)
         for f_ in s.get("files", []):
@@ -278,43 +194,37 @@ def _run_trim(f: float, launch: dict, options: dict, initial_tail, out, as_json:
     return 0
 
 
+def _print_sweep(pts: list) -> None:
+    for p in pts:
+        if "mean_speed_mps" not in p:
+            print(f"  {p['frequency_hz']:6.2f} Hz  NO  {p['reason']}")
+            continue
+        st = p.get("stable")
+        print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}"
+              f" delta_e {p['tail_angle_deg']:7.2f} deg  U {p['mean_speed_mps']:5.2f} m/s"
+              f"  pitch {p['mean_pitch_deg']:6.2f} deg  p2p {p['p2p_pitch_deg']:5.2f} deg"
+              f"  climb {p['mean_climb_rate_mps']:+.4f} m/s"
+              + ("" if st is None else f"  {'stable' if st else 'UNSTABLE'}"))
+
+
 def _sweep(args) -> int:
-    from orni_exudyn.parametric.sweep import parse_frequencies, sweep, write_sweep
+    from orni_exudyn import api
 
-    freqs = parse_frequencies(args.frequencies)
-    out = args.out
-    pts = []
+    files = []
     try:
-        if args.method == "shooting" and args.max_time is not None:
-            raise InputError("--max-time applies to the time-marching trim only",
-                             "--max-time")
-        pts = sweep(freqs, workers=args.workers, out_dir=out, launch=_launch_args(args),
-                    options=_trim_options(args), progress=not args.json, method=args.method,
-                    config_overrides=_designs(args) or None)
+        pts, _ = api.sweep_with_files(args.frequencies, method=args.method,
+                                      workers=args.workers, launch=_launch_args(args),
+                                      max_time_s=args.max_time, out=args.out,
+                                      progress=not args.json, files=files,
+                                      **_design_args(args))
     finally:
-        if out and pts:
-            from orni_exudyn.io.plots import plot_sweep_figures
-            from orni_exudyn.parametric.sweep import load_windows
-
-            files = write_sweep(out, pts)
-            files += plot_sweep_figures(out, pts, load_windows(out, pts))
-            if not args.json:
-                for f_ in files:
-                    print(f"  wrote {f_}")
+        if not args.json:
+            for f_ in files:
+                print(f"  wrote {f_}")
     if args.json:
-        print(json.dumps([{k: v for k, v in p.items() if k not in ("options", "search")}
-                          for p in pts], indent=1, default=str))
+        print(json.dumps(pts, indent=1))
     else:
-        for p in pts:
-            if "mean_speed_mps" not in p:
-                print(f"  {p['frequency_hz']:6.2f} Hz  NO  {p['reason']}")
-                continue
-            st = p.get("stable")
-            print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}"
-                  f" delta_e {p['tail_angle_deg']:7.2f} deg  U {p['mean_speed_mps']:5.2f} m/s"
-                  f"  pitch {p['mean_pitch_deg']:6.2f} deg  p2p {p['p2p_pitch_deg']:5.2f} deg"
-                  f"  climb {p['mean_climb_rate_mps']:+.4f} m/s"
-                  + ("" if st is None else f"  {'stable' if st else 'UNSTABLE'}"))
+        _print_sweep(pts)
     bad = [p for p in pts if not p["converged"]]
     if bad:
         names = ", ".join(f"{p['frequency_hz']:g}" for p in bad)
@@ -339,32 +249,10 @@ def _add_design_options(sp) -> None:
         sp.add_argument(opt, metavar=metavar, default=None, help=text)
 
 
-def _designs(args) -> dict:
-    """FlightConfig overrides vehicle_file / main_design / tail_design from --vehicle /
-    --main-wing / --tail-wing, checked (one-line errors naming the option) and files made
-    absolute (worker processes)."""
-    from orni_exudyn.fem.design import DesignError, load_design
-    from orni_exudyn.vehicle.vehicle_file import load_vehicle
-
-    out = {}
-    v = getattr(args, "vehicle", None)
-    if v is not None:
-        try:
-            load_vehicle(v)
-        except DesignError as e:
-            raise InputError(str(e), "--vehicle") from None
-        out["vehicle_file"] = str(Path(v).resolve())
-    for opt, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
-        v = getattr(args, opt, None)
-        if v is None:
-            continue
-        try:
-            load_design(v)
-        except DesignError as e:
-            raise InputError(str(e), f"--{opt.replace('_', '-')}") from None
-        p = Path(v)   # a file, an FE-export folder, or a name
-        out[key] = str(p.resolve()) if p.is_file() or p.is_dir() else v
-    return out
+def _design_args(args) -> dict:
+    """The API's vehicle / main_wing / tail_wing from --vehicle / --main-wing / --tail-wing."""
+    return {k: getattr(args, k, None) for k in ("vehicle", "main_wing", "tail_wing")
+            if getattr(args, k, None) is not None}
 
 
 def _animate(args) -> int:
@@ -655,14 +543,16 @@ def _check_output_paths(args) -> None:
 
 
 def _main(argv=None) -> int:
+    from orni_exudyn import api
+
     args = None
     try:
         args = _parser().parse_args(argv)
         _check_output_paths(args)
         if getattr(args, "out", None) is not None and args.command not in ("modes", "animate"):
-            args.out = _out_dir(args.out)
+            args.out = api.out_dir(args.out, "--out")
         if getattr(args, "plot", None) is not None:
-            args.plot = _out_dir(args.plot, "--plot")
+            args.plot = api.out_dir(args.plot, "--plot")
         if args.command == "designs":
             from orni_exudyn.fem.design import builtin_designs
 
@@ -703,20 +593,18 @@ def _main(argv=None) -> int:
                 raise InputError("--max-time applies to the time-marching trim only",
                                  "--max-time")
             res = {}
-            designs = _designs(args)
-            from orni_exudyn.vehicle.vehicle_file import load_vehicle
-
-            veh = load_vehicle(designs.get("vehicle_file"))
-            for name, key in (("main_wing", "main_design"), ("tail_wing", "tail_design")):
-                s = _modes(designs.get(key, getattr(veh, name)), None, args.out, True)
+            designs = _design_args(args)
+            api.designs(**designs)   # checked before the modes are computed
+            veh = api.load_vehicle(designs.get("vehicle"))
+            for name in ("main_wing", "tail_wing"):
+                s = _modes(designs.get(name, getattr(veh, name)), None, args.out, True)
                 _print_modes_text(s)
                 res[name] = s
             out = Path(args.out) / "modes_summary.json"
             out.write_text(json.dumps(res, indent=1))
             print(f"wrote {out}")
-            return _run_trim(12.0, {}, _trim_options(args), None,
-                             str(Path(args.out) / "trim_12Hz"), False, method=args.method,
-                             designs=designs)
+            return _run_trim(12.0, {}, args.max_time, None, str(Path(args.out) / "trim_12Hz"),
+                             False, method=args.method, designs=designs)
         return 0
     except OrniError as e:
         if isinstance(e, InputError) and e.field in _OPTION_OF.get(

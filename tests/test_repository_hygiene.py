@@ -47,7 +47,7 @@ def test_a_dash_name_is_still_possible_as_a_relative_path(capsys, tmp_path, monk
     monkeypatch.chdir(tmp_path)
     assert main(["run", "--out=-x"]) == 2
     assert "./-x" in capsys.readouterr().err
-    from orni_exudyn.cli import _out_dir
+    from orni_exudyn.api import out_dir as _out_dir
 
     assert _out_dir("./-x") == "-x" and (tmp_path / "-x").is_dir()
 

@@ -44,7 +44,7 @@ def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(sw, "trim", _fake_trim(calls))
     freqs = [8.0, 9.0, 10.0, 11.0]
-    pts = sw.sweep(freqs, workers=1, out_dir=tmp_path)
+    pts = sw.sweep(freqs, workers=1, out_dir=tmp_path, method="time")
     assert [p["frequency_hz"] for p in pts] == freqs and len(calls) == 4
     assert len(list((tmp_path / "points").glob("f_*.json"))) == 4
     # continuation: each point starts from the previous converged one, without launch force
@@ -54,7 +54,7 @@ def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
     assert by_f[11.0][1] == 2.0 * 10.0 and by_f[11.0][2]["launch_force"] == 0.0
     assert by_f[11.0][2]["launch_speed"] == 5.0
     calls.clear()
-    again = sw.sweep(freqs, workers=1, out_dir=tmp_path)
+    again = sw.sweep(freqs, workers=1, out_dir=tmp_path, method="time")
     assert calls == [] and again == pts                 # everything resumed
     w = sw.load_window(tmp_path, 10.0)
     assert set(w) >= {"pitch_deg", "tail_tip_vz_mps"} and np.all(w["pitch_deg"] == 10.0)
@@ -63,18 +63,22 @@ def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
 def test_points_of_other_parameters_are_not_reused(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(sw, "trim", _fake_trim(calls))
-    sw.sweep([10.0], workers=1, out_dir=tmp_path)
-    sw.sweep([10.0], workers=1, out_dir=tmp_path, options={"climb_tol_mps": 0.005})
-    sw.sweep([10.0], workers=1, out_dir=tmp_path, vehicle={"kappa_amplitude_deg": 30.0})
+    sw.sweep([10.0], workers=1, out_dir=tmp_path, method="time")
+    sw.sweep([10.0], workers=1, out_dir=tmp_path, options={"climb_tol_mps": 0.005},
+             method="time")
+    sw.sweep([10.0], workers=1, out_dir=tmp_path, vehicle={"kappa_amplitude_deg": 30.0},
+             method="time")
     assert len(calls) == 3
-    assert sw.sweep_key({}, {}, {}) == sw.sweep_key({}, {}, {"climb_tol_mps": 0.01})  # default
+    # the default tolerance is the same key as no option
+    assert sw.sweep_key({}, {}, {}, "time") == sw.sweep_key({}, {}, {"climb_tol_mps": 0.01}, "time")
 
 
 def test_any_executor_runs_the_chains(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(sw, "trim", _fake_trim(calls))
     with ThreadPoolExecutor(2) as ex:
-        pts = sw.sweep([7.0, 8.0, 12.0, 13.0], executor=ex, workers=2, out_dir=tmp_path)
+        pts = sw.sweep([7.0, 8.0, 12.0, 13.0], executor=ex, workers=2, out_dir=tmp_path,
+                       method="time")
     assert [p["frequency_hz"] for p in pts] == [7.0, 8.0, 12.0, 13.0]
     assert sorted(c[0] for c in calls) == [7.0, 8.0, 12.0, 13.0]
 

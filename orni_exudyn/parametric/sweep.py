@@ -113,7 +113,7 @@ def _source_hash() -> str:
     return source_hash()[:16]
 
 
-def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "time",
+def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "shooting",
               config_overrides: dict | None = None) -> str:
     """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
     included), the designs' and the vehicle file's content hashes (``config_overrides``
@@ -294,7 +294,7 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
 def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,
           out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
           options: dict | None = None, progress: bool = False,
-          method: str = "time", config_overrides: dict | None = None) -> list[dict]:
+          method: str = "shooting", config_overrides: dict | None = None) -> list[dict]:
     """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
     ``workers`` processes (``workers=1`` and no executor: in this process).
