@@ -97,40 +97,12 @@ def _ep_near(A, ep_ref) -> np.ndarray:
 PERIOD_MAP_NEWTON_TOLERANCE = 1e-8
 
 
-class PeriodMap:
-    """A longitudinal flight model run over whole flapping periods from given states."""
+class PhaseZeroStates:
+    """Step 1 of a period map: the vehicle state at flap phase 0 read from and written into
+    Exudyn's coordinates (module docstring). Needs ``model``, ``t0``, ``J1__B``, ``J3__B``,
+    ``steps_per_period``, ``frequency_hz``, ``tail_angle_deg`` and the node tables ``_ltg``,
+    ``_ref`` (set by :class:`PeriodMap`)."""
 
-    def __init__(self, frequency_hz: float, vehicle: dict | None = None,
-                 launch: dict | None = None, config_overrides: dict | None = None,
-                 tail_angle_deg: float = 0.0):
-        over = dict(config_overrides or {})
-        over.setdefault("newton_tolerance", PERIOD_MAP_NEWTON_TOLERANCE)
-        dt_max = float(over.pop("dt", DEFAULT_DT))
-        self.frequency_hz = float(frequency_hz)
-        self.T = 1.0 / self.frequency_hz
-        self.steps_per_period = int(math.ceil(self.T / dt_max - 1e-9))
-        self.dt = self.T / self.steps_per_period
-        veh = dict(vehicle or {})
-        veh["tail_angle_deg"] = float(tail_angle_deg)
-        cfg = FlightConfig(frequency_hz=self.frequency_hz, duration=1.0, dt=self.dt,
-                           dof="longitudinal", vehicle=veh, launch=dict(launch or {}), **over)
-        self.model = m = FlightModel(cfg)
-        v = m.cfg.vehicle
-        # first flap-phase-0 instant after the start ramp and the hand launch
-        t_min = max(v["ramp_time"], m.cfg.launch["launch_time"]) + 1e-9
-        self.k0 = int(math.ceil((t_min - 0.5 * v["ramp_time"]) * self.frequency_hz))
-        self.t0 = 0.5 * v["ramp_time"] + self.k0 * self.T
-        assert abs(m.flap.phase(self.t0) - self.k0) < 1e-9
-        self.J1__B = np.asarray(v["J1"], float)
-        self.J3__B = np.asarray(v["J3"], float)
-        sd = m.mbs.systemData
-        self._ltg = {n: np.asarray(sd.GetNodeLTGODE2(n), int)
-                     for n in range(sd.NumberOfNodes())}
-        self._ref = {n: np.asarray(m.mbs.GetNodeParameter(n, "referenceCoordinates"), float)
-                     for n in self._ltg}
-        self.tail_angle_deg = float(tail_angle_deg)
-
-    # ------------------------------------------------------------------ state
     def set_tail_angle(self, deg: float) -> None:
         """delta_e held constant (no ramp) from now on."""
         m = self.model
@@ -218,6 +190,41 @@ class PeriodMap:
             m.aero.set_memory(s.memory, self.steps_per_period,
                               theta_shift=float(y[3] - s.y[3]))
 
+
+class PeriodMap(PhaseZeroStates):
+    """A longitudinal flight model run over whole flapping periods from given states (step 2:
+    the integration; step 1, the states at flap phase 0, is :class:`PhaseZeroStates`)."""
+
+    def __init__(self, frequency_hz: float, vehicle: dict | None = None,
+                 launch: dict | None = None, config_overrides: dict | None = None,
+                 tail_angle_deg: float = 0.0):
+        over = dict(config_overrides or {})
+        over.setdefault("newton_tolerance", PERIOD_MAP_NEWTON_TOLERANCE)
+        dt_max = float(over.pop("dt", DEFAULT_DT))
+        self.frequency_hz = float(frequency_hz)
+        self.T = 1.0 / self.frequency_hz
+        self.steps_per_period = int(math.ceil(self.T / dt_max - 1e-9))
+        self.dt = self.T / self.steps_per_period
+        veh = dict(vehicle or {})
+        veh["tail_angle_deg"] = float(tail_angle_deg)
+        cfg = FlightConfig(frequency_hz=self.frequency_hz, duration=1.0, dt=self.dt,
+                           dof="longitudinal", vehicle=veh, launch=dict(launch or {}), **over)
+        self.model = m = FlightModel(cfg)
+        v = m.cfg.vehicle
+        # first flap-phase-0 instant after the start ramp and the hand launch
+        t_min = max(v["ramp_time"], m.cfg.launch["launch_time"]) + 1e-9
+        self.k0 = int(math.ceil((t_min - 0.5 * v["ramp_time"]) * self.frequency_hz))
+        self.t0 = 0.5 * v["ramp_time"] + self.k0 * self.T
+        assert abs(m.flap.phase(self.t0) - self.k0) < 1e-9
+        self.J1__B = np.asarray(v["J1"], float)
+        self.J3__B = np.asarray(v["J3"], float)
+        sd = m.mbs.systemData
+        self._ltg = {n: np.asarray(sd.GetNodeLTGODE2(n), int)
+                     for n in range(sd.NumberOfNodes())}
+        self._ref = {n: np.asarray(m.mbs.GetNodeParameter(n, "referenceCoordinates"), float)
+                     for n in self._ltg}
+        self.tail_angle_deg = float(tail_angle_deg)
+
     # ------------------------------------------------------------------ integration
     def _solve(self, t_start: float, n_steps: int, record: bool) -> None:
         m = self.model
@@ -250,29 +257,10 @@ class PeriodMap:
         ys = [np.asarray(y0, float).copy()]
         z0 = float(s.p_CG__G[2])
         out = {"ok": True, "reason": None}
-        import time as _time
-        wall0 = _time.perf_counter()
         if record:
-            self._solve(self.t0, periods * self.steps_per_period, True)
-            if m.stop_reason is None:
-                # slow states at each period end from the sensors (every step recorded)
-                res = self._result(_time.perf_counter() - wall0)
-                out["result"] = res
-                N = self.steps_per_period
-                for k in range(1, periods + 1):
-                    i = k * N
-                    ys.append(np.array([res["vx_mps"][i], res["vz_mps"][i],
-                                        math.radians(res["pitch_rate_deg_s"][i]),
-                                        math.radians(res["pitch_deg"][i])]))
+            self._run_recorded(periods, ys, out)
         else:
-            for k in range(periods):
-                if k:
-                    st = self.read_state()
-                    self.write_state(st)     # restart at flap phase 0 (same t0: T-periodic)
-                self._solve(self.t0, self.steps_per_period, False)
-                if m.stop_reason is not None:
-                    break
-                ys.append(self.read_state().y)
+            self._run_restarted(periods, ys)
         if m.stop_reason is not None:
             out.update(ok=False, reason=m.stop_reason)
             return out
@@ -283,6 +271,34 @@ class PeriodMap:
         end.p_CG__G = end.p_CG__G.copy()
         out["end"] = end
         return out
+
+    def _run_recorded(self, periods: int, ys: list, out: dict) -> None:
+        """One solve over all periods, sensors every step: the slow states at each period end
+        from the sensors (appended to ``ys``), the FlightResult in ``out["result"]``."""
+        import time as _time
+        wall0 = _time.perf_counter()
+        self._solve(self.t0, periods * self.steps_per_period, True)
+        if self.model.stop_reason is None:
+            res = self._result(_time.perf_counter() - wall0)
+            out["result"] = res
+            N = self.steps_per_period
+            for k in range(1, periods + 1):
+                i = k * N
+                ys.append(np.array([res["vx_mps"][i], res["vz_mps"][i],
+                                    math.radians(res["pitch_rate_deg_s"][i]),
+                                    math.radians(res["pitch_deg"][i])]))
+
+    def _run_restarted(self, periods: int, ys: list) -> None:
+        """One solve per period, restarted at flap phase 0 (same t0: T-periodic) from the state
+        read back; the slow states after each period appended to ``ys``."""
+        for k in range(periods):
+            if k:
+                st = self.read_state()
+                self.write_state(st)
+            self._solve(self.t0, self.steps_per_period, False)
+            if self.model.stop_reason is not None:
+                break
+            ys.append(self.read_state().y)
 
     def _result(self, wall: float):
         return flight_result(self.model, wall)
