@@ -19,11 +19,10 @@ def sweep_args(description: str) -> argparse.Namespace:
 
 def run_sweep(a):
     """Trims of the requested frequencies, reusing every saved point of the same parameters."""
-    from orni_exudyn.parametric.sweep import parse_frequencies, sweep, write_sweep
+    import orni_exudyn as o
 
-    pts = sweep(parse_frequencies(a.frequencies), workers=a.workers, out_dir=a.sweep_dir,
-                progress=True, method=getattr(a, "method", "shooting"))
-    files = write_sweep(a.sweep_dir, pts)
+    pts, files = o.api.sweep_with_files(a.frequencies, workers=a.workers, out=a.sweep_dir,
+                                        progress=True, method=getattr(a, "method", "shooting"))
     return pts, files, Path(a.sweep_dir)
 
 

@@ -15,6 +15,8 @@ import argparse
 import json
 from pathlib import Path
 
+import orni_exudyn as o
+
 
 def variants(out: Path) -> dict:
     from orni_exudyn.fem.design import design_dir
@@ -41,7 +43,6 @@ def main():
     ap.add_argument("--frequency", type=float, default=12.0)
     a = ap.parse_args()
     from orni_exudyn.io.results import write_rows_csv
-    from orni_exudyn.trimming.shooting import shooting_trim
     from orni_exudyn.multibody.wingmodel import reduce_wing
 
     out = Path(a.out)
@@ -49,8 +50,7 @@ def main():
     rows = []
     for name, design in variants(out).items():
         rw = reduce_wing(design)
-        s, res, _ = shooting_trim(a.frequency, workers=a.workers,
-                                  config_overrides={"main_design": design})
+        s = o.trim(a.frequency, workers=a.workers, main_wing=design)
         mu = max((m["modulus"] for m in s.get("floquet_modes", [])), default=None)
         row = {"variant": name, "design_hash": rw.design.content_hash()[:16],
                "mass_g": 1e3 * rw.mass, "f1_hz": float(rw.frequencies_hz[0]),

@@ -10,8 +10,8 @@ the launch, on the right the last 10 flapping cycles (the limit cycle the trim c
 import argparse
 from pathlib import Path
 
+import orni_exudyn as o
 from orni_exudyn.io.plots import plot_fig7
-from orni_exudyn.trimming.time_marching import trim, write_trim
 
 
 def main():
@@ -19,8 +19,8 @@ def main():
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--out", default="results/studies/fig7")
     a = ap.parse_args()
-    s, res = trim(a.frequency, progress=True)
-    files = write_trim(a.out, s, res)
+    s, res = o.trim(a.frequency, method="time", out=a.out, progress=True, record=True)
+    files = s.get("files", [])
     files.append(plot_fig7(res, s, Path(a.out) / "fig7_trimmed_flight.png"))
     for f in files:
         print(f"wrote {f}")

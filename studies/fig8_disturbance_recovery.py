@@ -32,7 +32,7 @@ from orni_exudyn.multibody.disturbance import Pulse, PulseTrain
 from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 from orni_exudyn.io.plots import plot_fig8
 from orni_exudyn.io.results import write_rows_csv
-from orni_exudyn.parametric.sweep import sweep
+import orni_exudyn as o
 
 
 def main():
@@ -45,8 +45,7 @@ def main():
     ap.add_argument("--sweep-dir", default="results/studies/sweep_shooting")
     ap.add_argument("--out", default="results/studies/fig8")
     a = ap.parse_args()
-    (tr,) = sweep([a.frequency], workers=a.workers, out_dir=a.sweep_dir, progress=True,
-                  method="shooting")
+    (tr,) = o.sweep([a.frequency], workers=a.workers, out=a.sweep_dir, progress=True)
     if not tr["converged"]:
         raise SystemExit(f"no trim at {a.frequency} Hz: {tr['reason']}")
     if tr.get("stability_verdict") != "stable":

@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from orni_exudyn.io.results import write_rows_csv
-from orni_exudyn.trimming.time_marching import trim
+import orni_exudyn as o
 
 LAUNCHES = [
     ("default", {}, None),
@@ -28,7 +28,7 @@ def main():
     a = ap.parse_args()
     rows = []
     for name, launch, d0 in LAUNCHES:
-        s, _ = trim(a.frequency, launch=launch, initial_tail_deg=d0)
+        s = o.trim(a.frequency, method="time", launch=launch, initial_tail_deg=d0)
         row = {"launch": name, **{f"launch_{k}": v for k, v in s["launch"].items()},
                "first_guess_tail_deg": d0}
         row.update({k: s[k] for k in ("converged", "tail_angle_deg", "mean_speed_mps",
