@@ -6,7 +6,8 @@ Layers by package, lowest first (a module imports only modules of its own packag
 lower layer):
 
 0. the base modules directly in the package: version, errors, the settings declarations,
-   versions and source hashes;
+   versions and source hashes; ``processes`` (a package: at most 8 modules lie directly in
+   ``orni_exudyn/``), the process pools whose workers end with their parent;
 1. kernels: ``fem`` (wing designs, FE, reduction, elastic axis) and ``dynamics`` (flapping
    kinematics, rotations, cycle analysis, the shooting kernel);
 2. ``aero``: the aerodynamic kernels (MST strips, tail, the per-step coupling kernel);
@@ -28,7 +29,7 @@ from pathlib import Path
 PKG = Path(__file__).resolve().parents[1] / "orni_exudyn"
 
 LAYERS = {
-    0: ["_version", "errors", "settings", "versions"],
+    0: ["_version", "errors", "settings", "versions", "processes"],
     1: ["fem", "dynamics"],
     2: ["aero"],
     3: ["vehicle", "io"],
@@ -42,7 +43,7 @@ EXUDYN_SIDE = {"multibody"}
 #: at most this many modules directly in orni_exudyn/ (``__init__`` and ``_version`` count)
 MAX_TOP_MODULES = 8
 # optional dependencies whose import may stay inside a function
-OPTIONAL = {"numba", "matplotlib", "mpl_toolkits", "PIL"}
+OPTIONAL = {"numba", "matplotlib", "mpl_toolkits", "PIL", "dask", "distributed"}
 
 
 def _modules() -> dict[str, Path]:
@@ -221,3 +222,18 @@ def test_the_folder_tree_is_the_layer_diagram():
     cfg = (PKG.parent / "setup.cfg").read_text()
     missing = [s for s in subs if f"orni_exudyn.{s}\n" not in cfg]
     assert not missing, f"subpackages not listed in setup.cfg [options] packages: {missing}"
+
+
+#: the longest function or class in the package, in lines (a unit along its own steps)
+MAX_UNIT_LINES = 150
+
+
+def test_no_function_or_class_is_longer_than_its_steps():
+    long = []
+    for m, p in _modules().items():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_UNIT_LINES:
+                    long.append(f"{m}.{node.name}: {n} lines")
+    assert not long, f"units over {MAX_UNIT_LINES} lines: {long}"
