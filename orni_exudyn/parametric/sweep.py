@@ -21,7 +21,7 @@ import hashlib
 import json
 import math
 import sys
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +30,7 @@ from orni_exudyn.trimming import shooting as _shooting   # module attribute: lat
 from orni_exudyn.fem.design import load_design
 from orni_exudyn.errors import InputError
 from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.processes import process_pool
 from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
 from orni_exudyn.trimming.shooting import Evaluator, shooting_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
@@ -319,10 +320,7 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
     else:
         own = executor is None
         if own:
-            import multiprocessing as mp
-
-            executor = ProcessPoolExecutor(max_workers=len(parts),
-                                           mp_context=mp.get_context("spawn"))
+            executor = process_pool(len(parts))   # workers end with this process
         try:
             futs = [executor.submit(run_chain, c, launch, vehicle, options,
                                     str(out_dir) if out_dir else None, key, None, progress,

@@ -55,6 +55,7 @@ from orni_exudyn.trimming.time_marching import speed_pitch_statistics
 from orni_exudyn.vehicle.parameters import check_settings
 from orni_exudyn.trimming.time_marching import check_trim_inputs, default_initial_tail
 from orni_exudyn.versions import versions
+from orni_exudyn.processes import process_pool
 from orni_exudyn.trimming.time_marching import cycle_table
 
 #: name: Setting (settings.py) -- declared once, as TRIM_SETTINGS
@@ -147,11 +148,7 @@ class Evaluator:
         self.workers = int(workers)
         self.pool = None
         if self.workers > 1:
-            import multiprocessing as mp
-            from concurrent.futures import ProcessPoolExecutor
-
-            self.pool = ProcessPoolExecutor(max_workers=self.workers,
-                                            mp_context=mp.get_context("spawn"))
+            self.pool = process_pool(self.workers)   # workers end with this process
 
     def map(self, spec, jobs: list) -> list[dict]:
         """jobs: (state, u, periods) each."""

@@ -53,6 +53,9 @@ class FlightConfig:
     progress: bool = declared(S(False, "-", "print progress lines on stderr"))
     vehicle_file: str = declared(S("", "-", "vehicle TOML (vehicle_file.py); empty: "
                                    "fem_models/default.vehicle.toml"))
+    vehicle_settings: dict = declared(S({}, "-", "vehicle-file settings over the file's, by "
+                                        "their keys ({\"mst.eta_s\": 0.0}: `--set TABLE.KEY=VALUE`"
+                                        ", vehicle_file.parse_settings)", kind="dict"))
     main_design: str = declared(S("", "-", "main wing: built-in name, design .toml or FE-export "
                                   "folder; empty: the vehicle's"))
     tail_design: str = declared(S("", "-", "tail wing, as main_design"))
@@ -109,7 +112,7 @@ class FlightConfig:
                 raise InputError("numba is not installed (pip install 'orni-exudyn[fast]', or "
                                  "choose the numpy kernel)", "coupling_kernel")
         try:
-            veh = load_vehicle(self.vehicle_file or None)
+            veh = load_vehicle(self.vehicle_file or None, self.vehicle_settings)
         except DesignError as e:
             raise InputError(str(e), "vehicle_file") from None
         self.vehicle = check_settings({**veh.settings, **self.vehicle}, VEHICLE_SETTINGS)
@@ -118,6 +121,7 @@ class FlightConfig:
         self.main_design = self.main_design or veh.main_wing
         self.tail_design = self.tail_design or veh.tail_wing
         self.vehicle_record = veh.record()
+        self.vehicle_settings = veh.overrides   # checked, as recorded
         self.launch = check_settings(self.launch, LAUNCH_SETTINGS)
         return self
 

@@ -20,6 +20,11 @@ shipped file states every key with exactly that value). Values passed to ``Fligh
 (``vehicle=``, ``aero_params=``, ``tail_params=``, ``main_design=``, ``tail_design=``) override
 the file's; trims and tethered runs set the tail angle, gravity or flapping amplitude that way.
 Bad files raise one :class:`~orni_exudyn.errors.DesignError` line naming the key.
+
+Settings over a file (``--set TABLE.KEY=VALUE``, a study's grid, ``FlightConfig.vehicle_settings``):
+:func:`parse_settings` reads and checks them by the same declarations, :func:`load_vehicle`
+applies them over the file's table before validating it; the vehicle records them
+(``Vehicle.overrides``) and its content hash covers them.
 """
 from __future__ import annotations
 
@@ -27,7 +32,8 @@ import copy
 import dataclasses
 import hashlib
 import json
-from dataclasses import dataclass
+import tomllib
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from orni_exudyn.errors import DesignError, InputError
@@ -98,6 +104,7 @@ class Vehicle:
     settings: dict            # VEHICLE_SETTINGS names -> values (all of them)
     aero_params: dict         # MSTParams overrides (rho included)
     tail_params: dict         # TailParams overrides (rho included)
+    overrides: dict = field(default_factory=dict)   # TABLE.KEY -> value applied over the file
 
     def to_dict(self) -> dict:
         return {"name": self.name, "settings": copy.deepcopy(self.settings),
@@ -115,7 +122,10 @@ class Vehicle:
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def record(self) -> dict:
-        return {"name": self.name, "source": self.source, "content_hash": self.content_hash()}
+        out = {"name": self.name, "source": self.source, "content_hash": self.content_hash()}
+        if self.overrides:
+            out["settings"] = dict(self.overrides)
+        return out
 
     def resolved(self) -> dict:
         """Every key of the schema with its value (``vehicle show``)."""
@@ -140,22 +150,103 @@ def default_vehicle_path() -> Path:
 _CACHE: dict = {}
 
 
-def load_vehicle(path: str | Path | None = None) -> Vehicle:
-    """Load and validate a vehicle file (None or "": the shipped default)."""
+def load_vehicle(path: str | Path | None = None, settings=None) -> Vehicle:
+    """Load and validate a vehicle file (None or "": the shipped default), with ``settings``
+    (TABLE.KEY=VALUE strings or a dict, :func:`parse_settings`) over the file's values."""
     p = Path(path) if path else default_vehicle_path()
     if not p.is_file():
         raise DesignError(f"file not found: {p}", "vehicle", None)
+    over = parse_settings(settings)
     try:
         st = p.stat()
-        key = (str(p.resolve()), st.st_mtime_ns, st.st_size)
+        key = (str(p.resolve()), st.st_mtime_ns, st.st_size,
+               json.dumps(over, sort_keys=True, default=list))
     except OSError as e:
         raise DesignError(f"cannot read {p}: {e}", "vehicle") from None
     if key in _CACHE:
         return copy.deepcopy(_CACHE[key])
     src = key[0]   # the absolute path: results record where the vehicle came from
-    v = validate_vehicle(read_toml(p, src, None), src, p.parent)
+    v = validate_vehicle(apply_settings(read_toml(p, src, None), over), src, p.parent)
+    v.overrides = over
     _CACHE[key] = copy.deepcopy(v)
     return v
+
+
+#: the vehicle keys that name a design (a relative path in a setting is relative to the folder
+#: where it was given, the current one for ``--set``)
+DESIGN_KEYS = ("vehicle.main_wing", "vehicle.tail_wing")
+
+
+def _setting_value(text: str, st):
+    """VALUE of TABLE.KEY=VALUE as a TOML value (0.5, true, [0.03, 0, 0.015], "text"); a bare
+    word is text."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        if st.kind == "str":
+            return text
+        raise InputError(f"cannot read {text!r} as a value (a number, true/false, a list "
+                         "such as [0.03, 0, 0.015] or a quoted text)", None) from None
+
+
+def parse_settings(items=None, base: str | Path | None = None,
+                   where: str = "--set {key}") -> dict:
+    """Vehicle settings by their file keys, checked by the declarations of
+    :data:`VEHICLE_FILE_SCHEMA`: ``items`` a dict {"mst.eta_s": 0.0, ...} or a list of
+    "TABLE.KEY=VALUE" strings (VALUE in TOML: ``geometry.J1=[0.03,0,0.015]``). Returns
+    {TABLE.KEY: value} (vectors as lists; design paths relative to ``base``, default the current
+    folder, made absolute). A bad key or value raises one InputError whose field is ``where``
+    with the key (``--set fuselage.drag_area``)."""
+    if not items:
+        return {}
+    if isinstance(items, (str, bytes)):
+        items = [items]
+    if isinstance(items, dict):
+        pairs = list(items.items())
+    else:
+        pairs = []
+        for it in items:
+            if not isinstance(it, str) or "=" not in it:
+                raise InputError(f"expected TABLE.KEY=VALUE (e.g. mst.eta_s=0), got {it!r}",
+                                 where.format(key="").strip())
+            k, text = it.split("=", 1)
+            pairs.append((k.strip(), text.strip()))
+    out = {}
+    for k, v in pairs:
+        name = where.format(key=k)
+        if not isinstance(k, str) or k not in VEHICLE_FILE_SCHEMA:
+            sec = str(k).split(".")[0]
+            keys = [q for q in VEHICLE_FILE_SCHEMA if q.startswith(sec + ".")]
+            hint = (f"keys of [{sec}]: {', '.join(q.split('.')[1] for q in keys)}" if keys else
+                    "tables: " + ", ".join(sorted({q.split('.')[0] for q in VEHICLE_FILE_SCHEMA})))
+            raise InputError(f"unknown vehicle setting ({hint}; `orni-exudyn vehicle show` "
+                             "lists them)", name)
+        st = VEHICLE_FILE_SCHEMA[k][0]
+        try:
+            val = st.coerce(_setting_value(v, st) if isinstance(v, str) and not isinstance(
+                items, dict) else v, name)
+        except InputError as e:
+            raise e.renamed(name) from None
+        if k in DESIGN_KEYS:
+            cand = Path(base or Path.cwd()) / val
+            val = str(cand.resolve()) if (cand.is_file() or cand.is_dir()) else val
+            try:
+                load_design(val)
+            except DesignError as e:
+                raise InputError(str(e), name) from None
+        out[k] = list(val) if isinstance(val, tuple) else val
+    return out
+
+
+def apply_settings(raw: dict, settings: dict) -> dict:
+    """A copy of a vehicle file's table with ``settings`` (TABLE.KEY -> value) set."""
+    raw = copy.deepcopy(raw)
+    for k, v in settings.items():
+        sec, key = k.split(".", 1)
+        tab = raw.setdefault(sec, {})
+        if isinstance(tab, dict):
+            tab[key] = v
+    return raw
 
 
 def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
