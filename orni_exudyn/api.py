@@ -138,7 +138,7 @@ def fly(frequency_hz: float, *, tail_angle_deg: float = 0.0, duration: float = 2
     if animate and len(res.t) > 1:
         from orni_exudyn.io.plots import animate_flight
 
-        p, _ = animate_flight(res, {k: wb.rw for k, wb in model.wings.items()}, animate)
+        p, _ = animate_flight(res, model.wing_models, animate)
         files.append(str(p))
     s = res.summary()
     if files:

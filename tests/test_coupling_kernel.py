@@ -144,8 +144,8 @@ def recorded(request):
     """0.14 s of 12 Hz free flight from the start (flapping ramp, elastic wings, launch), with
     the numpy kernel (the reference) and the compiled one (optional extra, when installed)."""
     m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.14, dt=5e-4,
-                                 vehicle={"tail_angle_deg": 18.0},
-                                 coupling_kernel=request.param))
+                                 vehicle={"tail_angle_deg": 18.0}, half_vehicle=False,
+                                 coupling_kernel=request.param))   # the hook reads both wings
     assert m.aero.kernel_name == request.param
     ref = ReferenceHook(m.aero)
     kernel = []
@@ -183,7 +183,8 @@ def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
     diagonal form matters, rotations.py)."""
     from orni_exudyn.multibody.coupling import _StateReader
 
-    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.05, rigid_nodes=nodes))
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.05, rigid_nodes=nodes,
+                                 half_vehicle=False))   # every wing frame a node of its own
     assert m.run().status["ok"]
     mbs = m.mbs
     nodes_ = [m.nFus] + [m.wings[k].body["nRigidBody"] for k in ("left", "right", "tail")]

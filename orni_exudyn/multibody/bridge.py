@@ -84,14 +84,28 @@ def ffrf_interface(rw) -> ObjectFFRFreducedOrderInterface:
     return cms
 
 
+#: the ObjectFFRFreducedOrderInterface terms AddObjectFFRFreducedOrder passes on that are
+#: linear in the mass or the stiffness (the centre of mass chiU, the mode basis and the
+#: reference positions are not)
+SCALED_TERMS = ("massMatrixReduced", "stiffnessMatrixReduced", "totalMass", "inertiaLocal",
+                "mPsiTildePsi", "mPsiTildePsiTilde", "mPhitTPsi", "mPhitTPsiTilde",
+                "mXRefTildePsi", "mXRefTildePsiTilde")
+
+
 def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 0, 0),
                   angular_velocity=(0, 0, 0), gravity=(0, 0, 0),
                   stiffness_damping: float = 1e-4, name: str = "",
-                  rigid_nodes: str = "euler_parameters"):
+                  rigid_nodes: str = "euler_parameters", scale: float = 1.0):
     """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
     ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``). ``rigid_nodes``
-    is the reference node's kind (``rotations.RIGID_NODE_TYPES``)."""
+    is the reference node's kind (``rotations.RIGID_NODE_TYPES``). ``scale`` multiplies every
+    mass and stiffness term (and so the stiffness-proportional damping and the gravity load,
+    which follows the mass): 2 makes one body carry a mirror-symmetric pair."""
     cms = ffrf_interface(rw)
+    if scale != 1.0:
+        for k in SCALED_TERMS:
+            v = getattr(cms, k)
+            setattr(cms, k, scale * (float(v) if k == "totalMass" else np.asarray(v, float)))
     cms.rigidBodyNodeType = getattr(exu.NodeType, RIGID_NODE_TYPES[rigid_nodes])
     return cms.AddObjectFFRFreducedOrder(
         mbs, positionRef=list(position), initialVelocity=list(velocity),

@@ -323,7 +323,7 @@ class MomentumSampler:
             "mass": float(o["mass"]), "com": np.asarray(o["centerOfMass"], float),
             "inertia": np.array([[J[0], J[5], J[4]], [J[5], J[1], J[3]],
                                  [J[4], J[3], J[2]]])})]
-        for key in ("left", "right", "tail"):
+        for key in model.wings:   # a half vehicle's left body carries the pair (flight.py)
             b = model.wings[key].body
             ob = mbs.GetObject(b["oFFRFreducedOrder"])
             props = {k: np.asarray(ob[k], float) for k in self.FFRF_KEYS}
@@ -376,6 +376,8 @@ class MomentumSampler:
             P += Pb
             H += Hb + np.cross(arm, Pb)
             Mg += np.cross(arm + A @ c / props["mass"], props["mass"] * self.g)
+        if "right" not in out["arms"]:   # a half vehicle: the right wing mirrors the left
+            out["arms"]["right"] = out["arms"]["left"] * [1.0, -1.0, 1.0]
         out.update(r_B=r_B, v_B=v_B, P=P, H=H, gravity_M=Mg)
         return out
 

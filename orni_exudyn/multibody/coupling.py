@@ -88,8 +88,11 @@ class _StateReader:
             self._compiled = rigid_states
         sd = mbs.systemData
         self.sd = sd
-        rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in ("left", "right",
-                                                                             "tail")]
+        # a half vehicle (flight.py) has no right-wing body: its state is the left's mirror image
+        self.keys = [k for k in ("left", "right", "tail") if k in model.wings]
+        self.half = "right" not in model.wings
+        self.y_mirror = float(model.p0[1])   # the symmetry plane y = y_mirror (the fuselage's)
+        rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in self.keys]
         types = {str(mbs.GetNode(nr)["nodeType"]) for nr in rigid}
         if types == {"RigidBodyEP"}:
             self.kind = 0
@@ -102,23 +105,40 @@ class _StateReader:
         self.ref_rigid = np.array([mbs.GetNodeParameter(n, "referenceCoordinates")
                                    for n in rigid], float)
         self.i_modal = {k: np.asarray(sd.GetNodeLTGODE2(model.wings[k].body["nGenericODE2"]),
-                                      int) for k in ("left", "right", "tail")}
+                                      int) for k in self.keys}
+        if self.half:
+            self.i_modal["right"] = self.i_modal["left"]   # mirrored modes: q_right = q_left
         self.i_wing_modal = np.stack([self.i_modal["left"], self.i_modal["right"]])
 
     def read(self):
         u = self.sd.GetODE2Coordinates()
         ut = self.sd.GetODE2Coordinates_t()
         if self._compiled is not None:
-            return (*self._compiled(u, ut, self.i_rigid, self.ref_rigid, self.kind), u, ut)
-        c = self.ref_rigid + u[self.i_rigid]                   # (4, 7 | 6) position, rotation
-        ct = ut[self.i_rigid]
-        if self.kind == 0:
-            A = ep_rotation_matrices(c[:, 3:])
-            om = ep_angular_velocities(c[:, 3:], ct[:, 3:])
-        else:   # velocity coordinates: the body-frame angular velocity
-            A = rotvec_rotation_matrices(c[:, 3:])
-            om = np.einsum("kij,kj->ki", A, ct[:, 3:])
-        return c[:, :3], A, ct[:, :3], om, u, ut
+            p, A, v, om = self._compiled(u, ut, self.i_rigid, self.ref_rigid, self.kind)
+        else:
+            c = self.ref_rigid + u[self.i_rigid]               # (4, 7 | 6) position, rotation
+            ct = ut[self.i_rigid]
+            if self.kind == 0:
+                A = ep_rotation_matrices(c[:, 3:])
+                om = ep_angular_velocities(c[:, 3:], ct[:, 3:])
+            else:   # velocity coordinates: the body-frame angular velocity
+                A = rotvec_rotation_matrices(c[:, 3:])
+                om = np.einsum("kij,kj->ki", A, ct[:, 3:])
+            p, v = c[:, :3], ct[:, :3]
+        if self.half:
+            p, A, v, om = self._with_mirror(p, A, v, om)
+        return p, A, v, om, u, ut
+
+    def _with_mirror(self, p, A, v, om):
+        """Rows (fuselage, left, tail) -> (fuselage, left, right, tail), the right wing's frame
+        the mirror image of the left's about the plane y = y_mirror: position and velocity
+        (vectors) y -> -y, the angular velocity (a pseudo-vector) x, z -> -x, -z, the rotation
+        S A S with S = diag(1, -1, 1) (mirror_wing's nodes are S x)."""
+        s, ps = np.array([1.0, -1.0, 1.0]), np.array([-1.0, 1.0, -1.0])
+        pR = p[1] * s
+        pR[1] += 2.0 * self.y_mirror
+        ins = lambda a, r: np.concatenate([a[:2], r[None], a[2:]])  # noqa: E731
+        return (ins(p, pR), ins(A, A[1] * np.outer(s, s)), ins(v, v[1] * s), ins(om, om[1] * ps))
 
 
 def coupling_geometry(model):
@@ -130,25 +150,25 @@ def coupling_geometry(model):
     wings = {}
     strips, xs, psis = [], [], []
     for key in ("left", "right"):
-        rw = model.wings[key].rw
+        rw = model.wing_models[key]
         s = build_strips(rw)
         nodes, inv = np.unique(s.nodes().ravel(), return_inverse=True)
         wings[key] = {"strips": s, "nodes": nodes, "idx": inv.reshape(5, -1)}
         strips.append(s)
         xs.append(rw.mesh.nodes)
         psis.append(rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :])
-    wt = model.wings["tail"]
-    Xt = wt.rw.mesh.nodes
-    w = _nodal_areas(Xt, wt.rw.mesh.triangles)
-    c0 = float(wt.rw.design.planform["root_chord"])
-    x_cp = -0.5 * c0 if wt.rw.design.planform["family"] == "triangle" else -0.25 * c0
+    rt = model.wing_models["tail"]
+    Xt = rt.mesh.nodes
+    w = _nodal_areas(Xt, rt.mesh.triangles)
+    c0 = float(rt.design.planform["root_chord"])
+    x_cp = -0.5 * c0 if rt.design.planform["family"] == "triangle" else -0.25 * c0
     xm = (w * Xt[:, 0]).sum() / w.sum()
     vx = ((w * (Xt[:, 0] - xm) ** 2).sum()) / w.sum()
     beta = (x_cp - xm) / vx
     tail_w = w * (1.0 + beta * (Xt[:, 0] - xm)) / w.sum()   # sum 1, first moment x_cp
-    psi_t = wt.rw.phi.reshape(wt.rw.n_nodes, 6, -1)[:, :3, :]
+    psi_t = rt.phi.reshape(rt.n_nodes, 6, -1)[:, :3, :]
     J3 = np.asarray(model.cfg.vehicle["J3"])
-    tail_lx = float(-J3[0] + (c0 / 3.0 if wt.rw.design.planform["family"] == "triangle"
+    tail_lx = float(-J3[0] + (c0 / 3.0 if rt.design.planform["family"] == "triangle"
                               else 0.0))
     geom = build_geometry(
         tuple(strips), tuple(xs), tuple(psis), tail_x_cp__T=tail_w @ Xt,
@@ -172,7 +192,13 @@ class _LoadTargets:
                                                         loadVector=[0, 0, 0]))
         self.targets = {}
         self._writes = None
-        for key in ("left", "right", "tail"):
+        # a half vehicle (flight.py): the left body carries the pair, so it takes twice the
+        # left wing's loads (the right wing's are their mirror image) and the right has none
+        self.factor = {"left": 2.0} if "right" not in model.wings else {}
+        # offsets of the bodies' nodal forces in the nodal load vector (left, right, tail)
+        self.offsets = {"left": 0, "right": 3 * len(wings["left"]["nodes"]),
+                        "tail": 3 * (len(wings["left"]["nodes"]) + len(wings["right"]["nodes"]))}
+        for key in [k for k in ("left", "right", "tail") if k in model.wings]:
             wb = model.wings[key]
             nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
             if load_path == "fast":
@@ -197,18 +223,26 @@ class _LoadTargets:
         if self._writes is None:
             lay = self.geom.layout
             if self.load_path == "fast":
-                self._writes = [(f, t, q, *lay.slices(k))
+                self._writes = [(f, t, q, *lay.slices(k), self.factor.get(k))
                                 for k, (f, t, q) in self.targets.items()]
             else:
-                self._writes = [l for loads in self.targets.values() for l in loads]
+                self._writes = [(l, self.offsets[k] + 3 * i, self.factor.get(k))
+                                for k, loads in self.targets.items()
+                                for i, l in enumerate(loads)]
         if self.load_path == "fast":
-            for lF, lT, oQ, sF, sT, sQ in self._writes:
-                mbs.SetLoadParameter(lF, "loadVector", L[sF])
-                mbs.SetLoadParameter(lT, "loadVector", L[sT])
-                mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
+            for lF, lT, oQ, sF, sT, sQ, c in self._writes:
+                if c is None:
+                    mbs.SetLoadParameter(lF, "loadVector", L[sF])
+                    mbs.SetLoadParameter(lT, "loadVector", L[sT])
+                    mbs.SetObjectParameter(oQ, "forceVector", L[sQ])
+                else:
+                    mbs.SetLoadParameter(lF, "loadVector", c * L[sF])
+                    mbs.SetLoadParameter(lT, "loadVector", c * L[sT])
+                    mbs.SetObjectParameter(oQ, "forceVector", c * L[sQ])
         else:
-            for i, lN in enumerate(self._writes):
-                mbs.SetLoadParameter(lN, "loadVector", L[3 * i:3 * i + 3])
+            for lN, o, c in self._writes:
+                f = L[o:o + 3]
+                mbs.SetLoadParameter(lN, "loadVector", f if c is None else c * f)
         if self.geom.fuselage_drag_area > 0:
             mbs.SetLoadParameter(self.lFusDrag, "loadVector", L[-3:])
 

@@ -12,6 +12,17 @@ Bodies and joints (paper Sec. II.B, Fig. 3; frames in AXES.md):
 - degrees of freedom: ``longitudinal`` (a generic joint to ground locks y, roll and yaw),
   ``6dof`` (free), ``tethered`` (CG held at a fixed pitch, optionally moving at constant speed
   along x_G, like a wind-tunnel mount);
+- symmetric half vehicle (``FlightConfig.half_vehicle``, longitudinal only, the default): the
+  vehicle is mirror-symmetric about the body x-z plane and so is its longitudinal motion, so
+  one left-wing body carries the pair. Its mass, stiffness and damping terms are doubled
+  (``bridge.add_wing_body(scale=2)``; gravity follows the mass) and so are its air loads
+  (``coupling.py``; the kernel sees the right wing as the left's mirror image): its equations
+  are twice the left wing's, so it moves as the left wing of the two-wing model, and its joint
+  reaction on the fuselage is twice the left wing's. The longitudinal components of that are
+  the pair's (left + mirrored right); the lateral ones (y force, x and z moments), which cancel
+  in the two-wing model, are taken by the ground joint, whose locked axes are exactly y, roll
+  and yaw. The records (``recording.py``) halve the body's joint reaction and add the right
+  wing as the mirror image of the left one;
 - hand launch: a force at the CG during ``launch_time``; every body starts with the launch
   speed along x_G.
 
@@ -91,6 +102,11 @@ class FlightModel:
         self.main = main if main is not None else reduce_wing(self.cfg.main_design)
         self.tail = tail if tail is not None else reduce_wing(self.cfg.tail_design)
         self.main_right = mirror_wing(self.main)
+        #: the reduced wings flown, keys left / right / tail (with a half vehicle the right one
+        #: is the left's mirror image, not a body of its own)
+        self.wing_models = {"left": self.main, "right": self.main_right, "tail": self.tail}
+        #: longitudinal flight with one main-wing body for the symmetric pair (module docstring)
+        self.half = bool(self.cfg.half_vehicle) and self.cfg.dof == "longitudinal"
         self.flap = Flapping(self.cfg.frequency_hz, math.radians(v["kappa_mean_deg"]),
                              math.radians(v["kappa_amplitude_deg"]), v["ramp_time"])
         self._tail_from = math.radians(v["tail_angle_deg"])
@@ -261,16 +277,18 @@ def _add_fuselage(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
 
 
 def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
-    """The three flexible bodies, each on a locked joint whose rotation offset imposes
-    +-kappa(t) about x_B (main wings) or delta_e(t) about y_B (tail)."""
+    """The flexible bodies, each on a locked joint whose rotation offset imposes +-kappa(t)
+    about x_B (main wings) or delta_e(t) about y_B (tail). A half vehicle has no right wing:
+    the left one carries the pair, with doubled mass and stiffness (bridge.add_wing_body)."""
     cfg = model.cfg
-    model.wings = {}   # key -> WingBody
-    for key in ("left", "right", "tail"):
+    model.wings = {}   # key -> WingBody: the bodies of the model
+    for key in (("left", "tail") if model.half else ("left", "right", "tail")):
         rw = rws[key]
         pos = p0 + A0 @ r_BW[key]
         body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
                              gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
-                             name=key, rigid_nodes=cfg.rigid_nodes)
+                             name=key, rigid_nodes=cfg.rigid_nodes,
+                             scale=2.0 if model.half and key == "left" else 1.0)
         wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
         mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=model.oFus,
                                                localPosition=list(r_BW[key])))

@@ -64,9 +64,9 @@ def _tail_series(S: dict, wb, d: dict, A_rel) -> None:
     S["tail_hinge_torque_Nm"] = (d["torque"][:, 1], "N m")
 
 
-def _main_wing_series(S: dict, key: str, wb, d: dict, A_rel) -> None:
+def _main_wing_series(S: dict, key: str, side: float, d: dict, A_rel) -> None:
     """A main wing's flapping angle, tip deflection and hinge torque into ``S``."""
-    kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * wb.side
+    kap = np.arctan2(A_rel[:, 2, 1], A_rel[:, 1, 1]) * side
     S[f"kappa_{key}_deg"] = (np.degrees(kap), "deg")
     S[f"tip_P1_{key}_dz_m"] = (d["tip"][:, 2], "m")
     S[f"hinge_torque_{key}_Nm"] = (d["torque"][:, 0], "N m")
@@ -74,18 +74,39 @@ def _main_wing_series(S: dict, key: str, wb, d: dict, A_rel) -> None:
 
 def _wing_series(m, n: int, A, S: dict) -> dict:
     """Every wing's sensors (key -> name -> (n, ...) array, "A" as (n, 3, 3)); its series
-    into ``S``."""
+    into ``S``. A half vehicle's left body carries the pair: its joint reaction is halved and
+    the right wing recorded as the left's mirror image (:func:`mirrored_wing`)."""
     wings = {}
-    for key, wb in m.wings.items():
-        d = {k: _data(m.mbs, s)[:n, 1:] for k, s in wb.sensors.items()}
-        d["A"] = d["A"].reshape(-1, 3, 3)
+    for key in ("left", "right", "tail"):
+        if key in m.wings:
+            d = {k: _data(m.mbs, s)[:n, 1:] for k, s in m.wings[key].sensors.items()}
+            d["A"] = d["A"].reshape(-1, 3, 3)
+            if key == "left" and "right" not in m.wings:
+                d["torque"], d["force"] = 0.5 * d["torque"], 0.5 * d["force"]
+        else:
+            d = mirrored_wing(wings["left"], float(m.p0[1]))
         wings[key] = d
         A_rel = np.einsum("nji,njk->nik", A, d["A"])  # A_B_W
         if key == "tail":
-            _tail_series(S, wb, d, A_rel)
+            _tail_series(S, m.wings[key], d, A_rel)
         else:
-            _main_wing_series(S, key, wb, d, A_rel)
+            _main_wing_series(S, key, -1.0 if key == "right" else 1.0, d, A_rel)
     return wings
+
+
+def mirrored_wing(d: dict, y_mirror: float) -> dict:
+    """The records of the right wing as the mirror image of the left wing's ``d`` about the
+    plane y = y_mirror (the fuselage's symmetry plane in longitudinal flight), S = diag(1, -1,
+    1): vectors (position, velocity, joint force in B, tip displacement in W) S v, pseudo-
+    vectors (angular velocity, joint torque in B) -S v, the frame S A S (``mirror_wing``'s
+    nodes are S x, its modes S psi, so the modal coordinates are the left's)."""
+    s, ps = np.array([1.0, -1.0, 1.0]), np.array([-1.0, 1.0, -1.0])
+    out = {k: d[k] * s for k in ("pos", "vel", "force", "tip")}
+    out["pos"][:, 1] += 2.0 * y_mirror
+    out.update({k: d[k] * ps for k in ("omega", "torque")})
+    out["A"] = d["A"] * np.outer(s, s)
+    out.update({k: d[k] for k in d if k not in out})   # q, q_t
+    return out
 
 
 def _flapping_power(m, t, wings: dict):
@@ -93,7 +114,8 @@ def _flapping_power(m, t, wings: dict):
     Exudyn's TorqueLocal of the joint is the torque on marker 0 (the fuselage), so the
     torque the drive applies to the wing is its negative."""
     kd = np.array([m.flap.kappa_dot(x) for x in t])
-    return sum(-wings[k]["torque"][:, 0] * m.wings[k].side * kd for k in ("left", "right"))
+    return sum(-wings[k]["torque"][:, 0] * side * kd for k, side in (("left", 1.0),
+                                                                      ("right", -1.0)))
 
 
 def _modal_series(S: dict, wings: dict) -> None:
@@ -166,8 +188,8 @@ def _system_com_momentum(m, pos, vel, A, om, wings):
     r = m.r_fus_com__B
     com = mf * (pos + np.einsum("nij,j->ni", A, r))
     mom = mf * (vel + np.cross(om, np.einsum("nij,j->ni", A, r)))
-    for key, wb in m.wings.items():
-        rw, d = wb.rw, wings[key]
+    for key, d in wings.items():
+        rw = m.wing_models[key]
         c_W = rw.com[None, :] * rw.mass + d["q"] @ rw.m_trans_flex.T      # (n, 3) mass-weighted
         cd_W = d["q_t"] @ rw.m_trans_flex.T
         c_G = np.einsum("nij,nj->ni", d["A"], c_W)
