@@ -8,6 +8,8 @@ object the command prints with ``--json``:
 - :func:`fsi_compare` — FSI on/off phases (the paper's Figs. 5-6)
 - :func:`trim` — trimmed level flight at one frequency (shooting + Floquet multipliers)
 - :func:`sweep` — trims over a frequency range (Figs. 9-12)
+- :func:`study` — trims over frequencies x a grid of vehicle settings (a plan file), on a
+  process pool or Dask distributed, resumable
 - :func:`load_vehicle` — read and validate a vehicle file (default: the shipped one)
 
 The wing models:
@@ -37,7 +39,8 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
                                                                ".cache", "orni-exudyn"),
     "numba"))
 
-from orni_exudyn.api import fly, fsi_compare, load_vehicle, sweep, tethered, trim  # noqa: E402
+from orni_exudyn.api import (fly, fsi_compare, load_vehicle, study, sweep, tethered,  # noqa: E402
+                             trim)
 from orni_exudyn.fem.design import Design, builtin_designs, load_design  # noqa: E402
 from orni_exudyn.errors import DesignError, InputError, OrniError  # noqa: E402
 from orni_exudyn.fem.model import build_fe_model, mass_properties  # noqa: E402
@@ -53,7 +56,7 @@ def __getattr__(name):  # lazy: importing exudyn only when the bridge is used
     raise AttributeError(name)
 
 
-__all__ = ["fly", "tethered", "fsi_compare", "trim", "sweep", "load_vehicle",
+__all__ = ["fly", "tethered", "fsi_compare", "trim", "sweep", "study", "load_vehicle",
            "Design", "DesignError", "InputError", "OrniError", "ReducedWing", "build_fe_model",
            "builtin_designs", "craig_bampton", "load_design", "mass_properties", "reduce_wing",
            "ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"]

@@ -28,28 +28,45 @@ DEFAULT_METHOD = "shooting"
 DEFAULT_WORKERS = 2
 
 
-def load_vehicle(path=None):
-    """The vehicle of a vehicle file (default: the shipped one), validated; ``.resolved()`` gives
-    every setting, ``.content_hash()`` its hash."""
+def load_vehicle(path=None, settings=None):
+    """The vehicle of a vehicle file (default: the shipped one), validated, with ``settings``
+    over the file's values (a dict {"mst.eta_s": 0.0, ...} or a list of "TABLE.KEY=VALUE",
+    the CLI's ``--set``); ``.resolved()`` gives every setting, ``.content_hash()`` its hash."""
     from orni_exudyn.vehicle.vehicle_file import load_vehicle as _load
 
-    return _load(path)
+    return _load(path, _settings(settings))
 
 
-def designs(vehicle=None, main_wing=None, tail_wing=None) -> dict:
-    """FlightConfig overrides ``vehicle_file`` / ``main_design`` / ``tail_design``, each checked
-    (an InputError naming ``vehicle``, ``main_wing`` or ``tail_wing``) and files made absolute
-    (worker processes may run elsewhere)."""
+#: the field of a bad setting in an error (the CLI names it ``--set TABLE.KEY``)
+SETTINGS_FIELD = 'settings["{key}"]'
+
+
+def _settings(settings) -> dict:
+    """``settings`` checked by the vehicle file's declarations (vehicle_file.parse_settings)."""
+    from orni_exudyn.vehicle.vehicle_file import parse_settings
+
+    return parse_settings(settings, where=SETTINGS_FIELD)
+
+
+def designs(vehicle=None, main_wing=None, tail_wing=None, settings=None) -> dict:
+    """FlightConfig overrides ``vehicle_file`` / ``main_design`` / ``tail_design`` /
+    ``vehicle_settings``, each checked (an InputError naming ``vehicle``, ``main_wing``,
+    ``tail_wing`` or the setting) and files made absolute (worker processes may run
+    elsewhere). ``settings``: vehicle settings over the vehicle file's (:func:`load_vehicle`)."""
     from orni_exudyn.fem.design import DesignError, load_design
     from orni_exudyn.vehicle.vehicle_file import load_vehicle as _load
 
     out = {}
-    if vehicle is not None:
+    over = _settings(settings)
+    if vehicle is not None or over:
         try:
-            _load(vehicle)
+            _load(vehicle, over)
         except DesignError as e:
             raise InputError(str(e), "vehicle") from None
+    if vehicle is not None:
         out["vehicle_file"] = str(Path(vehicle).resolve())
+    if over:
+        out["vehicle_settings"] = over
     for name, key, value in (("main_wing", "main_design", main_wing),
                              ("tail_wing", "tail_design", tail_wing)):
         if value is None:
@@ -93,23 +110,24 @@ def _json_object(s: dict, drop=("options",)) -> dict:
     return json.loads(json.dumps({k: v for k, v in s.items() if k not in drop}, default=str))
 
 
-def fly(frequency_hz: float, *, tail_angle_deg: float = 0.0, duration: float = 2.0,
+def fly(frequency_hz: float, *, tail_angle_deg: float | None = None, duration: float = 2.0,
         dt: float | None = None, dof: str = "longitudinal", launch: dict | None = None,
         aero: bool = True, gravity: bool = True, vehicle=None, main_wing=None, tail_wing=None,
-        out=None, animate=None, solution_file=None, progress: bool = False,
+        settings=None, out=None, animate=None, solution_file=None, progress: bool = False,
         record: bool = False):
     """A free flight from the hand launch (``orni-exudyn fly``); returns its summary (and the
     FlightResult with ``record=True``). ``out``: a folder for the time series, the parameters and
     the figure (the data so far is written every 0.5 s: a killed run keeps it); ``animate``: an
     animation file (.gif/.mp4) of the last two cycles; ``solution_file``: Exudyn's solution
-    file."""
+    file. ``tail_angle_deg`` None: the vehicle's (``tail.tail_angle_deg``, 0 for the default
+    vehicle); ``settings``: vehicle settings over the vehicle file's (:func:`load_vehicle`)."""
     from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 
     if dof not in ("longitudinal", "6dof"):
         raise InputError(f"unknown dof {dof!r} (choose longitudinal or 6dof)", "dof")
     if not frequency_hz > 0:
         raise InputError(f"must be > 0 Hz for free flight, got {frequency_hz:g}", "frequency_hz")
-    veh = {"tail_angle_deg": tail_angle_deg}
+    veh = {} if tail_angle_deg is None else {"tail_angle_deg": tail_angle_deg}
     if not gravity:
         veh["gravity"] = 0.0
     sol = {}
@@ -123,7 +141,7 @@ def fly(frequency_hz: float, *, tail_angle_deg: float = 0.0, duration: float = 2
                        dt=DEFAULT_DT if dt is None else dt, dof=dof, vehicle=veh,
                        launch=dict(launch or {}), aero=aero, progress=progress,
                        floor_altitude=0.0 if gravity else -1e3, **sol,
-                       **designs(vehicle, main_wing, tail_wing))
+                       **designs(vehicle, main_wing, tail_wing, settings))
     cfg.validated()
     if animate:
         from orni_exudyn.io.plots import check_animation_path
@@ -149,7 +167,7 @@ def fly(frequency_hz: float, *, tail_angle_deg: float = 0.0, duration: float = 2
 def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float, *,
              amplitude_deg: float | None = None, rigid: bool = False,
              duration: float | None = None, dt: float | None = None, vehicle=None,
-             main_wing=None, tail_wing=None, out=None, progress: bool = False,
+             main_wing=None, tail_wing=None, settings=None, out=None, progress: bool = False,
              record: bool = False):
     """A wind-tunnel run (``orni-exudyn tethered``): the fuselage held at ``pitch_deg`` in a
     uniform inflow of ``speed_mps``; returns the cycle means (and the FlightResult with
@@ -158,7 +176,7 @@ def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float, *,
     from orni_exudyn.multibody.flight import DEFAULT_DT
     from orni_exudyn.multibody.tunnel import tethered as _tethered, tethered_summary
 
-    dz = designs(vehicle, main_wing, tail_wing)
+    dz = designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     m, r = _tethered(frequency_hz, speed_mps, pitch_deg, amplitude_deg, rigid=rigid,
                      duration=duration, dt=DEFAULT_DT if dt is None else dt, progress=progress,
@@ -170,14 +188,14 @@ def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float, *,
 
 
 def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=None, *,
-                vehicle=None, main_wing=None, tail_wing=None, out=None,
+                vehicle=None, main_wing=None, tail_wing=None, settings=None, out=None,
                 progress: bool = False) -> dict:
     """The FSI on/off comparison of the paper's Figs. 5-6 (``orni-exudyn fsi-compare``):
     bending and twist phases and amplitudes with and without the aerodynamic loads acting on
     the wing's deformation. ``speed_mps`` None: the 12 Hz orbit speed."""
     from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare as _fsi, fsi_snapshots
 
-    dz = designs(vehicle, main_wing, tail_wing)
+    dz = designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     speed = FSI_COMPARE_SPEED if speed_mps is None else speed_mps
     res, runs, series = _fsi(frequency_hz, pitch_deg, speed, progress=progress, **dz)
@@ -202,10 +220,19 @@ def _trim_options(method: str, max_time_s) -> dict:
     return {"max_time_s": max_time_s}
 
 
+def _trim_designs(vehicle, main_wing, tail_wing, settings) -> dict:
+    """:func:`designs` of a trim: the tail angle is the trim's unknown, not a setting."""
+    dz = designs(vehicle, main_wing, tail_wing, settings)
+    if "tail.tail_angle_deg" in dz.get("vehicle_settings", {}):
+        raise InputError("the tail angle is the trim unknown (give its first guess instead)",
+                         SETTINGS_FIELD.format(key="tail.tail_angle_deg"))
+    return dz
+
+
 def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | None = None,
          initial_tail_deg: float | None = None, max_time_s: float | None = None,
          workers: int = DEFAULT_WORKERS, vehicle=None, main_wing=None, tail_wing=None,
-         out=None, progress: bool = False, record: bool = False):
+         settings=None, out=None, progress: bool = False, record: bool = False):
     """Trimmed level flight at one flapping frequency (``orni-exudyn trim``); returns the trim
     object (and the FlightResult of the trimmed flight with ``record=True``).
 
@@ -214,7 +241,7 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     in-flight secant search waiting for the cycle means to settle (``max_time_s`` its
     simulated-time limit). ``out``: trim.json, the time series and Fig. 7."""
     options = _trim_options(method, max_time_s)
-    dz = designs(vehicle, main_wing, tail_wing)
+    dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     if method == "shooting":
         from orni_exudyn.trimming.shooting import shooting_trim
@@ -242,7 +269,8 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
 
 def sweep(frequencies, *, method: str = DEFAULT_METHOD, workers: int = DEFAULT_WORKERS,
           launch: dict | None = None, max_time_s: float | None = None, vehicle=None,
-          main_wing=None, tail_wing=None, out=None, progress: bool = False) -> list[dict]:
+          main_wing=None, tail_wing=None, settings=None, out=None,
+          progress: bool = False) -> list[dict]:
     """Trims over a frequency range (``orni-exudyn sweep``, Figs. 9-12); returns the list of
     trim objects, sorted by frequency. ``frequencies``: a list, or the CLI's text
     ``start:stop:step`` / ``f1,f2,...``. With ``out`` the points are saved as they finish (a
@@ -250,13 +278,14 @@ def sweep(frequencies, *, method: str = DEFAULT_METHOD, workers: int = DEFAULT_W
     sweep stops early with the points it has."""
     return sweep_with_files(frequencies, method=method, workers=workers, launch=launch,
                             max_time_s=max_time_s, vehicle=vehicle, main_wing=main_wing,
-                            tail_wing=tail_wing, out=out, progress=progress)[0]
+                            tail_wing=tail_wing, settings=settings, out=out,
+                            progress=progress)[0]
 
 
 def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
                      workers: int = DEFAULT_WORKERS, launch: dict | None = None,
                      max_time_s: float | None = None, vehicle=None, main_wing=None,
-                     tail_wing=None, out=None, progress: bool = False,
+                     tail_wing=None, settings=None, out=None, progress: bool = False,
                      files: list | None = None) -> tuple[list[dict], list[str]]:
     """:func:`sweep`, and the files it wrote (appended to ``files`` as they are written, so
     that a caller sees them also when the sweep stops with an exception)."""
@@ -265,7 +294,7 @@ def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
     freqs = parse_frequencies(frequencies) if isinstance(frequencies, str) else \
         [float(f) for f in frequencies]
     options = _trim_options(method, max_time_s)
-    dz = designs(vehicle, main_wing, tail_wing)
+    dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     files = [] if files is None else files
     pts = []
@@ -281,3 +310,22 @@ def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
             files += write_sweep(out, pts)
             files += plot_sweep_figures(out, pts, load_windows(out, pts))
     return [_json_object(p, drop=("options", "search")) for p in pts], files
+
+
+def study(plan, out, *, workers: int = DEFAULT_WORKERS, engine: str = "auto",
+          scheduler: str | None = None, progress: bool = False) -> dict:
+    """A parameter study (``orni-exudyn study``): the trims of a plan file's frequencies x
+    grid of vehicle settings, saved point by point into ``out`` (a rerun resumes), with
+    results.csv, results.json and the figures; returns {"rows": [...], "files": [...],
+    "computed", "loaded", "engine"}. ``engine``: ``processes`` (a local process pool),
+    ``dask`` (a LocalCluster of ``workers``, or the cluster at ``scheduler``,
+    ``tcp://HOST:PORT``), ``auto`` (dask when installed). ``workers`` also sets the chains per
+    grid point: the same ``workers`` give the same rows on every engine."""
+    from orni_exudyn.parametric.study import load_plan, run_study
+
+    p = load_plan(plan)
+    out = out_dir(out)
+    if out is None:
+        raise InputError("a study needs an output folder", "out")
+    return run_study(p, out, workers=workers, engine=engine, scheduler=scheduler,
+                     progress=progress)

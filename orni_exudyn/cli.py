@@ -4,6 +4,8 @@
     orni-exudyn run [--out DIR]          main job: the trimmed 12 Hz flight (Fig. 7) + wing modes
     orni-exudyn designs                  list the built-in designs
     orni-exudyn fly | tethered | fsi-compare | trim | sweep ...   see --help of each
+    orni-exudyn study PLAN.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT]
+    --set TABLE.KEY=VALUE (repeatable) on every command with --vehicle: a vehicle setting
 
 Every user error prints one line ``orni-exudyn: error: ...`` and exits with status 2.
 """
@@ -53,7 +55,9 @@ _OPTION_OF = {"fly": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "dof": "--dof",
               "sweep": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "duration": "--max-time",
                         "max_time_s": "--max-time", "method": "--method"},
               "run": {**_DESIGN_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
-                      "method": "--method"}}
+                      "method": "--method"},
+              "study": {"plan": "PLAN", "out": "--out", "workers": "--workers",
+                        "engine": "--engine", "scheduler": "--scheduler"}}
 
 
 class _Help(argparse.ArgumentDefaultsHelpFormatter):
@@ -247,12 +251,47 @@ DESIGN_OPTIONS = (
 def _add_design_options(sp) -> None:
     for opt, metavar, text in DESIGN_OPTIONS:
         sp.add_argument(opt, metavar=metavar, default=None, help=text)
+    _add_set_option(sp)
+
+
+def _add_set_option(sp) -> None:
+    sp.add_argument("--set", metavar="TABLE.KEY=VALUE", action="append", dest="settings",
+                    default=None, help="a vehicle setting over the vehicle file's, repeatable "
+                    "(e.g. mst.eta_s=0, 'geometry.J1=[0.03,0,0.015]': quote the brackets; "
+                    "the keys: `orni-exudyn vehicle show`)")
 
 
 def _design_args(args) -> dict:
-    """The API's vehicle / main_wing / tail_wing from --vehicle / --main-wing / --tail-wing."""
-    return {k: getattr(args, k, None) for k in ("vehicle", "main_wing", "tail_wing")
+    """The API's vehicle / main_wing / tail_wing / settings from --vehicle / --main-wing /
+    --tail-wing / --set."""
+    return {k: getattr(args, k, None) for k in ("vehicle", "main_wing", "tail_wing", "settings")
             if getattr(args, k, None) is not None}
+
+
+def _study(args) -> int:
+    from orni_exudyn import api
+
+    r = api.study(args.plan, args.out, workers=args.workers, engine=args.engine,
+                  scheduler=args.scheduler, progress=not args.json)
+    if args.json:
+        print(json.dumps({k: r[k] for k in ("rows", "files", "computed", "loaded", "engine",
+                                            "grid")},
+                         indent=1, default=str))
+        return 0
+    for row in r["rows"]:
+        grid = ", ".join(f"{k}={json.dumps(row[k])}" for k in r["grid"])
+        if not row["converged"]:
+            print(f"  {row['frequency_hz']:6.2f} Hz  {grid}  NO  {row['reason']}")
+            continue
+        mu = row.get("max_floquet_modulus")
+        print(f"  {row['frequency_hz']:6.2f} Hz  {grid}  ok  delta_e {row['tail_angle_deg']:6.2f}"
+              f" deg  U {row['mean_speed_mps']:5.2f} m/s  pitch {row['mean_pitch_deg']:6.2f} deg"
+              + ("" if mu is None else f"  |mu| {mu:.3f} {row['stability_verdict']}"))
+    print(f"study: {len(r['rows'])} points, {r['loaded']} from the saved points"
+          + (f", {r['computed']} trimmed on {r['engine']}" if r["computed"] else ""))
+    for f_ in r["files"]:
+        print(f"  wrote {f_}")
+    return 0
 
 
 def _animate(args) -> int:
@@ -281,6 +320,8 @@ def _vehicle(args) -> int:
     from orni_exudyn.vehicle.vehicle_file import load_vehicle, write_vehicle_file
 
     if args.action == "new":
+        if args.settings:
+            raise InputError("applies to `vehicle show`", "--set")
         if args.file is None:
             raise InputError("give the file to write, e.g. my.vehicle.toml", "file")
         p = Path(args.file)
@@ -295,18 +336,23 @@ def _vehicle(args) -> int:
         print(f"wrote {p}: the default vehicle, every key with its unit; fly it with "
               f"--vehicle {p}")
         return 0
-    veh = load_vehicle(args.file)
+    veh = load_vehicle(args.file, args.settings)
     res = veh.resolved()
     res["source"] = veh.source
     res["content_hash"] = veh.content_hash()
+    if veh.overrides:   # --set: the settings over the file's
+        res["settings"] = veh.overrides
     if args.json:
         print(json.dumps(res, indent=1))
         return 0
     print(f"vehicle {veh.name} ({veh.source}), content hash {res['content_hash'][:16]}")
+    if veh.overrides:
+        print("  --set over the file: " + ", ".join(f"{k}={json.dumps(v)}"
+                                                  for k, v in veh.overrides.items()))
     from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA
 
     for sec, table in res.items():
-        if not isinstance(table, dict):
+        if not isinstance(table, dict) or sec == "settings":
             continue
         print(f"  [{sec}]")
         for k, v in table.items():
@@ -362,7 +408,7 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
     f = sub.add_parser("fly", help="free flight of the default vehicle")
     _flight_option(f, "--frequency", "frequency_hz", required=True)
-    _flight_option(f, "--tail-angle", "vehicle.tail_angle_deg", default=0.0)
+    _flight_option(f, "--tail-angle", "vehicle.tail_angle_deg", "default: the vehicle's, 0")
     _flight_option(f, "--duration", "duration", default=2.0)
     f.add_argument("--dt", type=_num, default=None,
                    help="time step (s; default: 0.0005, README 'Time step')")
@@ -442,6 +488,22 @@ def _parser() -> argparse.ArgumentParser:
     ve.add_argument("file", nargs="?", default=None,
                     help="vehicle file (show: default fem_models/default.vehicle.toml)")
     ve.add_argument("--json", action="store_true", help="show: print one JSON object")
+    _add_set_option(ve)
+    st = sub.add_parser("study", help="trims over frequencies x a grid of vehicle settings "
+                        "(a plan file; README 'Studies')")
+    st.add_argument("plan", metavar="PLAN", help="plan file (.toml: [study] frequencies, [grid] "
+                    "settings; see orni_exudyn/parametric/study.py)")
+    st.add_argument("--out", metavar="DIR", required=True, help="points (a rerun resumes), "
+                    "results.csv, results.json and figures")
+    st.add_argument("--workers", type=_positive_int, default=2, help="processes of the local "
+                    "pool or cluster; also the chains per grid point (the same workers give "
+                    "the same rows on every engine)")
+    st.add_argument("--engine", choices=("auto", "processes", "dask"), default="auto",
+                    help="processes: a local process pool; dask: a LocalCluster, or the "
+                    "cluster of --scheduler (extra [cluster]); auto: dask when installed")
+    st.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                    help="an existing Dask scheduler (tcp://HOST:PORT)")
+    st.add_argument("--json", action="store_true", help="print the rows as JSON")
     an = sub.add_parser("animate", help="animate a saved flight (the folder of fly --out)")
     an.add_argument("run_dir", metavar="RUN_DIR", help="folder written by `fly --out`")
     an.add_argument("--out", metavar="FILE", default=None,
@@ -588,6 +650,8 @@ def _main(argv=None) -> int:
             return _trim(args)
         elif args.command == "sweep":
             return _sweep(args)
+        elif args.command == "study":
+            return _study(args)
         elif args.command == "run":
             if args.method == "shooting" and args.max_time is not None:   # before computing
                 raise InputError("--max-time applies to the time-marching trim only",
@@ -595,7 +659,7 @@ def _main(argv=None) -> int:
             res = {}
             designs = _design_args(args)
             api.designs(**designs)   # checked before the modes are computed
-            veh = api.load_vehicle(designs.get("vehicle"))
+            veh = api.load_vehicle(designs.get("vehicle"), designs.get("settings"))
             for name in ("main_wing", "tail_wing"):
                 s = _modes(designs.get(name, getattr(veh, name)), None, args.out, True)
                 _print_modes_text(s)
@@ -607,6 +671,8 @@ def _main(argv=None) -> int:
                              False, method=args.method, designs=designs)
         return 0
     except OrniError as e:
+        if isinstance(e, InputError) and str(e.field).startswith('settings["'):
+            e = e.renamed(f"--set {e.field[10:-2]}".strip())   # api.SETTINGS_FIELD
         if isinstance(e, InputError) and e.field in _OPTION_OF.get(
                 getattr(args, "command", None), {}):
             e = e.renamed(_OPTION_OF[args.command][e.field])

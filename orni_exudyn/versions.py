@@ -20,7 +20,8 @@ WING_MODEL_FILES = ("fem/assembly.py", "fem/beam.py", "fem/shell.py", "fem/mesh.
                     "multibody/wingmodel.py", "multibody/bridge.py", "fem/design.py",
                     "fem/design_schema.py", "fem/elastic_axis.py")
 #: modules that do not take part in a trim (a sweep point made by other code of these is reused)
-NOT_IN_A_TRIM = ("cli.py", "plots.py", "sweep.py", "versions.py", "_version.py")
+NOT_IN_A_TRIM = ("cli.py", "api.py", "plots.py", "sweep.py", "study.py", "versions.py",
+                 "_version.py")
 _ROOT = Path(__file__).resolve().parent
 
 

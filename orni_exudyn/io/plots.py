@@ -527,3 +527,84 @@ def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 
     anim.save(str(p), writer=writer)
     plt.close(fig)
     return p, len(idx)
+
+
+# ---------------------------------------------------------------------------- studies
+#: a study's outputs drawn against frequency: row key -> axis label
+STUDY_OUTPUTS = {"tail_angle_deg": "trim tail angle δe [deg]",
+                 "mean_speed_mps": "mean forward speed [m/s]",
+                 "mean_pitch_deg": "mean pitch θ [deg]", "p2p_pitch_deg": "p2p pitch θ [deg]",
+                 "mean_flapping_power_W": "mean flapping power [W]",
+                 "max_floquet_modulus": "largest Floquet |μ|"}
+
+
+def _value_text(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v).replace(" ", "")
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+
+def plot_study(out_dir, rows: list[dict], grid_keys: list[str]) -> list[str]:
+    """A study's figures (rows of ``study.study_row``): every output of ``STUDY_OUTPUTS``
+    against frequency, one line per grid point, the points without a trim hollow
+    (study_outputs.png); for a 2-D grid, one map per frequency of every output over the two
+    keys (study_map_<f>Hz.png, blank: no trim)."""
+    if not rows:
+        return []
+    plt = _plt()
+    d = Path(out_dir)
+    label = lambda r: ", ".join(f"{k}={_value_text(r[k])}" for k in grid_keys) or "vehicle"  # noqa: E731
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault(label(r), []).append(r)
+    fig, axs = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
+    for i, (name, rs) in enumerate(groups.items()):
+        c = f"C{i % 10}"
+        for ax, (k, lab) in zip(axs.flat, STUDY_OUTPUTS.items()):
+            ok = [r for r in rs if r["converged"] and _finite(r.get(k))]
+            ax.plot([r["frequency_hz"] for r in ok], [r[k] for r in ok], "o-", color=c,
+                    label=name)
+            bad = [r for r in rs if not r["converged"] and _finite(r.get(k))]
+            ax.plot([r["frequency_hz"] for r in bad], [r[k] for r in bad], "o", mfc="none",
+                    color=c)
+            ax.set_ylabel(lab)
+            ax.grid(alpha=0.3)
+    for ax in axs[1]:
+        ax.set_xlabel("flapping frequency [Hz]")
+    axs[0, 0].legend(fontsize=8, title="grid point (hollow: no trim)", title_fontsize=8)
+    fig.suptitle("study: trimmed outputs against frequency", fontsize=10)
+    files = [_save(fig, d / "study_outputs.png")]
+    if len(grid_keys) == 2:
+        files += _plot_study_maps(d, rows, grid_keys)
+    return files
+
+
+def _plot_study_maps(d: Path, rows: list[dict], keys: list[str]) -> list[str]:
+    """One map per frequency: every output over the two grid keys."""
+    plt = _plt()
+    ax_vals = [list(dict.fromkeys(_value_text(r[k]) for r in rows)) for k in keys]
+    files = []
+    for f in sorted({r["frequency_hz"] for r in rows}):
+        fig, axs = plt.subplots(2, 3, figsize=(14, 8))
+        for ax, (k, lab) in zip(axs.flat, STUDY_OUTPUTS.items()):
+            z = np.full((len(ax_vals[0]), len(ax_vals[1])), np.nan)
+            for r in rows:
+                if r["frequency_hz"] == f and r["converged"] and _finite(r.get(k)):
+                    z[ax_vals[0].index(_value_text(r[keys[0]])),
+                      ax_vals[1].index(_value_text(r[keys[1]]))] = r[k]
+            im = ax.imshow(np.ma.masked_invalid(z), origin="lower", aspect="auto",
+                           cmap="viridis")
+            for (i, j), v in np.ndenumerate(z):
+                if np.isfinite(v):
+                    ax.text(j, i, f"{v:.3g}", ha="center", va="center", fontsize=7, color="w")
+            ax.set_xticks(range(len(ax_vals[1])), ax_vals[1], fontsize=7, rotation=30)
+            ax.set_yticks(range(len(ax_vals[0])), ax_vals[0], fontsize=7)
+            ax.set_xlabel(keys[1], fontsize=8)
+            ax.set_ylabel(keys[0], fontsize=8)
+            ax.set_title(lab, fontsize=9)
+            fig.colorbar(im, ax=ax)
+        fig.suptitle(f"study map at {f:g} Hz (blank: no trim)", fontsize=10)
+        files.append(_save(fig, d / f"study_map_{f:g}Hz.png"))
+    return files

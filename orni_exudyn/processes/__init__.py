@@ -13,10 +13,13 @@ child:
   SIGKILL)``: the kernel kills the worker at once, even while it holds the GIL in compiled
   code. Not from another thread: the signal fires when the creating *thread* ends.
 
-The multiprocessing resource tracker (spawned by the parent with the pool's first lock) ends
-by itself when the last process holding its pipe has ended, i.e. after the workers. Dask's
-worker processes watch their nanny's pipe the same way; the study runner adds
-:func:`watch_parent` to the workers of its ``LocalCluster`` as well (``parametric/study.py``).
+When the parent itself stops with an exception (Ctrl-C), ``GuardedPool.shutdown(wait=False,
+cancel_futures=True)`` terminates the workers still busy, so the parent need not wait for
+their tasks at its exit. The multiprocessing resource tracker (spawned by the parent with the
+pool's first lock) ends by itself when the last process holding its pipe has ended, i.e. after
+the workers. Dask's worker processes watch their nanny's pipe the same way; the study runner
+adds :func:`watch_parent` to the workers of its ``LocalCluster`` as well
+(``parametric/study.py``).
 """
 from __future__ import annotations
 
@@ -109,6 +112,24 @@ def guarded_context() -> GuardedSpawnContext:
     return GuardedSpawnContext()
 
 
+class GuardedPool(ProcessPoolExecutor):
+    """A process pool of :class:`GuardedProcess` workers. ``shutdown(wait=False,
+    cancel_futures=True)`` (abandon everything: an exception or Ctrl-C in the caller) also
+    terminates the workers still running a task, so this process need not wait for them at
+    its exit."""
+
+    def __init__(self, max_workers: int):
+        super().__init__(max_workers=max_workers, mp_context=guarded_context())
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False):
+        procs = list((getattr(self, "_processes", None) or {}).values())
+        super().shutdown(wait=wait, cancel_futures=cancel_futures)
+        if not wait and cancel_futures:
+            for p in procs:
+                if p.is_alive():
+                    p.terminate()
+
+
 def process_pool(max_workers: int) -> ProcessPoolExecutor:
     """A process pool of ``max_workers`` spawned workers that end when this process dies."""
-    return ProcessPoolExecutor(max_workers=max_workers, mp_context=guarded_context())
+    return GuardedPool(max_workers)

@@ -1,0 +1,533 @@
+"""Parameter studies: trims over frequencies x a grid of vehicle settings (x designs), on a
+process pool or Dask distributed, saved point by point, resumed, tabulated.
+
+A plan (TOML)::
+
+    [study]
+    name = "suction"
+    frequencies = [11.0, 12.0]          # or "8:16:1"
+    method = "shooting"                 # optional (default: the CLI's, shooting); or "time"
+    vehicle = "my.vehicle.toml"         # optional, relative to the plan (default: the shipped)
+
+    [grid]                              # optional: any vehicle-file key (`vehicle show`)
+    "mst.eta_s" = [0.5, 0.98]
+    "geometry.J1" = [[0.03, 0.0, 0.015], [0.05, 0.0, 0.015]]
+    "vehicle.main_wing" = ["main_wing", "my_wing.toml"]   # designs: a grid over the wing
+
+    [options]                           # optional: the trim method's settings (docs/SETTINGS.md)
+    [launch]                            # optional: hand-launch settings
+
+The grid points are the Cartesian product of the grid's values (plan order); every grid point
+is flown at every frequency. A grid point's frequencies form chains (``sweep.chains``; as many
+per grid point as fit the workers): the time-marching trim continues along its chain as the
+sweep does; the shooting trim starts each chain at the frequency nearest 12 Hz and continues
+down and up from it, each point from its neighbour's orbit (a linear predictor from the last
+two). A point waits only for the neighbour it continues from, so grid points run side by side;
+the same plan and ``workers`` give the same points on every engine.
+
+Each finished point is saved at once under ``OUT/grid/<id>/points/`` by the sweep's files and
+keys (``sweep.sweep_key``: a point flown with another setting, vehicle, option or code is never
+reused); a rerun loads them and trims only the rest. A point is saved by this process when its
+result has arrived, so an interrupted point (Ctrl-C, a lost worker) is never saved, and workers
+need no shared folder. A point without an orbit is a row with ``converged`` false and its
+``reason``.
+
+Engines (:func:`run_study`): ``processes`` (a local process pool of ``workers``, the engine
+without Dask), ``dask`` (a ``LocalCluster`` of ``workers`` processes, or an existing cluster at
+``scheduler``; extra ``[cluster]``); ``auto``: Dask when installed. Workers of a local pool or
+cluster end when this process dies (``orni_exudyn.processes``).
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import sys
+from concurrent.futures import FIRST_COMPLETED, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from orni_exudyn.errors import DesignError, InputError
+from orni_exudyn.fem.design_schema import read_toml
+from orni_exudyn.io.results import write_json_atomic, write_rows_csv
+from orni_exudyn.io.plots import plot_study
+from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, _point_path, _save_point,
+                                          _source_hash, chains, load_point, parse_frequencies,
+                                          sweep_key)
+from orni_exudyn.processes import process_pool, watch_parent
+from orni_exudyn.trimming.shooting import shooting_options, shooting_trim
+from orni_exudyn.trimming.time_marching import trim, trim_options
+from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, check_settings
+from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA, load_vehicle, parse_settings
+
+#: the columns of results.csv after the grid keys (the grid keys follow frequency_hz)
+ROW_KEYS = ("converged", "tail_angle_deg", "mean_speed_mps", "mean_pitch_deg", "p2p_pitch_deg",
+            "mean_flapping_power_W", "stable", "stability_verdict", "max_floquet_modulus",
+            "vehicle_hash", "reason")
+#: most points of one study (200 frequencies at most, as a sweep; 2000 trims are days)
+MAX_STUDY_POINTS = 2000
+PLAN_TABLES = {"study": ("name", "frequencies", "method", "vehicle", "description"),
+               "grid": None, "options": None, "launch": None}
+ENGINES = ("auto", "processes", "dask")
+
+
+@dataclass
+class Plan:
+    """A checked study plan."""
+
+    name: str
+    source: str
+    frequencies: list
+    method: str = "shooting"
+    vehicle_file: str = ""                   # absolute path, "" = the shipped vehicle
+    grid: dict = field(default_factory=dict)  # TABLE.KEY -> list of checked values
+    options: dict = field(default_factory=dict)
+    launch: dict = field(default_factory=dict)
+    description: str = ""
+
+    def points(self) -> list[dict]:
+        """The grid points: {TABLE.KEY: value} each, the Cartesian product in plan order."""
+        keys = list(self.grid)
+        return [dict(zip(keys, vals)) for vals in itertools.product(*self.grid.values())]
+
+
+def _flat(table: dict, prefix: str = "") -> dict:
+    """{"mst": {"eta_s": [...]}} (unquoted keys in TOML) -> {"mst.eta_s": [...]}."""
+    out = {}
+    for k, v in table.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flat(v, name + "."))
+        else:
+            out[name] = v
+    return out
+
+
+def load_plan(path) -> Plan:
+    """Read and check a plan; a bad field raises one DesignError line naming it
+    (``plan.toml: field 'grid.mst.eta_s': ...``)."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"plan file not found: {p}", "plan")
+    src = str(p)
+    raw = read_toml(p, src, None)
+    for sec, tab in raw.items():
+        if sec not in PLAN_TABLES:
+            raise DesignError(f"unknown table (allowed: {', '.join(PLAN_TABLES)})", sec, src)
+        if not isinstance(tab, dict):
+            raise DesignError("must be a table", sec, src)
+    st = raw.get("study", {})
+    for k in st:
+        if k not in PLAN_TABLES["study"]:
+            raise DesignError(f"unknown key (allowed: {', '.join(PLAN_TABLES['study'])})",
+                              f"study.{k}", src)
+    name = st.get("name", p.name.split(".")[0])
+    if not isinstance(name, str) or not name.strip():
+        raise DesignError("expected a non-empty text", "study.name", src)
+    plan = Plan(name=name, source=str(p.resolve()), frequencies=_frequencies(st, src),
+                description=str(st.get("description", "")))
+    plan.method = st.get("method", "shooting")
+    if plan.method not in ("shooting", "time"):
+        raise DesignError(f"{plan.method!r} is not a trim method (shooting or time)",
+                          "study.method", src)
+    if "vehicle" in st:
+        v = st["vehicle"]
+        vp = p.parent / v if isinstance(v, str) else None
+        if vp is None or not vp.is_file():
+            raise DesignError(f"vehicle file not found: {v!r} (relative to the plan)",
+                              "study.vehicle", src)
+        plan.vehicle_file = str(vp.resolve())
+    plan.grid = _grid(raw.get("grid", {}), p.parent, src)
+    plan.options = _checked(raw.get("options", {}), "options", src,
+                            shooting_options if plan.method == "shooting" else trim_options)
+    plan.launch = _checked(raw.get("launch", {}), "launch", src,
+                           lambda d: {k: v for k, v in check_settings(d, LAUNCH_SETTINGS).items()
+                                      if k in d})
+    n = len(plan.frequencies) * math.prod(len(v) for v in plan.grid.values())
+    if n > MAX_STUDY_POINTS:
+        raise DesignError(f"{n} points (at most {MAX_STUDY_POINTS})", "grid", src)
+    for g in plan.points():   # every grid point is a valid vehicle (designs found)
+        try:
+            load_vehicle(plan.vehicle_file or None, g)
+        except (DesignError, InputError) as e:
+            raise DesignError(f"{e} ({_label(g)})", "grid", src) from None
+    return plan
+
+
+def _frequencies(st: dict, src: str) -> list:
+    if "frequencies" not in st:
+        raise DesignError("missing (a list of frequencies in Hz, or 'start:stop:step')",
+                          "study.frequencies", src)
+    fr = st["frequencies"]
+    if isinstance(fr, list) and fr and all(isinstance(x, (int, float)) and not isinstance(
+            x, bool) for x in fr):
+        spec = ",".join(repr(float(x)) for x in fr)
+    elif isinstance(fr, str):
+        spec = fr
+    else:
+        raise DesignError(f"expected a list of numbers or 'start:stop:step', got {fr!r}",
+                          "study.frequencies", src)
+    try:
+        return parse_frequencies(spec)
+    except InputError as e:
+        raise DesignError(e.message, "study.frequencies", src) from None
+
+
+def _grid(table: dict, base: Path, src: str) -> dict:
+    grid = {}
+    for k, vals in _flat(table).items():
+        field_ = f"grid.{k}"
+        if k not in VEHICLE_FILE_SCHEMA:
+            raise DesignError("not a vehicle setting (`orni-exudyn vehicle show` lists them; "
+                              "quote dotted keys: \"mst.eta_s\" = [...])", field_, src)
+        if k == "tail.tail_angle_deg":
+            raise DesignError("the tail angle is the trim unknown, not a study parameter",
+                              field_, src)
+        if not isinstance(vals, list) or not vals:
+            raise DesignError("expected a non-empty list of values", field_, src)
+        checked = []
+        for v in vals:
+            try:
+                checked.append(parse_settings({k: v}, base=base, where="{key}")[k])
+            except InputError as e:
+                raise DesignError(e.message, field_, src) from None
+        if len({json.dumps(v) for v in checked}) != len(checked):
+            raise DesignError("repeated value", field_, src)
+        grid[k] = checked
+    return grid
+
+
+def _checked(table: dict, name: str, src: str, check) -> dict:
+    try:
+        check(table)
+    except InputError as e:
+        raise DesignError(e.message, f"{name}.{e.field}" if e.field else name, src) from None
+    return dict(table)
+
+
+def _label(settings: dict) -> str:
+    return ", ".join(f"{k}={json.dumps(v)}" for k, v in settings.items()) or "the vehicle"
+
+
+def point_id(settings: dict) -> str:
+    """The folder name of a grid point: a hash of its settings ("base": no setting)."""
+    if not settings:
+        return "base"
+    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def overrides(plan: Plan, settings: dict) -> dict:
+    """FlightConfig overrides of a grid point (the sweep's ``config_overrides``)."""
+    over = {}
+    if plan.vehicle_file:
+        over["vehicle_file"] = plan.vehicle_file
+    if settings:
+        over["vehicle_settings"] = dict(settings)
+    return over
+
+
+# ---------------------------------------------------------------------------- the task graph
+@dataclass
+class Node:
+    """One point: grid point ``g``, frequency ``f``, the node it continues from (``parent``)."""
+
+    g: int
+    f: float
+    parent: int | None
+    result: dict | None = None     # trim summary
+    orbits: list = field(default_factory=list)   # [(f, OrbitState)], the last two of its branch
+    seed: dict | None = None       # the last converged summary of its branch
+
+
+def task_graph(freqs: list, n_grid: int, method: str, workers: int) -> list[Node]:
+    """The points in dependency order: per grid point ``k = ceil(workers / n_grid)`` chains
+    (``sweep.chains``); a time chain continues in its order, a shooting chain from its
+    frequency nearest ``SHOOTING_START_HZ`` down, then up."""
+    k = max(1, min(len(freqs), -(-int(workers) // max(n_grid, 1))))
+    nodes = []
+    for g in range(n_grid):
+        for c in chains(sorted(freqs), k):   # a time chain: in the sweep's order
+            branches = [c]
+            if method == "shooting":
+                c = sorted(c)
+                i = min(range(len(c)), key=lambda j: abs(c[j] - SHOOTING_START_HZ))
+                branches = [c[i::-1], c[i + 1:]]
+            start = None
+            for b_i, br in enumerate(branches):
+                prev = start if b_i else None
+                for f in br:
+                    nodes.append(Node(g, f, prev))
+                    prev = len(nodes) - 1
+                    if start is None:
+                        start = prev
+    return nodes
+
+
+class _Window:
+    """What ``sweep._save_point`` reads of a FlightResult, for the last window only (small and
+    picklable: a worker sends it back instead of the whole flight)."""
+
+    NAMES = ("pitch_deg", "pitch_rate_deg_s", "vx_mps", "vz_mps", "tail_tip_dz_m",
+             "tail_elastic_angle_deg")
+
+    def __init__(self, res, n: int):
+        w = res.window_last_cycles(n)
+        self.t = np.asarray(res.t[w])
+        self.series = {k: np.asarray(res[k][w]) for k in self.NAMES}
+        self.config = res.config
+        self.extra = {"designs": res.extra.get("designs"), "vehicle": res.extra.get("vehicle")}
+
+    def window_last_cycles(self, n):
+        return np.ones(len(self.t), bool)
+
+    def __getitem__(self, k):
+        return self.series[k]
+
+
+def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
+              seed: dict | None, orbits: list, guard_pid: int | None = None,
+              label: str = "", source: str | None = None) -> tuple:
+    """Trim one point (a worker's task; module level: picklable). ``orbits``: the last orbits
+    of the branch (shooting continuation), ``seed``: its last converged trim (continuation
+    through the hand launch); ``source``: the study's source hash (a worker running other
+    code refuses). Returns (summary, _Window or None, OrbitState or None)."""
+    if guard_pid and os.getppid() == guard_pid:   # a LocalCluster worker: end with the study
+        watch_parent(guard_pid)
+    if source is not None and source != _source_hash():
+        raise InputError(f"the worker in process {os.getpid()} runs other orni-exudyn code "
+                         f"(source hash {_source_hash()}, the study's {source})", "scheduler")
+    print(f"study: {f:g} Hz ({label}) started in process {os.getpid()}", file=sys.stderr,
+          flush=True)
+    la, d0, st = dict(launch), None, None
+    if method == "shooting" and orbits:
+        st = orbits[-1][1].copy()
+        if len(orbits) >= 2:   # linear predictor in f of the slow states and delta_e
+            (f1, a), (f2, b) = orbits[-2], orbits[-1]
+            w = (f - f2) / (f2 - f1)
+            st.y = b.y + w * (b.y - a.y)
+            st.tail_angle_deg = b.tail_angle_deg + w * (b.tail_angle_deg - a.tail_angle_deg)
+    elif seed is not None:
+        la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
+                   "initial_pitch_deg": seed["mean_pitch_deg"]})
+        d0 = seed["tail_angle_deg"]
+    if method == "shooting":
+        s, res, orbit = shooting_trim(f, launch=la, options=options, initial_tail_deg=d0,
+                                      initial_state=st, workers=1, config_overrides=over)
+    else:
+        s, res = trim(f, launch=la, options=options, initial_tail_deg=d0,
+                      config_overrides=over)
+        s["method"], orbit = "time", None
+    s["continuation_from_hz"] = (orbits[-1][0] if st is not None else
+                                 seed["frequency_hz"] if seed is not None else None)
+    return s, (_Window(res, s["window_cycles"]) if res is not None else None), orbit
+
+
+def _save_failed(out_dir, f, key, summary) -> None:
+    """A point without a flight (no orbit, no record) saved as the sweep's point file."""
+    p = _point_path(out_dir, f)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(p, {"sweep_key": key, "trim": summary})
+
+
+# ---------------------------------------------------------------------------- the runner
+@dataclass
+class GridPoint:
+    """A grid point's settings, its folder, the key of its points and its vehicle's hash."""
+
+    settings: dict
+    folder: Path
+    over: dict
+    key: str
+    vehicle_hash: str
+
+
+def grid_points(plan: Plan, out_dir) -> list[GridPoint]:
+    out = []
+    for g in plan.points():
+        over = overrides(plan, g)
+        veh = load_vehicle(plan.vehicle_file or None, g)
+        out.append(GridPoint(g, Path(out_dir) / "grid" / point_id(g), over,
+                             sweep_key(plan.launch, {}, plan.options, plan.method, over),
+                             veh.content_hash()))
+    return out
+
+
+def _engine(engine: str, workers: int, scheduler: str | None):
+    """(executor, guard pid or None, close function) of an engine."""
+    if engine == "auto":
+        try:
+            import distributed  # noqa: F401
+            engine = "dask"
+        except ImportError:
+            engine = "processes"
+    if engine == "processes":
+        if scheduler:
+            raise InputError("a scheduler needs the dask engine", "scheduler")
+        ex = process_pool(workers)
+        return ex, None, lambda: ex.shutdown(wait=False, cancel_futures=True), "processes"
+    try:
+        import logging
+
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError("dask distributed is not installed (pip install "
+                         "'orni-exudyn[cluster]')", "scheduler" if scheduler else "engine") \
+            from None
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError, ValueError) as e:
+            raise InputError(f"cannot reach the scheduler {scheduler!r}: {e}",
+                             "scheduler") from None
+        return client.get_executor(pure=False), None, client.close, f"dask at {scheduler}"
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    client = Client(cluster)
+
+    def close():
+        client.close()
+        cluster.close()
+
+    return (client.get_executor(pure=False), os.getpid(), close,
+            f"dask LocalCluster of {workers}")
+
+
+def _resume(nodes: list, grids: list) -> int:
+    """Load the saved points; the seeds of the loaded ones. Returns how many were loaded."""
+    n = 0
+    for nd in nodes:
+        got = load_point(grids[nd.g].folder, nd.f, grids[nd.g].key)
+        if got is not None:
+            nd.result, n = got, n + 1
+            _settle(nd, nodes, None)
+    return n
+
+
+def _settle(nd: Node, nodes: list, orbit) -> None:
+    """A finished node's continuation state: the last orbits of its branch, its seed."""
+    p = nodes[nd.parent] if nd.parent is not None else None
+    nd.orbits = ((p.orbits if p else []) + [(nd.f, orbit)])[-2:] if orbit is not None else []
+    nd.seed = nd.result if nd.result.get("converged") else (p.seed if p else None)
+
+
+def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -> None:
+    """Submit every point whose neighbour has finished; save each result as it arrives."""
+    children = {i: [] for i in range(len(nodes))}
+    for i, nd in enumerate(nodes):
+        if nd.parent is not None:
+            children[nd.parent].append(i)
+    pending: dict = {}
+    total, done_n = sum(nd.result is None for nd in nodes), 0
+    src = _source_hash()
+
+    def submit(i):
+        nd = nodes[i]
+        if nd.result is not None or (nd.parent is not None and nodes[nd.parent].result is None):
+            return
+        p = nodes[nd.parent] if nd.parent is not None else None
+        fu = ex.submit(run_point, nd.f, plan.method, plan.launch, plan.options,
+                       grids[nd.g].over, p.seed if p else None, p.orbits if p else [], guard,
+                       _label(grids[nd.g].settings), src)
+        pending[fu] = i
+
+    for i in range(len(nodes)):
+        submit(i)
+    while pending:
+        finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+        for fu in finished:
+            i = pending.pop(fu)
+            nd, gp = nodes[i], grids[nodes[i].g]
+            s, win, orbit = fu.result()    # an exception (Ctrl-C, a lost worker): nothing saved
+            if win is not None:
+                _save_point(gp.folder, nd.f, gp.key, s, win)
+            else:
+                _save_failed(gp.folder, nd.f, gp.key, s)
+            nd.result = s
+            _settle(nd, nodes, orbit)
+            done_n += 1
+            if progress:
+                state = "converged" if s["converged"] else f"NOT converged ({s['reason']})"
+                print(f"study: [{done_n}/{total}] {nd.f:g} Hz, {_label(gp.settings)}: {state}"
+                      f", wall {s.get('wall_time_s', float('nan')):.0f} s", file=sys.stderr,
+                      flush=True)
+            for c in children[i]:
+                submit(c)
+
+
+def run_study(plan: Plan, out_dir, workers: int = 2, engine: str = "auto",
+              scheduler: str | None = None, progress: bool = False,
+              executor=None) -> dict:
+    """Run (or resume) a study into ``out_dir``; returns {"rows", "files", "computed",
+    "loaded", "engine", "grid" (its keys)}. ``workers``: processes of the local pool or cluster, and
+    the chains per grid point (the same ``workers`` give the same rows on every engine).
+    ``executor``: any ``concurrent.futures.Executor`` instead of the engine (not closed)."""
+    if engine not in ENGINES:
+        raise InputError(f"unknown engine {engine!r} (choose {', '.join(ENGINES)})", "engine")
+    if scheduler and engine == "auto":
+        engine = "dask"
+    out = Path(out_dir)
+    grids = grid_points(plan, out)
+    for gp in grids:
+        gp.folder.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(gp.folder / "settings.json", {"settings": gp.settings,
+                                                        "vehicle_hash": gp.vehicle_hash})
+    nodes = task_graph(plan.frequencies, len(grids), plan.method, workers)
+    loaded = _resume(nodes, grids)
+    used = "none (every point saved)"
+    if loaded < len(nodes):
+        if executor is not None:
+            ex, guard, close, used = executor, None, lambda: None, type(executor).__name__
+        else:
+            ex, guard, close, used = _engine(engine, workers, scheduler)
+        if progress:
+            print(f"study {plan.name}: {len(nodes)} points, {loaded} saved, "
+                  f"{len(nodes) - loaded} to trim on {used}", file=sys.stderr, flush=True)
+        try:
+            _schedule(plan, nodes, grids, ex, guard, progress)
+        finally:
+            close()
+    points = sorted(nodes, key=lambda nd: (nd.g, nd.f))
+    rows = [study_row(plan, grids[nd.g], nd) for nd in points]
+    files = write_study(out, plan, grids, points, rows)
+    return {"rows": rows, "files": files, "computed": len(nodes) - loaded, "loaded": loaded,
+            "engine": used, "grid": list(plan.grid)}
+
+
+def study_row(plan: Plan, gp: GridPoint, nd: Node) -> dict:
+    """One row of results.csv (the columns of ``ROW_KEYS`` after frequency and grid keys)."""
+    s = nd.result
+    r = {"frequency_hz": nd.f}
+    r.update({k: gp.settings[k] for k in plan.grid})
+    for k in ROW_KEYS:
+        r[k] = s.get(k)
+    r["converged"] = bool(s.get("converged"))
+    mods = [m["modulus"] for m in s.get("floquet_modes") or []]
+    r["max_floquet_modulus"] = max(mods) if mods else None
+    r["vehicle_hash"] = gp.vehicle_hash
+    return r
+
+
+def write_study(out: Path, plan: Plan, grids: list, points: list, rows: list) -> list[str]:
+    """results.csv (one row per point), results.json (the plan, every point's trim object) and
+    the figures (``plots.plot_study``)."""
+    csv_rows = [{k: (json.dumps(v) if isinstance(v, (list, tuple)) else v)
+                 for k, v in r.items()} for r in rows]
+    files = [str(write_rows_csv(out / "results.csv", csv_rows,
+                                f"study {plan.name} ({plan.source}), {plan.method} trims"))]
+    objs = [{"frequency_hz": nd.f, "settings": grids[nd.g].settings,
+             "vehicle_hash": grids[nd.g].vehicle_hash,
+             "folder": str(grids[nd.g].folder.relative_to(out)),
+             "trim": {k: v for k, v in nd.result.items() if k not in ("search", "options")}}
+            for nd in points]
+    plan_d = {"name": plan.name, "source": plan.source, "description": plan.description,
+              "frequencies": plan.frequencies, "method": plan.method,
+              "vehicle_file": plan.vehicle_file, "grid": plan.grid, "options": plan.options,
+              "launch": plan.launch}
+    files.append(str(write_json_atomic(out / "results.json",
+                                       {"study": plan_d, "rows": rows, "points": objs})))
+    files += plot_study(out, rows, list(plan.grid))
+    return files
