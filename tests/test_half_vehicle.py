@@ -115,3 +115,17 @@ def test_the_mirror_image_of_a_wing_record():
     back = mirrored_wing(m, 0.25)
     for k in d:
         assert np.allclose(back[k], d[k], rtol=0, atol=1e-15), k
+
+
+def test_the_per_node_load_path_of_the_half_vehicle(wings):
+    """load_path 'nodal' (one Exudyn force per loaded node): the half vehicle's left body takes
+    twice the left wing's nodal forces and flies as the two-wing model does (REL)."""
+    kw = dict(FLIGHT, duration=0.03, load_path="nodal")
+    rh = FlightModel(FlightConfig(**kw), *wings).run()
+    rt = FlightModel(FlightConfig(half_vehicle=False, **kw), *wings).run()
+    assert rh.status["ok"] and rt.status["ok"]
+    for k in ("tip_P1_left_dz_m", "tip_P1_right_dz_m", "q_left_1", "q_right_3", "pitch_deg",
+              "vx_mps", "hinge_torque_left_Nm", "flapping_power_W", "tail_tip_dz_m"):
+        v, w = rt.series[k][0], rh.series[k][0]
+        assert np.abs(v).max() > 0, k
+        assert np.abs(w - v).max() <= REL * np.abs(v).max(), (k, np.abs(w - v).max())

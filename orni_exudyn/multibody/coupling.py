@@ -60,6 +60,11 @@ COUPLING_ORDERS = {
        "the second-order backward difference (3 r_n - 4 r_n-1 + r_n-2) / (2 dt)",
 }
 
+#: the mirror image about the x-z plane: of a rotation matrix S A S (elementwise), of a
+#: pseudo-vector (angular velocity) -S w
+_MIRROR_SS = np.outer([1.0, -1.0, 1.0], [1.0, -1.0, 1.0])
+_MIRROR_PS = np.array([-1.0, 1.0, -1.0])
+
 #: the kernel's outputs recorded every step (AeroCoupling.records, besides "t")
 RECORDED = ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N", "aero_power_W",
             "separated_strips", "twist_max_deg", "fuselage_drag_N", "wing_lift_N",
@@ -93,6 +98,8 @@ class _StateReader:
         self.half = "right" not in model.wings
         self.y_mirror = float(model.p0[1])   # the symmetry plane y = y_mirror (the fuselage's)
         rigid = [model.nFus] + [model.wings[k].body["nRigidBody"] for k in self.keys]
+        if self.half:   # the left frame read twice: the second copy becomes the mirror image
+            rigid.insert(2, rigid[1])
         types = {str(mbs.GetNode(nr)["nodeType"]) for nr in rigid}
         if types == {"RigidBodyEP"}:
             self.kind = 0
@@ -130,15 +137,15 @@ class _StateReader:
         return p, A, v, om, u, ut
 
     def _with_mirror(self, p, A, v, om):
-        """Rows (fuselage, left, tail) -> (fuselage, left, right, tail), the right wing's frame
-        the mirror image of the left's about the plane y = y_mirror: position and velocity
-        (vectors) y -> -y, the angular velocity (a pseudo-vector) x, z -> -x, -z, the rotation
-        S A S with S = diag(1, -1, 1) (mirror_wing's nodes are S x)."""
-        s, ps = np.array([1.0, -1.0, 1.0]), np.array([-1.0, 1.0, -1.0])
-        pR = p[1] * s
-        pR[1] += 2.0 * self.y_mirror
-        ins = lambda a, r: np.concatenate([a[:2], r[None], a[2:]])  # noqa: E731
-        return (ins(p, pR), ins(A, A[1] * np.outer(s, s)), ins(v, v[1] * s), ins(om, om[1] * ps))
+        """Rows (fuselage, left, left, tail) -> (fuselage, left, right, tail) in place: the
+        right wing's frame the mirror image of the left's about the plane y = y_mirror:
+        position and velocity (vectors) y -> -y, the angular velocity (a pseudo-vector) x, z ->
+        -x, -z, the rotation S A S with S = diag(1, -1, 1) (mirror_wing's nodes are S x)."""
+        p[2, 1] = 2.0 * self.y_mirror - p[2, 1]
+        A[2] *= _MIRROR_SS
+        v[2, 1] = -v[2, 1]
+        om[2] *= _MIRROR_PS
+        return p, A, v, om
 
 
 def coupling_geometry(model):
