@@ -385,7 +385,8 @@ def _engine(engine: str, workers: int, scheduler: str | None):
                              "scheduler") from None
         return client.get_executor(pure=False), None, client.close, f"dask at {scheduler}"
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=":0",   # its HTTP server on a free port
+                           silence_logs=logging.ERROR)
     client = Client(cluster)
 
     def close():
