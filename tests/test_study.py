@@ -18,6 +18,7 @@ import pytest
 import orni_exudyn
 from orni_exudyn.cli import main
 from orni_exudyn.parametric import study as st
+from orni_exudyn.parametric.sweep import sweep_key
 from orni_exudyn.vehicle.vehicle_file import load_vehicle
 
 #: a hang guard only (a loaded machine may be slow; nothing here asserts a speed)
@@ -88,6 +89,15 @@ def test_a_bad_plan_field_is_one_line_naming_it(tmp_path, capsys, no_computation
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"'{field}'" in err and "Traceback" not in err
     assert no_computation == []
+
+
+def test_a_grid_point_has_the_key_of_the_same_sweep(tmp_path):
+    """`sweep --set mst.eta_s=0.5` and a study's grid point eta_s 0.5 key their points alike."""
+    plan = st.load_plan(_plan(tmp_path, PLAN))
+    gps = st.grid_points(plan, tmp_path / "out")
+    assert gps[0].key == sweep_key({}, {}, {}, "shooting",
+                                   {"vehicle_settings": {"mst.eta_s": 0.5}})
+    assert gps[0].folder == tmp_path / "out" / "grid" / st.point_id({"mst.eta_s": 0.5})
 
 
 def test_the_task_graph_continues_along_frequency():

@@ -299,7 +299,8 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
         watch_parent(guard_pid)
     if source is not None and source != _source_hash():
         raise InputError(f"the worker in process {os.getpid()} runs other orni-exudyn code "
-                         f"(source hash {_source_hash()}, the study's {source})", "scheduler")
+                         f"than this study (source hash {_source_hash()}, the study's "
+                         f"{source}): install the same version on every worker")
     print(f"study: {f:g} Hz ({label}) started in process {os.getpid()}", file=sys.stderr,
           flush=True)
     la, d0, st = dict(launch), None, None
