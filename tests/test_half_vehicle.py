@@ -2,10 +2,10 @@
 one left-wing body with doubled mass, stiffness, damping and air loads carries the mirror-
 symmetric pair. Its equations are twice the left wing's, so it is the same model as the
 two-wing one: both are flown here with Newton converged far below the default tolerance
-(``newton_tolerance`` 1e-10), so that what remains is the difference of two Newton solutions
-of the same equations, not of the default tolerance (at the default 1e-5 the two Newton paths
-differ by up to 1e-4 of the speed after 1 s, as the two-wing model differs from itself between
-1e-5 and 1e-9; README 'Performance')."""
+(``newton_tolerance`` 1e-10), so that what remains is round-off, not the default tolerance:
+at the default 1e-5 two Newton solutions of the same equations differ by their Newton errors
+(measured on a 1 s flight at 12 Hz: the half vehicle 1e-4 in mean speed and 1e-3 in mean pitch
+from the 6-DOF one; the two-wing model alone 2e-5 and 3e-4 from its solution at 1e-9)."""
 import numpy as np
 import pytest
 
