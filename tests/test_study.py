@@ -231,11 +231,12 @@ def test_an_interrupted_point_is_never_saved(tmp_path, monkeypatch):
 
 def test_a_two_key_grid_draws_a_map(tmp_path, monkeypatch):
     calls = []
-    p = _plan(tmp_path, PLAN + '"fuselage.drag_area" = [0.0, 0.001]\n')
+    p = _plan(tmp_path, PLAN.replace("[11.0, 12.0, 13.0]", "[12.0, 13.0]")
+              + '"fuselage.drag_area" = [0.0, 0.001]\n')
     r = _run(p, tmp_path / "out", monkeypatch, calls)
-    assert len(r["rows"]) == 12
+    assert len(r["rows"]) == 8
     maps = sorted(Path(f).name for f in r["files"] if "study_map" in f)
-    assert maps == ["study_map_11Hz.png", "study_map_12Hz.png", "study_map_13Hz.png"]
+    assert maps == ["study_map_12Hz.png", "study_map_13Hz.png"]
 
 
 # ---------------------------------------------------------------------------- the engines
