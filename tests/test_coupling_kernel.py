@@ -203,7 +203,9 @@ def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
 def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
     """The compiled kernel against the numpy one on identical inputs and memories, every
     output, for the states of a recorded flight (the strip loop sums in another order than
-    numpy's pairwise sums: differences of rounding only)."""
+    numpy's pairwise sums: differences of rounding only), for both readings of the
+    dynamic-stall range with the hard regime switch and with the blended one (bands wide
+    enough here that strips of every state lie within them)."""
     import copy
 
     from orni_exudyn.aero.coupling_kernel import KernelMemory, coupling_step
@@ -214,25 +216,37 @@ def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
     m = recorded[0]
     a = m.aero
     st = a.kernel_state(m, float(m.cfg.duration))
-    for ds_limit in ("separate", "clip"):       # both readings of the dynamic-stall range
-        mst = dataclasses.replace(a.mst, ds_limit=ds_limit)
+    for ds_limit, blend, ratio_blend in (("separate", 0.0, 0.0), ("clip", 0.0, 0.0),
+                                         ("separate", 0.05, 0.5), ("clip", 0.05, 0.5),
+                                         ("clip", 0.0, 0.5), ("clip", 0.05, 0.0)):
+        mst = dataclasses.replace(a.mst, ds_limit=ds_limit, regime_blend=blend,
+                                  ds_ratio_blend=ratio_blend)
         mem_a, mem_b = KernelMemory(), KernelMemory()
         rng = np.random.default_rng(1)
         regimes = set()
+        in_band = 0
         for i in range(30):   # the same state, varied: q, rates and body angle perturbed
             s = copy.deepcopy(st)
             s.q_W = s.q_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape))
             s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.qd_W.shape))
             s.om_B__G = s.om_B__G + 0.5 * rng.standard_normal(3)
-            s.v_B__G = s.v_B__G * (1.0 + 0.2 * i)   # up to 6.8x the speed: stalled to attached
+            # 0.25x to 6x the speed: dynamic stall (V_res/|hdot| < ds_ratio), stalled, attached
+            s.v_B__G = s.v_B__G * (0.25 + 0.2 * i)
             oa = coupling_step(a.geom, s, mem_a, 5e-4, 12.0, mst, a.tail_p, 2,
-                               strip_forces=True)
+                               strip_forces=True, details=True)
             regimes.add(oa["separated_strips"] > 0)
+            det = oa.pop("details")
+            ale = np.abs(det["strip_out"]["alpha_le"])
+            ratio = det["strip_out"]["V_res"] / np.abs(det["strip_args"]["hdot"])
+            in_band += int(np.sum((np.abs(ale - mst.alpha_stall) < blend / 2)
+                                  | (np.abs(ale - mst.ds_factor * mst.alpha_stall) < blend / 2)
+                                  | (np.abs(ratio - mst.ds_ratio) < ratio_blend / 2)))
             ob = coupling_step_numba(a.geom, s, mem_b, 5e-4, 12.0, mst, a.tail_p, 2,
                                      strip_forces=True)
             for k, va in oa.items():
                 va, vb = np.asarray(va, float), np.asarray(ob[k], float)
-                assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (ds_limit,
-                                                                                      i, k)
+                assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (
+                    ds_limit, blend, ratio_blend, i, k)
         assert np.abs(mem_a.theta_hist - mem_b.theta_hist).max() < 1e-12
         assert regimes == {True, False}  # separated strips in some states, none in others
+        assert (in_band > 0) == (blend + ratio_blend > 0)   # the blends are exercised

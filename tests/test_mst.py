@@ -15,6 +15,8 @@ from orni_exudyn.aero.mst import (
     DYNAMIC_STALL,
     SEPARATED,
     MSTParams,
+    blend_ramp,
+    blend_step,
     jones_coefficients,
     modified_theodorsen,
     strip_loads,
@@ -22,8 +24,10 @@ from orni_exudyn.aero.mst import (
 )
 
 #: the closed forms below are DeLaurier's model with his suction efficiency 0.98 (the default
-#: vehicle has none, aero/mst.py eta_s): every MSTParams of this file starts from it
-MSTParams = functools.partial(MSTParams, eta_s=0.98)
+#: vehicle has none, aero/mst.py eta_s) and its hard regime switch (the default blends it over
+#: narrow bands, regime_blend and ds_ratio_blend; the tests of the blend set their widths):
+#: every MSTParams of this file starts from it
+MSTParams = functools.partial(MSTParams, eta_s=0.98, regime_blend=0.0, ds_ratio_blend=0.0)
 
 ARGS = ("c", "dy", "U", "hdot", "hddot", "theta", "theta_dot", "theta_ddot", "theta_bar",
         "theta_a", "omega")
@@ -538,3 +542,110 @@ def test_clip_changes_nothing_below_the_bound_or_outside_the_criterion():
     for k in ("N", "Fx", "M_le", "P"):
         np.testing.assert_array_equal(a[k][same], b[k][same])
     assert np.all(b["regime"][~same] == DYNAMIC_STALL)
+
+
+# ------------------------------------------------------------------------------------------
+# The blended regime switch (regime_blend, ds_ratio_blend)
+# ------------------------------------------------------------------------------------------
+def test_blend_step_and_ramp_are_the_c2_step_and_its_integral():
+    """blend_step: 0 below the band, 1 above, 1/2 at its centre, first and second derivatives
+    zero at both edges (C2); blend_ramp: its integral, max(x, 0) outside the band."""
+    b = 0.04
+    x = np.linspace(-0.05, 0.05, 100001)
+    s, r = blend_step(x, b), blend_ramp(x, b)
+    assert np.all(s[x <= -b / 2] == 0.0) and np.all(s[x >= b / 2] == 1.0)
+    assert float(blend_step(0.0, b)) == 0.5
+    assert np.all(np.diff(s) >= 0.0)
+    h = x[1] - x[0]
+    ds, d2s = np.gradient(s, h), np.gradient(np.gradient(s, h), h)
+    # at the edges the slope and curvature vanish: the largest within h of an edge is
+    # O(h/b^2) and O(h/b^3) of the step's own scales 1/b and 1/b^2 (the central differences
+    # straddle the edge)
+    edge = np.abs(np.abs(x) - b / 2) < 1.5 * h
+    assert np.abs(ds[edge]).max() < 1e-3 / b and np.abs(d2s[edge]).max() < 1e-2 / b ** 2
+    out = np.abs(x) >= b / 2
+    np.testing.assert_array_equal(r[out], np.maximum(x[out], 0.0))
+    # the ramp's slope is the step (central differences: O(h^2) error)
+    np.testing.assert_allclose(np.gradient(r, h)[1:-1], s[1:-1], atol=1e-6)
+    assert float(blend_ramp(0.0, b)) == pytest.approx(5 * b / 64, rel=1e-14)
+    # width 0: the hard switch
+    np.testing.assert_array_equal(blend_step(x, 0.0), (x > 0).astype(float))
+    np.testing.assert_array_equal(blend_ramp(x, 0.0), np.maximum(x, 0.0))
+
+
+BLENDS = [dict(ds_limit="clip"), dict(ds_limit="separate"), dict(dynamic_stall=False),
+          dict(ds_limit="clip", ds_suction=False), dict(ds_limit="separate", ds_suction=False)]
+
+
+@pytest.mark.parametrize("kw", BLENDS)
+def test_blend_changes_nothing_outside_its_bands(kw):
+    """A strip whose leading-edge angle is farther than regime_blend/2 from alpha_stall and
+    ds_factor*alpha_stall and whose V_res/|hdot| is farther than ds_ratio_blend/2 from
+    ds_ratio has exactly the hard switch's loads (the clip's smooth onset is within the band
+    too); within a band the loads differ."""
+    b, br = 0.03, 0.3
+    args = random_strips(4000, 11)
+    hard = strip_loads(**args, params=MSTParams(**kw))
+    soft = strip_loads(**args, params=MSTParams(**kw, regime_blend=b, ds_ratio_blend=br))
+    p = MSTParams(**kw)
+    ale = np.abs(hard["alpha_le"])
+    ratio = hard["V_res"] / np.abs(args["hdot"])
+    far = ((np.abs(ale - p.alpha_stall) > b / 2)
+           & (np.abs(ale - p.ds_factor * p.alpha_stall) > b / 2))
+    if p.dynamic_stall:
+        far &= np.abs(ratio - p.ds_ratio) > br / 2
+    assert far.sum() > 1000 and (~far).sum() > 100
+    for k in ("N", "N_c", "N_a", "Fx", "M_le", "P", "alpha_eff", "V"):
+        # 1 * x + 0 * y: equal to the last bit
+        np.testing.assert_array_equal(soft[k][far], hard[k][far])
+    assert np.array_equal(soft["regime"][far], hard["regime"][far])
+    assert np.abs(soft["N"] - hard["N"])[~far].max() > 1e-3 * np.abs(hard["N"]).max()
+
+
+DEFAULT_WIDTHS = tuple(getattr(MSTParams.func(), k) for k in ("regime_blend", "ds_ratio_blend"))
+
+
+@pytest.mark.parametrize("widths", [(0.02, 0.2), DEFAULT_WIDTHS], ids=["wide", "default"])
+@pytest.mark.parametrize("kw", BLENDS)
+def test_blended_loads_are_continuous_across_every_switch(kw, widths):
+    """Along a path of states that crosses the regime switches (the plunge rate swept at a
+    high pitch: the leading-edge angle passes alpha_stall and 2 alpha_stall, V_res/|hdot|
+    passes ds_ratio), the hard switch jumps and the blended loads do not: their largest
+    change between neighbouring samples halves when the spacing halves (Lipschitz), while
+    the hard switch's stays; for wide bands and for the default's."""
+    assert min(DEFAULT_WIDTHS) > 0.0             # the default blends
+    base = dict(c=0.1, dy=0.01, U=5.0, hddot=0.0, theta=0.35, theta_dot=0.0,
+                theta_ddot=0.0, theta_bar=0.05, theta_a=0.05, omega=75.0)
+    soft_p = MSTParams(**kw, regime_blend=widths[0], ds_ratio_blend=widths[1])
+    jumps = {}
+    for n in (4001, 8001):
+        hd = np.linspace(-8.0, 8.0, n)
+        for name, p in (("hard", MSTParams(**kw)), ("soft", soft_p)):
+            r = strip_loads(**base, hdot=hd, params=p)
+            jumps[name, n] = max(np.abs(np.diff(r[k])).max() / np.abs(r[k]).max()
+                                 for k in ("N", "Fx", "M_le", "P"))
+        if n == 4001:
+            assert len(set(np.unique(r["regime"]))) >= 2     # the path crosses switches
+    assert jumps["hard", 8001] > 0.5 * jumps["hard", 4001] > 1e-2   # a jump: O(1) of the load
+    # halving the spacing halves the change (within 10 %: the slope varies over one sample)
+    assert jumps["soft", 8001] < 0.55 * jumps["soft", 4001]
+    assert jumps["soft", 4001] < 0.1 * jumps["hard", 4001]
+
+
+def test_blended_static_switch_is_a_convex_combination_of_the_two_regimes():
+    """Without the dynamic-stall range, a strip within the band around alpha_stall carries
+    (1 - w) of the attached and w of the post-stall loads, w = blend_step(|alpha_le| -
+    alpha_stall): the weight rises monotonically with the angle, 1/2 at alpha_stall."""
+    p = MSTParams(dynamic_stall=False, regime_blend=0.04)
+    args = random_strips(3000, 3)
+    soft = strip_loads(**args, params=p)
+    att = strip_loads(**args, params=MSTParams(separation=False))
+    sep = strip_loads(**args, params=MSTParams(dynamic_stall=False, alpha_stall=1e-9))
+    assert np.all(sep["regime"][np.abs(sep["alpha_le"]) > 1e-9] == SEPARATED)
+    w = blend_step(np.abs(soft["alpha_le"]) - p.alpha_stall, p.regime_blend)
+    band = (w > 0) & (w < 1)
+    assert band.sum() > 20
+    for k in ("N", "N_c", "N_a", "Fx", "M_le", "P"):
+        np.testing.assert_allclose(soft[k], (1 - w) * att[k] + w * sep[k], rtol=1e-12,
+                                   atol=1e-13 * np.abs(att[k]).max())
+    assert np.all(soft["regime"][band] == SEPARATED)      # a post-stall share: code 2

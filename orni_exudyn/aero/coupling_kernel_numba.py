@@ -125,11 +125,115 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, 
 _attached_flow = njit(cache=True, error_model="numpy", inline="always")(mst_attached_flow)
 
 
+@njit(cache=True, inline="always")
+def _blend_step(x, b):
+    """mst.blend_step for one value."""
+    if b == 0.0:
+        return 1.0 if x > 0.0 else 0.0
+    t = min(max(x / b + 0.5, 0.0), 1.0)
+    return t * t * t * (t * (6.0 * t - 15.0) + 10.0)
+
+
+@njit(cache=True, inline="always")
+def _blend_ramp(x, b):
+    """mst.blend_ramp for one value."""
+    if b == 0.0:
+        return max(x, 0.0)
+    if x >= 0.5 * b:
+        return x
+    t = min(max(x / b + 0.5, 0.0), 1.0)
+    return b * (t * t) * (t * t) * (t * (t - 3.0) + 2.5)
+
+
+@njit(cache=True, error_model="numpy")
+def _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac, turbulent, sphi, hn,
+               ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts):
+    """mst._attached_loads for one strip: (Fx, N, M_le, P)."""
+    Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
+    if turbulent:
+        Re = max(U * c / nu, 10.0)
+        Cdf = 0.89 / math.log10(Re) ** 2.58
+        Fx = Fx - Cdf * qcd * (Vx * Vx)
+    N = Nc + Na
+    Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
+    if cmac != 0.0:
+        Ma = Ma + cmac * qUV * c
+    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
+    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
+    return Fx, N, M_le, P
+
+
+@njit(cache=True, error_model="numpy")
+def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
+                   omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf,
+                   turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction, ds_clip, blend,
+                   ratio_blend):
+    """One strip of mst._blended_loads: (N, Fx, M_le, P, regime)."""
+    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
+     qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
+                                       theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
+                                       eta_s, 0.0)
+    alpha_le = a_qc - 0.75 * ctd * inv_U
+    Vn = hn + 0.5 * ctd + U * sth
+    V_res = math.sqrt(Vx * Vx + Vn * Vn)
+    ale = abs(alpha_le)
+    s1 = _blend_step(ale - alpha_stall, blend)
+    Fx0, N0, M0, P0 = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac,
+                                 turbulent, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
+    Ns = cd_cf * qcd * V_res * Vn + 0.5 * Na
+    Ms = -0.5 * c * Ns
+    Ps = Ns * (hn + 0.5 * ctd)
+    wd = 0.0
+    d_alpha = 0.0
+    drop = 0.0
+    Fxa, Nd, Md, Pd = Fx0, N0, M0, P0
+    if dynamic_stall:
+        ratio = V_res / abs(hdot) if hdot != 0.0 else math.inf
+        wd = _blend_step(ds_ratio - ratio, ratio_blend)
+        lim = ds_factor * alpha_stall
+        if ds_clip:
+            d_alpha = math.copysign(_blend_ramp(ale - lim, blend), alpha_le)
+            Tsd = Ts
+            if d_alpha != 0.0:
+                (_i, _s, _h, _c, _a, _ad, _k, _sb, _ae, a_qcd, _ct, _st, _vx, _v, _q, qUVd,
+                 Ncd, Nad, Tsd) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot,
+                                                 theta_ddot, theta_bar, theta_a, omega, a0, C1,
+                                                 C2, arf, w0f, rho, eta_s, d_alpha)
+                Fxa, Nd, Md, Pd = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu,
+                                             cmac, turbulent, sphi, hn, ctd, a_qcd, Vx, qcd,
+                                             qUVd, Ncd, Nad, Tsd)
+            ws = (1.0 - wd) * s1
+            wa = wd if d_alpha != 0.0 else 0.0
+            drop = wd * s1 * Tsd
+        else:
+            s2 = _blend_step(ale - lim, blend)
+            ws, wa = (1.0 - wd) * s1 + wd * s2, 0.0
+            drop = wd * (1.0 - s2) * s1 * Ts
+    else:
+        ws, wa = s1, 0.0
+    w0 = 1.0 - ws - wa
+    N = w0 * N0 + wa * Nd + ws * Ns
+    Fx = w0 * Fx0 + wa * Fxa
+    M_le = w0 * M0 + wa * Md + ws * Ms
+    P = w0 * P0 + wa * Pd + ws * Ps
+    if not ds_suction:
+        Fx = Fx - drop
+        P = P - drop * hdot * sphi
+    regime = 2 if ws > 0.0 else (1 if wd > 0.0 and (s1 > 0.0 or d_alpha != 0.0) else 0)
+    return N, Fx, M_le, P, regime
+
+
 @njit(cache=True, error_model="numpy")
 def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
                a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, turbulent,
-               dynamic_stall, ds_ratio, ds_factor, ds_suction, separation, ds_clip):
+               dynamic_stall, ds_ratio, ds_factor, ds_suction, separation, ds_clip, blend,
+               ratio_blend):
     """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
+    if separation and (blend > 0.0 or ratio_blend > 0.0):
+        return _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar,
+                              theta_a, omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
+                              alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor,
+                              ds_suction, ds_clip, blend, ratio_blend)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
                                        theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
@@ -210,7 +314,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
     m = psi.shape[2]
     mt = tail_psi_cp.shape[1]
     (C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
-     p_alpha0) = mst_f
+     p_alpha0, blend, ratio_blend) = mst_f
     turbulent, dynamic_stall, ds_suction, separation, ds_clip = mst_b
     P_sum = 0.0
     n_sep = 0
@@ -228,7 +332,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
                 chord[i], width[i], U, hdot[i], acc[i], th[i], thd[i], acc[n2 + i],
                 theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
                 alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction,
-                separation, ds_clip)
+                separation, ds_clip, blend, ratio_blend)
             if not (math.isfinite(N) and math.isfinite(Fx)):
                 finite = False
             P_sum += P
@@ -309,7 +413,7 @@ def _params(g, mst, tail):
     arf, w0f = (1.0, 0.0) if math.isinf(AR) else (AR / (2.0 + AR), 2.0 / (2.0 + AR))
     mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s, mst.cmac,
                                      mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
-                                     mst.alpha0))
+                                     mst.alpha0, mst.regime_blend, mst.ds_ratio_blend))
     mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
              bool(mst.separation), mst.ds_limit == "clip")
     tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,

@@ -75,6 +75,25 @@ ratio test, ``ds_ratio = 2`` and ``ds_factor = 2`` are an UNVERIFIED stand-in fo
 (AIAA J 49(4), 2011), whose exact criterion was not available (docs/notes/mst.md §2). A strip below
 ``alpha_stall`` is reported as 0 even when the ratio criterion holds. With
 ``separation=False`` every strip is attached (code 0).
+
+Blended switch (``regime_blend``, ``ds_ratio_blend`` > 0, the default; both 0: the hard switch
+above)::
+
+    s1 = step(|alpha_le| - alpha_stall),  s2 = step(|alpha_le| - ds_factor alpha_stall)
+         (width regime_blend),   w_d = step(ds_ratio - V_res/|hdot|)  (width ds_ratio_blend)
+    step(x) = 0 below -b/2, 1 above b/2, 6t^5 - 15t^4 + 10t^3 between (t = x/b + 1/2, C2)
+
+and the loads are the weighted sum of the attached (A), dynamic-stall and post-stall (S)
+equations: without dynamic stall (1 - s1) A + s1 S; "separate" (1 - w_d)[(1 - s1) A + s1 S]
++ w_d [(1 - s2) A + s2 S]; "clip" (1 - w_d)[(1 - s1) A + s1 S] + w_d A_clip, the clipped
+attached equations with the angle lowered by sign(alpha_le) ramp(|alpha_le| - ds_factor
+alpha_stall), ramp the integral of the step (a smooth onset of the bound). Without
+``ds_suction`` the dynamic-stall share beyond alpha_stall loses its suction. Outside every
+band the loads are the hard switch's to the last bit. The code is then 2 where the post-stall
+share is > 0, else 1 where a dynamic-stall share beyond alpha_stall or a clip is, else 0 (the
+attached equations alone). Why: the hard switch makes the loads, and so the shooting trim's
+one-period map, jump when a strip's criterion crosses its threshold at another step; blended,
+the map is smooth (``regime_blend``'s docstring has the measurement).
 """
 from __future__ import annotations
 
@@ -167,6 +186,26 @@ class MSTParams:
     separation: bool = declared(S(True, "-", "false: always attached flow (analytic tests, "
                                   "linear studies)"))
     """False: always attached flow (for the analytic tests and linear studies)."""
+    regime_blend: float = declared(S(math.radians(0.5), "rad", "width of the band of the "
+                                     "leading-edge flow angle over which the regime switches at "
+                                     "alpha_stall and ds_factor*alpha_stall (and the clip's "
+                                     "bound) are blended smoothly (0.5 deg, by measurement); 0 = "
+                                     "hard switch", lo=0, hi=0.2))
+    """Width (rad, on |alpha_le|) of the band centred on each angle threshold over which the
+    loads pass smoothly (C2 quintic step) from one regime's equations to the next, and over
+    which the clip's bound sets in (its integral, a smooth ramp); 0: the hard switch. 0.5 deg
+    by measurement (studies/regime_blend.py): with ``ds_ratio_blend`` 0.05 the one-period map
+    of the 12 Hz orbit is smooth to ~1e-9 m/s (hard switch: 1.5e-4 m/s, 2e-3 m/s in v_z, for
+    perturbations up to 1e-3 m/s), and the cycle means of a 12 Hz tethered run, a free
+    flight and the trimmed orbit stay within 0.2 % of the hard switch's (whose own
+    time-step error at 0.5 ms, halving the step, is larger: 0.5 % of the thrust)."""
+    ds_ratio_blend: float = declared(S(0.05, "-", "width of the band of V_res/|hdot| over "
+                                       "which the dynamic-stall criterion is blended smoothly "
+                                       "(by measurement, with regime_blend); 0 = hard switch",
+                                       lo=0, hi=2))
+    """Width (on the ratio V_res/|hdot|) of the band centred on ``ds_ratio`` over which a strip
+    passes smoothly from the dynamic-stall equations to the static ones; 0: the hard switch.
+    0.05 by measurement, with ``regime_blend`` (its docstring)."""
 
     def __post_init__(self):   # every field against its declaration (settings.py)
         check_fields(self, "aero_params.")
@@ -353,6 +392,147 @@ def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar
             qUV, Nc, Na, Ts)
 
 
+def blend_step(x, b: float):
+    """The regime weight of a criterion x (> 0: beyond the threshold) blended over the band
+    |x| < b/2: 0 below, 1 above, the C2 quintic step 6t^5 - 15t^4 + 10t^3 (t = x/b + 1/2)
+    between; b = 0: the hard switch x > 0."""
+    if b == 0.0:
+        return (np.asarray(x) > 0.0).astype(float)
+    t = np.clip(x / b + 0.5, 0.0, 1.0)
+    return t * t * t * (t * (6.0 * t - 15.0) + 10.0)
+
+
+def blend_ramp(x, b: float):
+    """The integral of :func:`blend_step`: max(x, 0) outside the band |x| < b/2,
+    b t^4 (t^2 - 3t + 5/2) inside (C3, >= max(x, 0) by at most 5 b/64 at x = 0)."""
+    if b == 0.0:
+        return np.maximum(x, 0.0)
+    t = np.clip(x / b + 0.5, 0.0, 1.0)
+    return np.where(x >= 0.5 * b, x, b * (t * t) * (t * t) * (t * (t - 3.0) + 2.5))
+
+
+def _attached_loads(fl, c, dy, U, hdot, theta_dot, theta_ddot, p, a0):
+    """(F_x, N, M_le, P) of the attached equations (§1.4) from ``attached_flow``'s output."""
+    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
+     qUV, Nc, Na, Ts) = fl
+    Fx = Ts
+    if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
+        Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
+    if p.friction == "turbulent":
+        Re = np.maximum(U * c / p.nu, 10.0)              # floor keeps log10(Re) >= 1
+        Cdf = 0.89 / np.log10(Re) ** 2.58
+        Fx = Fx - Cdf * qcd * (Vx * Vx)
+    N = Nc + Na
+    Ma = -(math.pi * p.rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
+    if p.cmac != 0.0:
+        Ma = Ma + p.cmac * qUV * c                       # + M_ac (free couple)
+    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
+    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
+    return Fx, N, M_le, P
+
+
+def _separated_loads(fl, Vn, V_res, c, p):
+    """(N_c, N_a, N, M_le, P) of the post-stall equations (§1.6); F_x = 0."""
+    hn, ctd, qcd, Na = fl[2], fl[3], fl[14], fl[17]
+    Nc_s = p.cd_cf * qcd * V_res * Vn
+    Na_s = 0.5 * Na
+    N_s = Nc_s + Na_s
+    return Nc_s, Na_s, N_s, -0.5 * c * N_s, N_s * (hn + 0.5 * ctd)
+
+
+def _switched_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
+    """The loads with the hard regime switch: (N, N_c, N_a, F_x, M_le, P, alpha', V, regime).
+    ``att``: (c, dy, U, hdot, theta_dot, theta_ddot) of :func:`_attached_loads`."""
+    regime = np.zeros(np.shape(fl[16] + fl[17]), dtype=np.int8)
+    if p.separation:
+        ale = np.abs(alpha_le)
+        if p.dynamic_stall:
+            dyn = V_res < p.ds_ratio * np.abs(hdot)      # V_res/|hdot| < ds_ratio, hdot=0 -> False
+            lim = np.where(dyn, p.ds_factor * p.alpha_stall, p.alpha_stall)
+            # ds_factor >= 1, so lim >= alpha_stall: 0 + 0, 1 + 0 or 1 + 1
+            regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
+            if p.ds_limit == "clip":
+                clip = dyn & (ale > lim)
+                if np.any(clip):   # attached, the circulatory angle bounded at +-lim
+                    d_alpha = np.where(clip, alpha_le - np.copysign(lim, alpha_le), 0.0)
+                    fl = attached_flow(*flow, d_alpha)
+                    regime = np.where(clip, np.int8(DYNAMIC_STALL), regime).astype(np.int8)
+        else:
+            regime = 2 * (ale > p.alpha_stall).astype(np.int8)
+    Fx, N, M_le, P = _attached_loads(fl, *att, p, a0)
+    sphi, Nc, Na, Ts = fl[1], fl[16], fl[17], fl[18]
+    if p.separation:
+        if not p.ds_suction:
+            Fx = np.where(regime == DYNAMIC_STALL, Fx - Ts, Fx)
+            P = np.where(regime == DYNAMIC_STALL, P - Ts * hdot * sphi, P)
+        sep = regime == SEPARATED
+        if np.any(sep):
+            Nc_s, Na_s, N_s, M_s, P_s = _separated_loads(fl, Vn, V_res, att[0], p)
+            Nc = np.where(sep, Nc_s, Nc)
+            Na = np.where(sep, Na_s, Na)
+            N = np.where(sep, N_s, N)
+            Fx = np.where(sep, 0.0, Fx)
+            M_le = np.where(sep, M_s, M_le)
+            P = np.where(sep, P_s, P)
+    return N, Nc, Na, Fx, M_le, P, fl[8], fl[13], regime
+
+
+def _blended_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
+    """The loads with the regime switches blended (``regime_blend``, ``ds_ratio_blend``): the
+    weighted sum of the attached, the dynamic-stall and the post-stall equations, the weights
+    products of :func:`blend_step` of each criterion; the clip's bound set in by
+    :func:`blend_ramp`. Returns what :func:`_switched_loads` returns; ``regime`` is 2 where
+    the post-stall share is > 0, else 1 where a dynamic-stall share beyond alpha_stall (or
+    the clip) is, else 0 (pure attached equations)."""
+    b = p.regime_blend
+    ale = np.abs(alpha_le)
+    s1 = blend_step(ale - p.alpha_stall, b)
+    Fx0, N0, M0, P0 = _attached_loads(fl, *att, p, a0)
+    sphi, Nc0, Na0, Ts0 = fl[1], fl[16], fl[17], fl[18]
+    Ncs, Nas, Ns, Ms, Ps = _separated_loads(fl, Vn, V_res, att[0], p)
+    fld, d_alpha, drop = fl, 0.0, 0.0
+    if p.dynamic_stall:
+        with np.errstate(divide="ignore"):
+            ratio = V_res / np.abs(hdot)                 # hdot = 0: inf, no dynamic stall
+        wd = blend_step(p.ds_ratio - ratio, p.ds_ratio_blend)
+        lim = p.ds_factor * p.alpha_stall
+        if p.ds_limit == "clip":    # dynamic stall: attached, the angle bounded at +-lim
+            d_alpha = np.copysign(blend_ramp(ale - lim, b), alpha_le)
+            ws = (1.0 - wd) * s1
+            # where the bound is not reached the dynamic-stall loads are the attached ones
+            # (one share: a strip without post-stall or clipped share is exactly attached)
+            wa = np.where(d_alpha != 0.0, wd, 0.0)
+            if np.any(d_alpha != 0.0):
+                fld = attached_flow(*flow, d_alpha)
+            Fxa, Na_, Ma_, Pa = _attached_loads(fld, *att, p, a0) if fld is not fl else (
+                Fx0, N0, M0, P0)
+            drop = wd * s1 * fld[18]
+        else:                       # dynamic stall: attached up to lim, post-stall beyond
+            s2 = blend_step(ale - lim, b)
+            ws, wa = (1.0 - wd) * s1 + wd * s2, 0.0
+            Fxa, Na_, Ma_, Pa = Fx0, N0, M0, P0
+            drop = wd * (1.0 - s2) * s1 * Ts0
+    else:
+        wd, wa, ws = 0.0, 0.0, s1
+        Fxa, Na_, Ma_, Pa = Fx0, N0, M0, P0
+    w0 = 1.0 - ws - wa
+    N = w0 * N0 + wa * Na_ + ws * Ns
+    Nc = w0 * Nc0 + wa * fld[16] + ws * Ncs
+    Na = w0 * Na0 + wa * fld[17] + ws * Nas
+    Fx = w0 * Fx0 + wa * Fxa
+    M_le = w0 * M0 + wa * Ma_ + ws * Ms
+    P = w0 * P0 + wa * Pa + ws * Ps
+    if not p.ds_suction:            # the dynamic-stall share beyond alpha_stall: no suction
+        Fx = Fx - drop
+        P = P - drop * hdot * sphi
+    alpha_eff = np.where(d_alpha != 0.0, (1.0 - wd) * fl[8] + wd * fld[8], fl[8])
+    V = np.where(d_alpha != 0.0, (1.0 - wd) * fl[13] + wd * fld[13], fl[13])
+    dyn = (wd > 0.0) & ((s1 > 0.0) | (d_alpha != 0.0))
+    regime = np.where(ws > 0.0, np.int8(SEPARATED),
+                      np.where(dyn, np.int8(DYNAMIC_STALL), np.int8(ATTACHED))).astype(np.int8)
+    return N, Nc, Na, Fx, M_le, P, alpha_eff, V, regime
+
+
 def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, p, a0):
     """Computation of :func:`strip_loads` on validated inputs (floats or float64 arrays)."""
     # finite-wing constants
@@ -366,62 +546,19 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
 
     flow = (c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, a0,
             C1, C2, arf, w0f, rho, p.eta_s)
+    fl = attached_flow(*flow)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
-     qUV, Nc, Na, Ts) = attached_flow(*flow)
+     qUV, Nc, Na, Ts) = fl
 
     # flow regime (§1.5, §2 stand-in); the inflow of the ratio test and of the post-stall model
     alpha_le = a_qc - 0.75 * ctd * inv_U
     Vn = hn + 0.5 * ctd + U * sth                        # mid-chord normal velocity (§1.6)
     V_res = np.sqrt(Vx * Vx + Vn * Vn)
-    regime = np.zeros(np.shape(Nc + Na), dtype=np.int8)
-    if p.separation:
-        ale = np.abs(alpha_le)
-        if p.dynamic_stall:
-            dyn = V_res < p.ds_ratio * np.abs(hdot)      # V_res/|hdot| < ds_ratio, hdot=0 -> False
-            lim = np.where(dyn, p.ds_factor * p.alpha_stall, p.alpha_stall)
-            # ds_factor >= 1, so lim >= alpha_stall: 0 + 0, 1 + 0 or 1 + 1
-            regime = (ale > p.alpha_stall).astype(np.int8) + (ale > lim)
-            if p.ds_limit == "clip":
-                clip = dyn & (ale > lim)
-                if np.any(clip):   # attached, the circulatory angle bounded at +-lim
-                    d_alpha = np.where(clip, alpha_le - np.copysign(lim, alpha_le), 0.0)
-                    (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth,
-                     Vx, V, qcd, qUV, Nc, Na, Ts) = attached_flow(*flow, d_alpha)
-                    regime = np.where(clip, np.int8(DYNAMIC_STALL), regime).astype(np.int8)
-        else:
-            regime = 2 * (ale > p.alpha_stall).astype(np.int8)
-
-    # attached-flow loads (§1.4)
-    Fx = Ts
-    if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
-        Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
-    if p.friction == "turbulent":
-        Re = np.maximum(U * c / p.nu, 10.0)              # floor keeps log10(Re) >= 1
-        Cdf = 0.89 / np.log10(Re) ** 2.58
-        Fx = Fx - Cdf * qcd * (Vx * Vx)
-    N = Nc + Na
-    Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
-    if p.cmac != 0.0:
-        Ma = Ma + p.cmac * qUV * c                       # + M_ac (free couple)
-    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
-    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
-
-    if p.separation:
-        if not p.ds_suction:
-            Fx = np.where(regime == DYNAMIC_STALL, Fx - Ts, Fx)
-            P = np.where(regime == DYNAMIC_STALL, P - Ts * hdot * sphi, P)
-        sep = regime == SEPARATED
-        if np.any(sep):
-            Nc_s = p.cd_cf * qcd * V_res * Vn
-            Na_s = 0.5 * Na
-            N_s = Nc_s + Na_s
-            Nc = np.where(sep, Nc_s, Nc)
-            Na = np.where(sep, Na_s, Na)
-            N = np.where(sep, N_s, N)
-            Fx = np.where(sep, 0.0, Fx)
-            M_le = np.where(sep, -0.5 * c * N_s, M_le)
-            P = np.where(sep, N_s * (hn + 0.5 * ctd), P)
-
+    att = (c, dy, U, hdot, theta_dot, theta_ddot)
+    blended = p.separation and (p.regime_blend > 0.0 or p.ds_ratio_blend > 0.0)
+    N, Nc, Na, Fx, M_le, P, alpha_eff, V, regime = (_blended_loads if blended else
+                                                    _switched_loads)(flow, fl, alpha_le, V_res,
+                                                                     Vn, hdot, att, p, a0)
     L = N * cth + Fx * sth
     T = Fx * cth - N * sth
 
