@@ -4,6 +4,8 @@ time marching (issue #11).
     python studies/floquet_multipliers.py sweep [--frequencies 6.5:16:0.5] [--workers 2]
                                                 [--sweep-dir DIR] [--saved]
     python studies/floquet_multipliers.py crosscheck [--frequency 12] [--eta-s 0] [--duration 8]
+    python studies/floquet_multipliers.py monodromy [--frequencies 8,12,16] [--decay-at 12]
+                                                    [--decay-periods 60] [--out FILE]
 
 ``sweep`` runs/resumes the shooting sweep (results/studies/sweep, shared with Figs. 9-12) and
 draws the multipliers against the unit circle and |mu| against f (floquet_multipliers.png).
@@ -11,6 +13,14 @@ draws the multipliers against the unit circle and |mu| against f (floquet_multip
 with delta_e held at the shooting value and compares the last 10-cycle means with the orbit's:
 for a stable orbit they must agree (issue #11: U +- 0.05 m/s, theta +- 0.5 deg), and the
 transient's decay is compared with the slowest multiplier.
+``monodromy`` compares the two ways of the trim to the multipliers (trim option
+``floquet_method``): at each frequency one trim with the 16-period fit, whose central-difference
+flights also give, from their first period alone, exactly the one-period monodromy of the
+default 'monodromy' method (the same flights, restarted every period); a Markdown table of
+|mu| by both and their difference. At ``--decay-at`` the orbit is then perturbed in speed by
++-0.1 m/s and flown ``--decay-periods`` periods without restarts (a free flight, delta_e
+held); the central difference of the slow states decays by the largest multiplier per period
+once the others have died out: its log-slope over the second half is compared with both.
 """
 import argparse
 import json
@@ -85,11 +95,10 @@ def markdown_table(pts) -> str:
                 seen.add(key)
                 uniq.append(m)
         ots = ", ".join(f"{m['modulus']:.2f}" for m in uniq) or "—"
-        half = (p.get("floquet_convergence") or {}).get("half_window_moduli")
-        if modes and half:   # the verdict from the largest modulus and its resolution
+        res_ = (p.get("floquet_convergence") or {}).get("modulus_resolution")
+        if modes and res_ is not None:   # the verdict from the largest modulus, its resolution
             from orni_exudyn.trimming.shooting import stability_verdict
 
-            res_ = abs(modes[0]["modulus"] - half[0])
             verdict = stability_verdict(modes[0]["modulus"], res_)
             if verdict.startswith("neutral"):
                 verdict = f"neutral (±{res_:.3f})"
@@ -145,6 +154,75 @@ def _crosscheck(a):
     print(json.dumps(out, indent=1, default=str))
 
 
+def _monodromy(a):
+    import numpy as np
+    import orni_exudyn.trimming.shooting as sh
+
+    freqs = [float(x) for x in a.frequencies.split(",")]
+    rows, out = [], {"points": []}
+    for f in freqs:
+        s, _, orbit = sh.shooting_trim(f, workers=a.workers, progress=True,
+                                       options={"floquet_method": "fit"})
+        if not s["converged"] or not s.get("floquet_modes"):
+            rows.append(f"| {f:g} | no orbit or multipliers: {s['reason']} | | | |")
+            continue
+        fit = [m["modulus"] for m in s["floquet_modes"]]
+        fc = s["floquet_convergence"]
+        mono = sorted((abs(complex(*m)) for m in fc["first_period_multipliers"]), reverse=True)
+        half = fc["half_window_moduli"]
+        out["points"].append({"frequency_hz": f, "fit": fit, "monodromy": mono,
+                              "fit_half_window": half, "tail_angle_deg": s["tail_angle_deg"],
+                              "mean_speed_mps": s["mean_speed_mps"],
+                              "mean_pitch_deg": s["mean_pitch_deg"]})
+        rows.append(f"| {f:g} | " + " / ".join(f"{x:.3f}" for x in fit) + " | "
+                    + " / ".join(f"{x:.3f}" for x in half) + " | "
+                    + " / ".join(f"{x:.3f}" for x in mono) + " | "
+                    + " / ".join(f"{y - x:+.3f}" for x, y in zip(fit, mono)) + " |")
+        if a.decay_at is not None and abs(f - a.decay_at) < 1e-9:
+            out["decay"] = _decay(sh, f, s, orbit, a, np)
+    print("| f [Hz] | abs(mu), 16-period fit | fit on the first half of its window | "
+          "abs(mu), one-period monodromy | monodromy - fit |\n|---|---|---|---|---|")
+    print("\n".join(rows))
+    if "decay" in out:
+        d = out["decay"]
+        print(f"\nfree flight at {a.decay_at:g} Hz, speed +-{d['dv_mps']} m/s, {d['periods']}"
+              f" periods: largest |mu| from the decay {d['mu_decay']:.4f} (periods "
+              f"{d['window'][0]}-{d['window'][1]}); fit {d['mu_fit']:.4f}, monodromy "
+              f"{d['mu_monodromy']:.4f}")
+    if a.out:
+        Path(a.out).write_text(json.dumps(out, indent=1))
+
+
+def _decay(sh, f, s, orbit, a, np) -> dict:
+    """Central difference of two free flights from the orbit with vx +-dv; the log-slope of
+    its norm (scaled by the finite-difference steps) over the second half of the flight."""
+    from orni_exudyn.trimming.time_marching import check_trim_inputs
+
+    vehicle = check_trim_inputs(f, None)
+    launch = dict(sh.SHOOTING_LAUNCH_DEFAULTS)
+    spec = (float(f), sh._freeze(vehicle), sh._freeze(launch), sh._freeze({}))
+    u = np.concatenate([orbit.y, [math.radians(orbit.tail_angle_deg)]])
+    dv, K = 0.1, int(a.decay_periods)
+    ev = sh.Evaluator(a.workers)
+    try:
+        outs = ev.map(spec, [(orbit, u + sg * dv * np.eye(5)[0], K, True) for sg in (1, -1)])
+    finally:
+        ev.close()
+    if not all(o["ok"] for o in outs):
+        return {"error": [o["reason"] for o in outs]}
+    X = 0.5 * (outs[0]["y_periods"] - outs[1]["y_periods"])       # (K+1, 4)
+    scale = np.array([0.05, 0.05, math.radians(5.0), math.radians(0.2)])
+    n = np.linalg.norm(X / scale, axis=1)
+    k = np.arange(K + 1)
+    w = k >= K // 2
+    slope = np.polyfit(k[w], np.log(n[w]), 1)[0]
+    fc = s["floquet_convergence"]
+    return {"dv_mps": dv, "periods": K, "window": [int(k[w][0]), K],
+            "mu_decay": float(math.exp(slope)), "mu_fit": s["floquet_modes"][0]["modulus"],
+            "mu_monodromy": max(abs(complex(*m)) for m in fc["first_period_multipliers"]),
+            "norm_per_period": n.tolist()}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -160,8 +238,15 @@ def main():
                     help="leading-edge suction efficiency (default: the vehicle's 0.98)")
     cc.add_argument("--duration", type=float, default=8.0)
     cc.add_argument("--workers", type=int, default=2)
+    mo = sub.add_parser("monodromy")
+    mo.add_argument("--frequencies", default="8,12,16", help="f1,f2,... (Hz)")
+    mo.add_argument("--decay-at", type=float, default=12.0,
+                    help="frequency of the free-flight decay check (one of --frequencies)")
+    mo.add_argument("--decay-periods", type=int, default=60)
+    mo.add_argument("--workers", type=int, default=2)
+    mo.add_argument("--out", default=None, help="write the numbers as JSON here")
     a = ap.parse_args()
-    _sweep(a) if a.cmd == "sweep" else _crosscheck(a)
+    {"sweep": _sweep, "crosscheck": _crosscheck, "monodromy": _monodromy}[a.cmd](a)
 
 
 if __name__ == "__main__":

@@ -7,8 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from orni_exudyn.dynamics.shooting import (fd_monodromy, floquet_modes, reduced_monodromy,
-                                  solve_shooting, time_to_decay)
+from orni_exudyn.dynamics.shooting import (broyden_update, fd_monodromy, floquet_modes,
+                                           reduced_monodromy, solve_shooting, time_to_decay)
 
 # a linear T-periodic system solvable in closed form: x' = R(t) A0 R(t)^T x with
 # R(t) = expm(W t), W skew; with x = R y, y' = (A0 - W) y, so M = expm((A0 - W) T) exactly
@@ -83,6 +83,58 @@ def test_shooting_finds_the_periodic_orbit_and_its_parameter():
     prod = np.prod([complex(*m["multiplier"]) for m in modes])
     assert abs(prod - math.exp(-2 * 0.1 * 2 * math.pi)) < 1e-6
     assert max(m["modulus"] for m in modes) < 1.0
+
+
+def test_broyden_updates_find_the_same_orbit_with_one_evaluation_per_iteration():
+    """With step limits (the vehicle's approach to its orbit is step-limited), Broyden's
+    rank-one updates replace the n + 1 evaluations of every Jacobian after the first: the same
+    orbit (to the tolerance), the same number of iterations here, 10 evaluations instead of 28
+    (deterministic: the same flights every run)."""
+    def evaluate(us):
+        out = []
+        for u in us:
+            s = _forced_damped_mathieu(u[:2], u[2])
+            tt = np.linspace(0, 2 * math.pi, 401)
+            mean_x = np.trapezoid(s.sol(tt)[0], tt) / (2 * math.pi)
+            out.append((np.r_[s.y[:, -1] - u[:2], mean_x - 0.5], None))
+        return out
+
+    kw = dict(fd_step=[1e-6] * 3, tol=[1e-9] * 3, max_step=[0.1] * 3, max_iterations=40)
+    fd = solve_shooting(evaluate, [0.0, 0.0, 0.0], **kw)
+    br = solve_shooting(evaluate, [0.0, 0.0, 0.0], broyden=True, **kw)
+    assert fd["converged"] and br["converged"]
+    assert np.allclose(br["u"], fd["u"], atol=1e-8)
+    assert [h["jacobian"] for h in br["history"]] == (["finite differences"]
+                                                        + ["Broyden"] * (br["iterations"] - 1))
+    assert br["evaluations"] == 4 + br["iterations"] - 1 < fd["evaluations"]
+
+
+def test_an_iterate_within_tolerance_is_held_while_the_ride_along_states_settle():
+    """hold_in_tolerance: once the residual is within tolerance, the caller's refusals (its
+    ride-along states not yet settled) re-fly the same point, one evaluation each."""
+    A = np.array([[2.0, 0.3], [-0.4, 1.5]])
+    noise = iter(np.random.default_rng(2).uniform(-0.5e-6, 0.5e-6, (100, 2)))
+    evaluate = lambda us: [(A @ (np.asarray(u) - [1.0, 2.0]) + next(noise), None)  # noqa: E731
+                           for u in us]
+    refusals = iter([False, False, False])
+    sol = solve_shooting(evaluate, [0.0, 0.0], fd_step=[1e-3] * 2, tol=[1e-6] * 2,
+                         max_step=[10.0] * 2, broyden=True, hold_in_tolerance=True,
+                         accept=lambda aux: next(refusals, True))
+    assert sol["converged"]
+    held = [h for h in sol["history"] if h["residual_norm"] <= 1.0]
+    assert len(held) == 4 and all(h["u"] == held[0]["u"] for h in held)
+    assert all(h["evaluations"] == 1 for h in held[1:])
+
+
+def test_broyden_update_satisfies_the_secant_equation_with_the_smallest_scaled_change():
+    rng = np.random.default_rng(5)
+    J, du, dr = rng.standard_normal((3, 3)), rng.standard_normal(3), rng.standard_normal(3)
+    sc = np.array([1.0, 10.0, 0.1])
+    J1 = broyden_update(J, du, dr, sc)
+    assert np.allclose(J1 @ du, dr, atol=1e-12)
+    # the change is rank one along the scaled step: zero on every scaled direction normal to it
+    w = np.cross(du / sc, rng.standard_normal(3))
+    assert np.allclose((J1 - J) @ (w * sc), 0.0, atol=1e-12)
 
 
 def test_reduced_monodromy_recovers_the_slow_map_beside_fast_states():
@@ -165,3 +217,39 @@ def test_period_map_rebuilds_the_integrator_state_and_restarts_like_a_continuous
     # the recorded flight starts at t0 and ends two periods later at flap phase 0
     r = b["result"]
     assert r.t[0] == pytest.approx(pm.t0) and r.t[-1] == pytest.approx(pm.t0 + 2 * pm.T)
+
+
+def test_trim_monodromy_by_central_differences_is_exact_for_a_quadratic_period_map():
+    """The trim's one-period monodromy (floquet_method 'monodromy') from the 8 flights of
+    _floquet_jobs: central differences cancel a quadratic term exactly, so M is recovered to
+    rounding; the one-sided monodromies (its resolution) differ by the quadratic term."""
+    from orni_exudyn.trimming.shooting import (_floquet, _floquet_jobs, shooting_options)
+
+    rng = np.random.default_rng(11)
+    M = np.diag([0.97, 0.7, 0.3, 0.05]) + 0.05 * rng.standard_normal((4, 4))
+    y_orbit = np.array([11.7, -0.7, -2.7, 0.08])
+    c = y_orbit - M @ y_orbit                      # the orbit is a fixed point
+    Q = 0.5 * rng.standard_normal((4, 4))
+
+    def P(y, quad):
+        d = y - y_orbit
+        return M @ y + c + quad * (Q @ (d * d))
+
+    u = np.r_[y_orbit, 0.05]
+    fd = np.array([0.05, 0.05, math.radians(5.0), math.radians(0.2), math.radians(0.5)])
+    o = shooting_options({"floquet_method": "monodromy"})
+    T = 1.0 / 12.0
+    for quad in (0.0, 1.0):
+        jobs = _floquet_jobs(None, u, fd, o)
+        assert len(jobs) == 8 and all(j[2] == 1 for j in jobs)
+        outs = [{"ok": True, "y_periods": np.array([j[1][:4], P(j[1][:4], quad)])}
+                for j in jobs]
+        base = {"y_periods": np.array([y_orbit, P(y_orbit, quad)])}
+        fl = _floquet(outs, u, o, T, base)
+        assert np.allclose(fl["M"], M, atol=1e-9)
+        mu = sorted(np.abs(np.linalg.eigvals(M)), reverse=True)
+        assert np.allclose([m["modulus"] for m in fl["modes"]], mu, atol=1e-9)
+        if quad == 0.0:
+            assert fl["modulus_resolution"] < 1e-9
+        else:
+            assert fl["modulus_resolution"] > 1e-6

@@ -17,6 +17,18 @@ climb rate, one per parameter). :func:`solve_shooting` finds it with Newton's me
   at least by the factor ``chord_ratio`` per iteration, and while the residual is within
   tolerance but ``accept`` still refuses (only the ride-along states are left to settle);
   otherwise the Jacobian is rebuilt;
+- with ``broyden``, every one-evaluation iterate updates the Jacobian by Broyden's rank-one
+  secant update from the step (in the scaled unknowns, :func:`broyden_update`), and one-evaluation
+  iterates go on while the updated Jacobian predicts the new residual to within
+  ``broyden_error`` of the previous residual's norm or to ``accept_norm`` (the noise floor: no
+  prediction is better); a worse prediction or a rejected step rebuilds it by finite
+  differences. At the noise floor (the last residual within ``accept_norm``) the secant of a
+  small step is noise: no update there, chord iterations. n + 1 evaluations become one per
+  iteration where the residual changes smoothly (the step-limited approach to the orbit);
+- with ``hold_in_tolerance``, an iterate whose residual is within tolerance but not accepted
+  is flown again unchanged from the moved ride-along state (a Picard step on the ride-along
+  states alone): a Newton step there chases the evaluations' noise with a Jacobian whose
+  finite differences are noisy too;
 - converged when every scaled residual ``|R_i| / tol_i <= 1`` and the caller's ``accept``
   (e.g. the ride-along states have settled) agrees.
 
@@ -70,10 +82,35 @@ def newton_step(J, r, u_scale) -> np.ndarray:
     return z * u_scale
 
 
+def broyden_update(J, du, dr, u_scale) -> np.ndarray:
+    """Broyden's ("good") rank-one update of the Jacobian J from the step du and the residual
+    change dr, J_new du = dr, smallest change in the scaled unknowns u / u_scale."""
+    us = np.asarray(u_scale, float)
+    Js = np.asarray(J, float) * us[None, :]
+    sv = np.asarray(du, float) / us
+    if not float(sv @ sv) > 0.0:
+        return np.asarray(J, float).copy()
+    Js = Js + np.outer(np.asarray(dr, float) - Js @ sv, sv) / float(sv @ sv)
+    return Js / us[None, :]
+
+
+def _fd_columns(outs, pts, idx, u, r0) -> list | None:
+    """Finite-difference columns idx of the Jacobian from evaluations outs[1:] at pts[1:]
+    (None if one of them failed)."""
+    cols = []
+    for k, i in enumerate(idx):
+        ri = outs[k + 1][0]
+        if ri is None:
+            return None
+        cols.append((np.asarray(ri, float) - r0) / (pts[k + 1][i] - u[i]))
+    return cols
+
+
 def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=None,
                    upper=None, max_iterations: int = 20, max_halvings: int = 4,
                    chord_ratio: float = 0.25, accept_norm: float = 2.0, on_accept=None,
-                   accept=None, log=None) -> dict:
+                   accept=None, log=None, broyden: bool = False,
+                   broyden_error: float = 0.5, hold_in_tolerance: bool = False) -> dict:
     """Damped Newton on R(u) = 0 with finite-difference Jacobians (see module docstring).
 
     ``evaluate(list_of_u) -> list_of (r or None, aux)``: residuals of each point (None when the
@@ -97,20 +134,20 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
     du_last = None
     norm_prev = np.inf
     halvings = 0
-    use_chord = False
+    use_chord = good_model = False
     it = 0
     reason = f"not converged in {max_iterations} Newton iterations"
     while it < max_iterations:
-        if use_chord and J is not None:
-            pts = [u]
-        else:
-            hh = np.where(u + h > hi, -h, h)          # stay inside the bounds
-            pts = [u] + [u + hh[i] * np.eye(n)[i] for i in range(n)]
+        full = not (use_chord and J is not None)
+        idx = list(range(n)) if full else []
+        hh = np.where(u + h > hi, -h, h)          # stay inside the bounds
+        pts = [u] + [u + hh[i] * np.eye(n)[i] for i in idx]
         outs = evaluate(pts)
         n_eval += len(pts)
         r0, aux0 = outs[0]
         rec = {"iteration": it, "u": u.tolist(), "evaluations": len(pts),
-               "jacobian": "chord" if len(pts) == 1 else "finite differences"}
+               "jacobian": ("finite differences" if full else
+                            "Broyden" if broyden else "chord")}
         if r0 is None:                                  # the trial flight failed
             rec["failed"] = str(aux0)
             hist.append(rec)
@@ -139,16 +176,10 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
             halvings += 1
             du_last = 0.5 * du_last
             u = np.clip(u_acc + du_last, lo, hi)
-            use_chord = J is not None
+            use_chord = J is not None and not broyden
             continue
-        if len(pts) > 1:
-            cols = []
-            for i in range(n):
-                ri, auxi = outs[i + 1]
-                if ri is None:
-                    cols = None
-                    break
-                cols.append((np.asarray(ri, float) - r0) / (pts[i + 1][i] - u[i]))
+        cols = _fd_columns(outs, pts, idx, u, r0)
+        if full:
             if cols is None:   # a perturbed flight failed: keep the old Jacobian if any
                 if J is None:
                     rec["failed"] = "a finite-difference flight failed at the first iterate"
@@ -159,6 +190,13 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
                     break
             else:
                 J = np.stack(cols, axis=1)
+        elif broyden and u_acc is not None and norm_prev > accept_norm:
+            # (at the noise floor the secant of a small step is noise: the chord instead)
+            du_acc = u - u_acc
+            miss = _scaled_norm(r0 - r_acc - J @ du_acc, tol)
+            rec["prediction_error"] = miss
+            good_model = miss <= max(broyden_error * norm_prev, accept_norm)
+            J = broyden_update(J, du_acc, r0 - r_acc, u_scale)
         # accept this iterate
         ratio = norm / norm_prev if np.isfinite(norm_prev) else np.inf
         u_acc, r_acc, aux_acc, norm_prev, halvings = u.copy(), r0, aux0, norm, 0
@@ -174,13 +212,15 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
             return {"converged": True, "u": u_acc, "r": r_acc, "residual_norm": norm,
                     "jacobian": J, "iterations": it, "evaluations": n_eval, "history": hist,
                     "reason": reason, "aux": aux_acc}
-        du = newton_step(J, r0, u_scale)
-        du = _limit(du, max_step)
+        du = _limit(newton_step(J, r0, u_scale), max_step)
+        if hold_in_tolerance and norm <= 1.0:
+            du = np.zeros(n)      # only the ride-along states are left: Picard, u held
         du_last = du
         u = np.clip(u + du, lo, hi)
         # a chord step next when the last iteration contracted well, or when only the ride-along
         # states are left to settle (the residual is within tolerance: Picard steps, one flight)
-        use_chord = (ratio <= chord_ratio and norm < 10.0) or norm <= 1.0
+        use_chord = (ratio <= chord_ratio and norm < 10.0) or norm <= 1.0 or (
+            broyden and (full or good_model or norm_prev <= accept_norm))
     return {"converged": False, "u": u_acc if u_acc is not None else u, "r": r_acc,
             "residual_norm": norm_prev, "jacobian": J, "iterations": it,
             "evaluations": n_eval, "history": hist, "reason": reason, "aux": aux_acc}

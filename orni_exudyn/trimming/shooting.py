@@ -13,12 +13,34 @@ ride-along state, and an accepted iterate moves it to the end of its base flight
 tethered flight (10 Hz, 8.3 m/s): the modal periodicity error falls by 0.5 per period, so each
 iteration settles them by that factor; the search stops only when they are periodic too
 (``tol_elastic``). Newton (``shooting.solve_shooting``) uses forward-difference Jacobians whose
-n + 1 flights run in parallel on ``workers`` processes, chord steps while it converges fast,
-step limits and halving when a residual grows or a trial flight fails.
+n + 1 flights run in parallel on ``workers`` processes, Broyden updates (one flight) between
+them while the updated Jacobian predicts the residual (``jacobian_update``), chord steps while
+it converges fast, step limits and halving when a residual grows or a trial flight fails.
 
-Floquet stability: from the converged orbit, eight flights with one slow state perturbed by
-+-h run ``floquet_periods`` periods; the central differences X_k of their slow states after k
-periods give the slow monodromy as the least-squares fit of ``X_{k+1} = M X_k`` over the
+Floquet stability (``floquet_method``). 'monodromy': from the converged orbit, eight
+one-period flights with one slow state perturbed by +-h (h = ``floquet_scale`` x the
+finite-difference steps); the central differences of their slow states give the one-period
+monodromy of the slow states with the elastic and memory states started at the orbit's (the
+reduction of the monodromy onto the slow states; the elastic states are not slaved to the slow
+ones within that period). Its eigenvalues are the multipliers; ``modulus_resolution`` is half
+the spread of the largest modulus of the two one-sided monodromies (+h, -h: the flights'
+nonlinearity and noise at this perturbation; 0.009-0.039 measured). Measured against the 'fit'
+on the same orbit (the first period of the fit's own flights, 6 orbits at 8, 12 and 16 Hz): the
+largest |mu|, the one that decides stability, 0.001-0.006 below the fit on four, 0.030 (16 Hz)
+and 0.066 (8 Hz) below on two, never above: the elastic states start at the orbit's, not on
+the slow manifold, and relax by ~0.5 per period (tethered, 10 Hz), no faster than the weak slow
+modes, so within one period they are not slaved; skipping the first period and fitting 4-8
+periods still misses by up to 0.02 at 16 Hz (two close real multipliers). The weaker |mu|
+differ by 0.06-0.6, but the fit does not resolve those either (its estimates from the first
+half of its window differ by up to 0.16). Hence 'fit' stays the default. A free flight from
+the 12 Hz orbit perturbed by +-0.1 m/s decays by 0.9961 per period over periods 30-60 (fit
+0.9969, monodromy 0.9910; studies/floquet_multipliers.py monodromy).
+Newton's own forward-difference Jacobian is not used: it is taken at an earlier ride-along
+state, one-sided, at half the perturbation, and (with ``jacobian_update`` 'broyden') updated
+by secants; measured at 12 Hz its largest |mu| is 0.011 off the fit, its second 0.36.
+
+'fit' (default): eight flights with one slow state perturbed by +-h run ``floquet_periods``
+periods; the central differences X_k of their slow states after k periods give the slow monodromy as the least-squares fit of ``X_{k+1} = M X_k`` over the
 periods after the first ``floquet_skip_periods`` (``shooting.reduced_monodromy``: by then the
 elastic states have settled on the slow manifold). Central, not forward, differences: at
 perturbations above the flights' noise floor (~1e-3 m/s per period: the strips' hard
@@ -81,10 +103,20 @@ SHOOTING_SETTINGS = {
     "max_step_tail_deg": S(4.0, "deg", "largest Newton step of delta_e", **_POS),
     "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
     "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
-    "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy",
-                         lo=2, hi=60),
+    "jacobian_update": S("broyden", "-", "Newton's Jacobian between finite-difference "
+                         "rebuilds: 'broyden' (rank-one secant updates while they predict the "
+                         "residual; an iterate within tolerance is held while the elastic "
+                         "states settle) or 'chord' (reused while the residual falls fast; "
+                         "the trim before Broyden)", choices=("broyden", "chord")),
+    "floquet_method": S("fit", "-", "Floquet multipliers from 'fit' (the least-squares fit "
+                        "over 8 flights of floquet_periods periods) or 'monodromy' (the "
+                        "one-period slow-state monodromy at the orbit by central differences,"
+                        " 8 one-period flights: 16x fewer periods, largest |mu| 0.001-0.066 "
+                        "below the fit, measured at 8-16 Hz)", choices=("fit", "monodromy")),
+    "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy "
+                         "fit (floquet_method 'fit')", lo=2, hi=60),
     "floquet_skip_periods": S(2, "periods", "periods skipped before the monodromy fit "
-                              "(elastic settling)", lo=0, hi=20),
+                              "(elastic settling; floquet_method 'fit')", lo=0, hi=20),
     "floquet_scale": S(2.0, "1", "perturbations of the Floquet flights in units of the "
                        "finite-difference steps (above the flights' noise floor)", **_POS),
     "window_cycles": S(10, "cycles", "periods flown on the orbit for the cycle statistics "
@@ -150,6 +182,13 @@ class Evaluator:
         if self.workers > 1:
             self.pool = process_pool(self.workers)   # workers end with this process
 
+    def prepare(self, spec) -> None:
+        """Let the workers build their models of ``spec`` now (in the background, e.g. during
+        the warm-up flight), one task per worker."""
+        if self.pool is not None:
+            for _ in range(self.workers):
+                self.pool.submit(_build_model, spec)
+
     def map(self, spec, jobs: list) -> list[dict]:
         """jobs: (state, u, periods) each."""
         if self.pool is None or len(jobs) == 1:
@@ -161,6 +200,10 @@ class Evaluator:
         if self.pool is not None:
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.pool = None
+
+
+def _build_model(spec) -> None:
+    _period_map(spec)
 
 
 def _run_task_local(spec, state, u, periods, record=False):
@@ -217,6 +260,10 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         if not (o["tail_min_deg"] <= d0 <= o["tail_max_deg"]):
             raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
                              f"{o['tail_max_deg']:g}]", "initial_tail_deg")
+    own = evaluator is None
+    ev = Evaluator(workers) if own else evaluator
+    ev.prepare(spec)            # the workers build their models during the warm-up
+    tm = {}
     pm = _period_map(spec)
     T = pm.T
     if initial_state is not None:
@@ -228,6 +275,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         try:
             ride = pm.warmup(o["warmup_s"], d0)
         except RuntimeError as e:
+            if own:
+                ev.close()
             return _failed(frequency_hz, str(e), o, launch, wall0), None, None
         ride.tail_angle_deg = d0
         warm = f"warm-up flight of {o['warmup_s']:g} s from the hand launch"
@@ -244,8 +293,6 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                          d2r(o["max_step_tail_deg"])])
     lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
     upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
-    own = evaluator is None
-    ev = Evaluator(workers) if own else evaluator
     box = {"ride": ride}
     log = []
 
@@ -286,14 +333,18 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                   f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", file=sys.stderr,
                   flush=True)
 
+    tm["start_s"] = time.perf_counter() - wall0
     try:
         try:
             sol = solve_shooting(evaluate, u0, fd, tol, max_step, u_scale=max_step,
                                  lower=lower, upper=upper, max_iterations=o["max_iterations"],
-                                 on_accept=on_accept, accept=accept, log=logger)
+                                 on_accept=on_accept, accept=accept, log=logger,
+                                 broyden=o["jacobian_update"] == "broyden",
+                                 hold_in_tolerance=o["jacobian_update"] == "broyden")
         except ShootingFailure as e:
             return _failed(frequency_hz, str(e), o, launch, wall0, log), None, None
         u = sol["u"]
+        tm["newton_s"] = time.perf_counter() - wall0 - tm["start_s"]
         # the ride-along state has moved to the end of the accepted base flight: the orbit
         orbit = box["ride"].copy()
         orbit.y = np.asarray(u[:4], float).copy()
@@ -303,40 +354,49 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         # together with the Floquet flights
         rec_job = (orbit, u, o["window_cycles"], True)
         if sol["converged"]:
-            jobs = _floquet_jobs(orbit, u, fd, o)
-            outs = ev.map(spec, jobs + [rec_job])
-            fl = outs[-1]
-            floq = _floquet(outs[:-1], u, o, T)
+            # the long recorded flight first: one worker flies it, the other the short ones
+            outs = ev.map(spec, [rec_job] + _floquet_jobs(orbit, u, fd, o))
+            fl = outs[0]
+            floq = _floquet(outs[1:], u, o, T, fl)
         else:
             fl = ev.map(spec, [rec_job])[0]
     finally:
         if own:
             ev.close()
     res = fl.get("result")
+    tm["floquet_and_orbit_flight_s"] = time.perf_counter() - wall0 - sum(tm.values())
     # the force and moment budget of one period of the orbit, by source (budget.py)
     budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     if budget is not None:
         s["budget"] = budget
+    tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
+    s["wall_time_parts_s"] = tm
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
 
 
+def _floquet_periods(o) -> int:
+    return 1 if o["floquet_method"] == "monodromy" else o["floquet_periods"]
+
+
 def _floquet_jobs(orbit, u, fd, o) -> list:
-    """The 8 flights of ``floquet_periods`` periods with each slow state perturbed by +-h
-    (h = floquet_scale x the finite-difference step)."""
-    K = o["floquet_periods"]
+    """The 8 flights of one period ('monodromy') or ``floquet_periods`` periods ('fit') with
+    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step)."""
+    K = _floquet_periods(o)
     h = o["floquet_scale"] * fd
     return [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
 
 
-def _floquet(outs, u, o, T) -> dict:
+def _floquet(outs, u, o, T, base=None) -> dict:
     """Slow monodromy by central differences from the flights of :func:`_floquet_jobs`
     (central differences remove the first-order nonlinearity; module docstring)."""
-    K = o["floquet_periods"]
     bad = [x["reason"] for x in outs if not x["ok"]]
     if bad:
         return {"error": f"a perturbed flight failed: {bad[0]}"}
+    if o["floquet_method"] == "monodromy":
+        return _floquet_monodromy(outs, u, o, T, base)
+    K = o["floquet_periods"]
     Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
                    for i in range(4)])
     Yb = np.zeros_like(Yp[0])
@@ -356,6 +416,31 @@ def _floquet(outs, u, o, T) -> dict:
             "half_window_moduli": [m["modulus"] for m in other],
             "fit_residual": red["fit_residual"],
             "first_period_multipliers": [m["multiplier"] for m in first], "periods": K}
+
+
+def _floquet_monodromy(outs, u, o, T, base) -> dict:
+    """The one-period slow-state monodromy at the orbit, M = dP/dy by central differences of
+    the 8 one-period flights (the elastic and memory states start at the orbit's: the
+    reduction of the monodromy onto the slow states, module docstring). Its resolution: half
+    the spread of the largest modulus of the two one-sided monodromies (+h and -h, against the
+    first period of the recorded flight on the orbit), i.e. the flights' nonlinearity and noise
+    floor at this perturbation."""
+    y1p = np.stack([outs[2 * i]["y_periods"][1] for i in range(4)], axis=1)
+    y1m = np.stack([outs[2 * i + 1]["y_periods"][1] for i in range(4)], axis=1)
+    h = np.array([outs[2 * i]["y_periods"][0][i] - outs[2 * i + 1]["y_periods"][0][i]
+                  for i in range(4)]) / 2.0
+    M = (y1p - y1m) / (2.0 * h[None, :])
+    theta0, U0 = float(u[3]), float(math.hypot(u[0], u[1]))
+    modes = floquet_modes(M, T, _labeler(theta0, U0, T))
+    one_sided, res_mod = [], float("nan")
+    yb = None if base is None or base.get("y_periods") is None else base["y_periods"][1]
+    if yb is not None:
+        Mp = (y1p - yb[:, None]) / h[None, :]
+        Mm = (yb[:, None] - y1m) / h[None, :]
+        one_sided = [floquet_modes(X, T)[0]["modulus"] for X in (Mp, Mm)]
+        res_mod = 0.5 * abs(one_sided[0] - one_sided[1])
+    return {"modes": modes, "M": M, "modulus_resolution": res_mod,
+            "one_sided_largest_moduli": one_sided, "periods": 1, "method": "monodromy"}
 
 
 def _failed(f, reason, o, launch, wall0, log=None) -> dict:
@@ -446,16 +531,16 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
         res_ = floq["modulus_resolution"]
         out["stability_margin"] = 1.0 - mx
         out["stability_verdict"] = stability_verdict(mx, res_)
-        out["floquet_convergence"] = {"periods": floq["periods"],
-                                      "fit_residual": floq["fit_residual"],
-                                      "modulus_resolution": res_,
-                                      "half_window_moduli": floq["half_window_moduli"],
-                                      "first_period_multipliers":
-                                          floq["first_period_multipliers"]}
+        out["floquet_convergence"] = {
+            "method": o["floquet_method"], "periods": floq["periods"],
+            "modulus_resolution": res_,
+            **{k: floq[k] for k in ("fit_residual", "half_window_moduli",
+                                    "first_period_multipliers", "one_sided_largest_moduli")
+               if k in floq}}
         out["decay_time_5pct_s"] = time_to_decay(modes, 0.05)
     else:
         out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
-    out["cycles_simulated"] = int(sol["evaluations"] + (8 * o["floquet_periods"] if floq else 0)
+    out["cycles_simulated"] = int(sol["evaluations"] + (8 * _floquet_periods(o) if floq else 0)
                                   + n)
     out["simulated_time_s"] = out["cycles_simulated"] * T
     out["wall_time_s"] = time.perf_counter() - wall0
