@@ -21,8 +21,8 @@ climb rate, one per parameter). :func:`solve_shooting` finds it with Newton's me
   secant update from the step (in the scaled unknowns, :func:`broyden_update`), and one-evaluation
   iterates go on while the updated Jacobian predicts the new residual to within
   ``broyden_error`` of the previous residual's norm or to ``accept_norm`` (the noise floor: no
-  prediction is better); a worse prediction or a rejected step rebuilds it by finite
-  differences. At the noise floor (the last residual within ``accept_norm``) the secant of a
+  prediction is better); a worse prediction rebuilds it by finite differences (a rejected step
+  is halved with the same Jacobian, as without ``broyden``, and updated at the halved point). At the noise floor (the last residual within ``accept_norm``) the secant of a
   small step is noise: no update there, chord iterations. n + 1 evaluations become one per
   iteration where the residual changes smoothly (the step-limited approach to the orbit);
 - with ``hold_in_tolerance``, an iterate whose residual is within tolerance but not accepted
@@ -176,7 +176,7 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
             halvings += 1
             du_last = 0.5 * du_last
             u = np.clip(u_acc + du_last, lo, hi)
-            use_chord = J is not None and not broyden
+            use_chord = J is not None
             continue
         cols = _fd_columns(outs, pts, idx, u, r0)
         if full:
