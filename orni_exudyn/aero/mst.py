@@ -195,7 +195,8 @@ class MSTParams:
     loads pass smoothly (C2 quintic step) from one regime's equations to the next, and over
     which the clip's bound sets in (its integral, a smooth ramp); 0: the hard switch. 0.5 deg
     by measurement (studies/regime_blend.py): with ``ds_ratio_blend`` 0.05 the one-period map
-    of the 12 Hz orbit is smooth to ~1e-9 m/s (hard switch: 1.5e-4 m/s, 2e-3 m/s in v_z, for
+    of the 12 Hz orbit is smooth to 2e-8 m/s (1e-9 with the two-wing model; the rest steps of
+    Exudyn's Newton iterations), the hard switch's to 1.5e-4 m/s in v_x, 2e-3 m/s in v_z (for
     perturbations up to 1e-3 m/s), and the cycle means of a 12 Hz tethered run, a free
     flight and the trimmed orbit stay within 0.2 % of the hard switch's (whose own
     time-step error at 0.5 ms, halving the step, is larger: 0.5 % of the thrust)."""
