@@ -32,7 +32,10 @@ the slow manifold, and relax by ~0.5 per period (tethered, 10 Hz), no faster tha
 modes, so within one period they are not slaved; skipping the first period and fitting 4-8
 periods still misses by up to 0.02 at 16 Hz (two close real multipliers). The weaker |mu|
 differ by 0.06-0.6, but the fit does not resolve those either (its estimates from the first
-half of its window differ by up to 0.16). Hence 'fit' stays the default. A free flight from
+half of its window differ by up to 0.16). With the strips' regime switch blended (the map's
+noise floor ~1e-9; the fit's resolution 0.0002-0.004) the same holds: 12 Hz +0.002, 16 Hz
+-0.011, 8 Hz -0.037 (largest |mu|, monodromy - fit): the bias is the slaving, not the noise.
+Hence 'fit' stays the default. A free flight from
 the 12 Hz orbit perturbed by +-0.1 m/s decays by 0.9961 per period over periods 30-60 (fit
 0.9969, monodromy 0.9910; studies/floquet_multipliers.py monodromy).
 Newton's own forward-difference Jacobian is not used: it is taken at an earlier ride-along
@@ -111,8 +114,8 @@ SHOOTING_SETTINGS = {
     "floquet_method": S("fit", "-", "Floquet multipliers from 'fit' (the least-squares fit "
                         "over 8 flights of floquet_periods periods) or 'monodromy' (the "
                         "one-period slow-state monodromy at the orbit by central differences,"
-                        " 8 one-period flights: 16x fewer periods, largest |mu| 0.001-0.066 "
-                        "below the fit, measured at 8-16 Hz)", choices=("fit", "monodromy")),
+                        " 8 one-period flights: 16x fewer periods, largest |mu| 0.066 below "
+                        "to 0.002 above the fit, measured at 8-16 Hz)", choices=("fit", "monodromy")),
     "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy "
                          "fit (floquet_method 'fit')", lo=2, hi=60),
     "floquet_skip_periods": S(2, "periods", "periods skipped before the monodromy fit "
