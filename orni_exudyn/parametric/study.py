@@ -301,8 +301,9 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
         raise InputError(f"the worker in process {os.getpid()} runs other orni-exudyn code "
                          f"than this study (source hash {_source_hash()}, the study's "
                          f"{source}): install the same version on every worker")
-    print(f"study: {f:g} Hz ({label}) started in process {os.getpid()}", file=sys.stderr,
-          flush=True)
+    # one write (workers share the stream: print's separate newline would interleave)
+    sys.stderr.write(f"study: {f:g} Hz ({label}) started in process {os.getpid()}\n")
+    sys.stderr.flush()
     la, d0, st = dict(launch), None, None
     if method == "shooting" and orbits:
         st = orbits[-1][1].copy()
