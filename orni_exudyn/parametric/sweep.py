@@ -227,15 +227,43 @@ SHOOTING_START_HZ = 12.0
 def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options: dict,
                        out_dir, key: str, workers: int, progress: bool = False,
                        config_overrides: dict | None = None) -> list[dict]:
-    """Shooting trims of the frequencies by continuation: from the frequency nearest
+    """Shooting trims of the frequencies by continuation, on ``workers`` processes.
+
+    One worker: :func:`run_shooting_chain` in this process. More: the frequencies split into
+    ``workers`` contiguous chains (:func:`chains`), each a continuation of its own in a worker
+    process with an in-process evaluator. Most Newton iterations fly a single period (Broyden
+    updates), which would leave the other worker idle if the workers shared one trim's
+    Jacobian flights; side by side chains keep every worker busy."""
+    fs = sorted(freqs)
+    parts = chains(fs, workers) if workers > 1 else [fs]
+    if len(parts) == 1:
+        return run_shooting_chain(fs, launch, vehicle, options, out_dir, key, workers, progress,
+                                  config_overrides)
+    pool = process_pool(len(parts))   # workers end with this process
+    try:
+        futs = [pool.submit(run_shooting_chain, sorted(c), launch, vehicle, options,
+                            str(out_dir) if out_dir else None, key, 1, progress,
+                            config_overrides)
+                for c in parts]
+        results = [fu.result() for fu in futs]
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+    return sorted((p for c in results for p in c), key=lambda p: p["frequency_hz"])
+
+
+def run_shooting_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict,
+                       out_dir, key: str, workers: int, progress: bool = False,
+                       config_overrides: dict | None = None) -> list[dict]:
+    """Shooting trims of one chain by continuation: from the frequency nearest
     ``SHOOTING_START_HZ`` down to the lowest, then from it up to the highest, each point from its
     neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
-    every point run on ``workers`` processes. A point loaded from ``out_dir`` (resume) seeds
-    the next one through its delta_e, mean speed and pitch (a cold start from that state)."""
-    ev = Evaluator(workers)    # one pool for the whole sweep: workers keep their models
+    every point run on ``workers`` processes (1: in this process). A point loaded from
+    ``out_dir`` (resume) seeds the next one through its delta_e, mean speed and pitch (a cold
+    start from that state). Module level: picklable for process pools."""
+    ev = Evaluator(workers)    # one evaluator for the whole chain: workers keep their models
     try:
-        return _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
-                                  _shooting.shooting_trim, config_overrides)
+        return _shooting_branches(sorted(freqs), launch, vehicle, options, out_dir, key, ev,
+                                  progress, _shooting.shooting_trim, config_overrides)
     finally:
         ev.close()
 
@@ -300,8 +328,8 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
     ``workers`` processes (``workers=1`` and no executor: in this process).
 
-    ``method='shooting'``: one continuation over all frequencies in order, each point's
-    Jacobian flights on ``workers`` processes (``run_shooting_sweep``); ``executor`` unused.
+    ``method='shooting'``: ``workers`` continuations side by side over contiguous parts of the
+    frequencies, each in a process of its own (``run_shooting_sweep``); ``executor`` unused.
 
     ``config_overrides``: FlightConfig settings of every flight, e.g. ``main_design`` and
     ``tail_design`` (a built-in name or a design file); part of the resume key."""
