@@ -209,15 +209,24 @@ def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=N
     return res
 
 
-def _trim_options(method: str, max_time_s) -> dict:
+def _trim_options(method: str, max_time_s, floquet=None) -> dict:
+    """The trim options of ``method`` from the arguments (each checked by its declaration)."""
     if method not in ("shooting", "time"):
         raise InputError(f"unknown trim method {method!r} (choose shooting or time)", "method")
-    if max_time_s is None:
-        return {}
-    if method == "shooting":
+    if max_time_s is not None and method == "shooting":
         raise InputError("applies to the time-marching trim only (method='time')",
                          "max_time_s")
-    return {"max_time_s": max_time_s}
+    if floquet is not None and method == "time":
+        raise InputError("applies to the shooting trim only (method='shooting')", "floquet")
+    if floquet is not None:
+        from orni_exudyn.trimming.shooting import shooting_options
+
+        try:
+            shooting_options({"floquet_method": floquet})
+        except InputError as e:
+            raise e.renamed("floquet") from None
+        return {"floquet_method": floquet}
+    return {} if max_time_s is None else {"max_time_s": max_time_s}
 
 
 def _trim_designs(vehicle, main_wing, tail_wing, settings) -> dict:
@@ -231,22 +240,26 @@ def _trim_designs(vehicle, main_wing, tail_wing, settings) -> dict:
 
 def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | None = None,
          initial_tail_deg: float | None = None, max_time_s: float | None = None,
-         workers: int = DEFAULT_WORKERS, vehicle=None, main_wing=None, tail_wing=None,
-         settings=None, out=None, progress: bool = False, record: bool = False):
+         workers: int = DEFAULT_WORKERS, floquet: str | None = None, vehicle=None,
+         main_wing=None, tail_wing=None, settings=None, out=None, progress: bool = False,
+         record: bool = False):
     """Trimmed level flight at one flapping frequency (``orni-exudyn trim``); returns the trim
     object (and the FlightResult of the trimmed flight with ``record=True``).
 
     ``method='shooting'`` (default): the periodic orbit by Newton on the one-period map, with
     its Floquet multipliers, the Jacobian flights on ``workers`` processes; ``'time'``: the
     in-flight secant search waiting for the cycle means to settle (``max_time_s`` its
-    simulated-time limit). ``out``: trim.json, the time series and Fig. 7."""
-    options = _trim_options(method, max_time_s)
+    simulated-time limit). ``floquet``: how the shooting trim's Floquet multipliers are
+    computed, 'fit' (the declared default: 16-period fit) or 'monodromy' (one-period
+    monodromy at the orbit: 16x fewer periods, |mu| up to 0.04 low, docs/MODEL.md). ``out``:
+    trim.json, the time series and Fig. 7."""
+    options = _trim_options(method, max_time_s, floquet)
     dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     if method == "shooting":
         from orni_exudyn.trimming.shooting import shooting_trim
 
-        s, res, _ = shooting_trim(frequency_hz, launch=dict(launch or {}),
+        s, res, _ = shooting_trim(frequency_hz, launch=dict(launch or {}), options=options,
                                   initial_tail_deg=initial_tail_deg, workers=workers,
                                   progress=progress, config_overrides=dz or None)
     else:
@@ -268,24 +281,26 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
 
 
 def sweep(frequencies, *, method: str = DEFAULT_METHOD, workers: int = DEFAULT_WORKERS,
-          launch: dict | None = None, max_time_s: float | None = None, vehicle=None,
-          main_wing=None, tail_wing=None, settings=None, out=None,
-          progress: bool = False) -> list[dict]:
+          launch: dict | None = None, max_time_s: float | None = None,
+          floquet: str | None = None, vehicle=None, main_wing=None, tail_wing=None,
+          settings=None, out=None, progress: bool = False) -> list[dict]:
     """Trims over a frequency range (``orni-exudyn sweep``, Figs. 9-12); returns the list of
     trim objects, sorted by frequency. ``frequencies``: a list, or the CLI's text
     ``start:stop:step`` / ``f1,f2,...``. With ``out`` the points are saved as they finish (a
     rerun resumes from them), then sweep.csv/json and Figs. 9-12 are written, also when the
-    sweep stops early with the points it has."""
+    sweep stops early with the points it has. ``floquet``: as :func:`trim`."""
     return sweep_with_files(frequencies, method=method, workers=workers, launch=launch,
-                            max_time_s=max_time_s, vehicle=vehicle, main_wing=main_wing,
+                            max_time_s=max_time_s, floquet=floquet, vehicle=vehicle,
+                            main_wing=main_wing,
                             tail_wing=tail_wing, settings=settings, out=out,
                             progress=progress)[0]
 
 
 def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
                      workers: int = DEFAULT_WORKERS, launch: dict | None = None,
-                     max_time_s: float | None = None, vehicle=None, main_wing=None,
-                     tail_wing=None, settings=None, out=None, progress: bool = False,
+                     max_time_s: float | None = None, floquet: str | None = None,
+                     vehicle=None, main_wing=None, tail_wing=None, settings=None, out=None,
+                     progress: bool = False,
                      files: list | None = None) -> tuple[list[dict], list[str]]:
     """:func:`sweep`, and the files it wrote (appended to ``files`` as they are written, so
     that a caller sees them also when the sweep stops with an exception)."""
@@ -293,7 +308,7 @@ def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
 
     freqs = parse_frequencies(frequencies) if isinstance(frequencies, str) else \
         [float(f) for f in frequencies]
-    options = _trim_options(method, max_time_s)
+    options = _trim_options(method, max_time_s, floquet)
     dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     files = [] if files is None else files

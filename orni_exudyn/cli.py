@@ -51,9 +51,10 @@ _OPTION_OF = {"fly": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "dof": "--dof",
               "fsi-compare": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "frequency": "--frequency"},
               "trim": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "duration": "--max-time",
                        "max_time_s": "--max-time", "initial_tail_deg": "--initial-tail",
-                       "method": "--method"},
+                       "method": "--method", "floquet": "--floquet"},
               "sweep": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "duration": "--max-time",
-                        "max_time_s": "--max-time", "method": "--method"},
+                        "max_time_s": "--max-time", "method": "--method",
+                        "floquet": "--floquet"},
               "run": {**_DESIGN_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
                       "method": "--method"},
               "study": {"plan": "PLAN", "out": "--out", "workers": "--workers",
@@ -176,15 +177,17 @@ def _print_trim(s: dict) -> None:
 def _trim(args) -> int:
     return _run_trim(args.frequency, _launch_args(args), args.max_time, args.initial_tail,
                      args.out, args.json, method=args.method, workers=args.workers,
-                     designs=_design_args(args))
+                     designs=_design_args(args), floquet=args.floquet)
 
 
 def _run_trim(f: float, launch: dict, max_time, initial_tail, out, as_json: bool,
-              method: str, workers: int = 2, designs: dict | None = None) -> int:
+              method: str, workers: int = 2, designs: dict | None = None,
+              floquet: str | None = None) -> int:
     from orni_exudyn import api
 
     s = api.trim(f, method=method, launch=launch, initial_tail_deg=initial_tail,
-                 max_time_s=max_time, workers=workers, out=out, progress=not as_json,
+                 max_time_s=max_time, workers=workers, floquet=floquet, out=out,
+                 progress=not as_json,
                  **(designs or {}))
     if as_json:
         print(json.dumps(s, indent=1))
@@ -218,8 +221,8 @@ def _sweep(args) -> int:
     try:
         pts, _ = api.sweep_with_files(args.frequencies, method=args.method,
                                       workers=args.workers, launch=_launch_args(args),
-                                      max_time_s=args.max_time, out=args.out,
-                                      progress=not args.json, files=files,
+                                      max_time_s=args.max_time, floquet=args.floquet,
+                                      out=args.out, progress=not args.json, files=files,
                                       **_design_args(args))
     finally:
         if not args.json:
@@ -387,6 +390,11 @@ def _add_launch_options(sp) -> None:
                         f"{st.default:g})")
 
 
+FLOQUET_HELP = ("Floquet multipliers of the shooting trim: fit (16-period fit, the declared "
+                "default) or monodromy (one-period monodromy: 16x fewer periods, the largest "
+                "|mu| up to 0.04 low)")
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn",
                 formatter_class=_Help)
@@ -459,6 +467,7 @@ def _parser() -> argparse.ArgumentParser:
                     "time: in-flight secant search waiting for the cycle means to settle")
     tr.add_argument("--workers", type=_positive_int, default=2,
                     help="processes for the shooting Jacobian flights")
+    tr.add_argument("--floquet", choices=("fit", "monodromy"), default=None, help=FLOQUET_HELP)
     _add_design_options(tr)
     tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
@@ -470,6 +479,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="simulated-time limit per time-marching trim (s)")
     sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
                     help="trim method of every point (see trim --help)")
+    sw.add_argument("--floquet", choices=("fit", "monodromy"), default=None, help=FLOQUET_HELP)
     _add_design_options(sw)
     sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
                     "(a rerun resumes from the saved points)")

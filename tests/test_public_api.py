@@ -53,6 +53,8 @@ def test_the_internal_sweep_defaults_to_shooting_too():
     (lambda: api.fly(0.0), "frequency_hz"),
     (lambda: api.trim(12.0, method="newton"), "method"),
     (lambda: api.trim(12.0, max_time_s=10.0), "max_time_s"),
+    (lambda: api.trim(12.0, floquet="eigen"), "floquet"),
+    (lambda: api.trim(12.0, method="time", floquet="fit"), "floquet"),
     (lambda: api.sweep([12.0], vehicle="/nonexistent.vehicle.toml"), "vehicle"),
     (lambda: api.tethered(12.0, 10.0, 0.0, main_wing="no_such_wing"), "main_wing"),
 ])
