@@ -21,28 +21,32 @@ from pathlib import Path
 #: name -> {"value", "unit", "rtol" or "atol", "why", "date"}
 VALUES = {
     "tethered_0p1s_mean_lift_N": {
-        "value": 0.158857551254, "unit": "N", "rtol": 1e-4, "date": "2026-12-19",
-        "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s: Newton stops at a relative 1e-5, so "
+        "value": 0.158857551253, "unit": "N", "rtol": 1e-4, "date": "2026-12-19",
+        "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s: Newton stops at a relative 1e-8, so "
                "a platform's round-off moves the mean by well under 1e-4 of it"},
     "tethered_0p1s_tip_P1_p2p_m": {
         "value": 0.00090641926, "unit": "m", "rtol": 1e-4, "date": "2026-12-19",
         "why": "the same run's tip P1 elastic deflection, peak to peak"},
     "vacuum_0p4s_final_pitch_deg": {
-        "value": -0.682914296184, "unit": "deg", "atol": 1e-3, "date": "2026-12-19",
+        "value": -0.71873423104, "unit": "deg", "atol": 1e-3, "date": "2026-12-19",
         "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
-               "end; 1e-3 deg is 1e-4 of its few-degree swing"},
+               "end; 1e-3 deg is 1e-4 of its few-degree swing. Re-pinned when Newton's "
+               "tolerance became 1e-8: at 1e-5 the step was not converged (-0.6829 deg with two "
+               "wings, -0.6136 with the half vehicle; -0.71874 at 1e-8 and 1e-10 alike)"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 2.651779660799, "unit": "deg", "atol": 0.15, "date": "2026-12-19",
+        "value": 2.689188723791, "unit": "deg", "atol": 0.15, "date": "2026-12-19",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
                "depends on the start; 0.15 deg is carried over from the previous default's "
                "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
                "this stable one (|mu| 0.985)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 11.696858819791, "unit": "m/s", "atol": 0.03, "date": "2026-12-19",
-        "why": "as above (previous three-start spread 0.016 m/s)"},
+        "value": 11.681852275121, "unit": "m/s", "atol": 0.03, "date": "2026-12-19",
+        "why": "as above (previous three-start spread 0.016 m/s). Re-pinned for the blended "
+               "regime switch, Broyden's Newton and the one-mode tail (each within the pins: "
+               "-0.015 m/s, +0.037 deg of delta_e, +0.041 deg of pitch together)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 2.898268597756, "unit": "deg", "atol": 0.25, "date": "2026-12-19",
+        "value": 2.938938036643, "unit": "deg", "atol": 0.25, "date": "2026-12-19",
         "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
                "calibration target of J1 x, so this pin also guards the calibration"},
 }

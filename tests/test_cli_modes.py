@@ -9,7 +9,7 @@ KEYS = {"design", "mass_kg", "center_of_mass_m", "n_nodes", "n_elements", "n_mod
         "frequencies_hz", "first_bending_mode", "versions"}
 
 
-@pytest.mark.parametrize("name,n", [("tail_wing", 3), ("main_wing", 25)])
+@pytest.mark.parametrize("name,n", [("tail_wing", 1), ("main_wing", 25)])
 def test_modes_json(capsys, name, n):
     assert main(["modes", name, "--json"]) == 0
     s = json.loads(capsys.readouterr().out)

@@ -37,7 +37,7 @@ class ReferenceHook:
     def body_state(self, mbs, key):
         wb = self.a.m.wings[key]
         nR, nG = wb.body["nRigidBody"], wb.body["nGenericODE2"]
-        g = lambda n, o: np.asarray(mbs.GetNodeOutput(n, o))  # noqa: E731
+        g = lambda n, o: np.atleast_1d(np.asarray(mbs.GetNodeOutput(n, o)))  # noqa: E731
         return (g(nR, OVT.Position), g(nR, OVT.RotationMatrix).reshape(3, 3),
                 g(nR, OVT.Velocity), g(nR, OVT.AngularVelocity), g(nG, OVT.Coordinates),
                 g(nG, OVT.Coordinates_t))

@@ -2,8 +2,8 @@
 one left-wing body with doubled mass, stiffness, damping and air loads carries the mirror-
 symmetric pair. Its equations are twice the left wing's, so it is the same model as the
 two-wing one: both are flown here with Newton converged far below the default tolerance
-(``newton_tolerance`` 1e-10), so that what remains is round-off, not the default tolerance:
-at the default 1e-5 two Newton solutions of the same equations differ by their Newton errors
+(``newton_tolerance`` 1e-10), so that what remains is round-off, not Newton's tolerance:
+at the earlier default 1e-5 two Newton solutions of the same equations differ by their Newton errors
 (measured on a 1 s flight at 12 Hz: the half vehicle 1e-4 in mean speed and 1e-3 in mean pitch
 from the 6-DOF one; the two-wing model alone 2e-5 and 3e-4 from its solution at 1e-9)."""
 import numpy as np
@@ -23,6 +23,11 @@ FLIGHT = dict(frequency_hz=12.0, duration=0.12, newton_tolerance=1e-10,
 #: by about 1/dt, not of Newton's tolerance. 1e-7 is 30 times that floor and 1e3-1e4 times
 #: below what the default tolerance 1e-5 leaves between the two models
 REL = 1e-7
+#: the same for the joint reactions (constraint forces, Newton's algebraic unknowns): measured
+#: 7e-9 / 1.4e-8 (force / torque) at Newton 1e-10, 2.6e-8 / 5.5e-8 at 1e-12 and up to 1.5e-7 in a
+#: suite run with the one-mode tail: a round-off floor that a tighter Newton does not lower;
+#: 1e-6 is 7x its largest value and still 100x below what a 1e-5 tolerance leaves
+REL_REACTION = 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +100,7 @@ def test_the_ground_joint_takes_the_lateral_reaction_of_the_pair(flights):
          for k, s in two.wings["left"].sensors.items() if k in ("force", "torque")}
     for k in d:
         assert np.abs(d[k][:, 1]).max() > 0.1 * np.abs(d[k]).max()   # a real lateral part
-        assert np.abs(0.5 * d[k] - e[k]).max() <= REL * np.abs(e[k]).max(), k
+        assert np.abs(0.5 * d[k] - e[k]).max() <= REL_REACTION * np.abs(e[k]).max(), k
 
 
 def test_the_mirror_image_of_a_wing_record():

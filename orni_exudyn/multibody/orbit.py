@@ -89,8 +89,8 @@ def _ep_near(A, ep_ref) -> np.ndarray:
     return -ep if float(ep @ ep_ref) < 0 else ep
 
 
-#: Newton's relative tolerance of the period-map flights (FlightConfig.newton_tolerance; the
-#: flights' default is 1e-5). The shooting Newton differences these flights and restarts them
+#: Newton's relative tolerance of the period-map flights (FlightConfig.newton_tolerance, the
+#: same as the flights' default since it became 1e-8). The shooting Newton differences these flights and restarts them
 #: from rebuilt states, so they are solved tightly: at 1e-8 two restarted periods equal two
 #: continuous ones to 1e-5 m/s (tests/test_shooting.py), at 1e-5 only to 1.4e-4 m/s and 0.0065
 #: deg (13 % of the pitch tolerance of the trim).
@@ -127,8 +127,8 @@ class PhaseZeroStates:
             defect[key] = (A.T @ (v_w - vel - np.cross(om, A @ r__B)),
                            A.T @ (om_w - om) - om_rel__B)
             ng = wb.body["nGenericODE2"]
-            modal[key] = (np.asarray(mbs.GetNodeOutput(ng, OVT.Coordinates), float).copy(),
-                          np.asarray(mbs.GetNodeOutput(ng, OVT.Coordinates_t), float).copy())
+            modal[key] = tuple(np.atleast_1d(np.asarray(mbs.GetNodeOutput(ng, o), float)).copy()
+                               for o in (OVT.Coordinates, OVT.Coordinates_t))   # 1 mode: a float
         mem = m.aero.get_memory() if m.aero is not None else None
         ae = np.asarray(mbs.systemData.GetAECoordinates(), float).copy()
         return OrbitState(pos.copy(), slow_from_fuselage(A, vel, om), modal, mem, ae,

@@ -85,8 +85,11 @@ class FlightConfig:
     coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads at the step midpoint and "
                                      "BDF2 accelerations (README 'Time step'), 1 = the first "
                                      "release's start-of-step loads", lo=1, hi=2))
-    newton_tolerance: float = declared(S(1e-5, "-", "Newton's relative tolerance (absolute 100x "
-                                         "smaller; README 'Performance')", lo=1e-12, hi=1e-3))
+    newton_tolerance: float = declared(S(1e-8, "-", "Newton's relative tolerance (absolute 100x "
+                                         "smaller): 1e-8, the step converged (1e-5 stopped "
+                                         "1e-5..5e-4 short of it: a 1 s flight's mean pitch "
+                                         "1.6e-3 off; docs/PERFORMANCE.md)",
+                                         lo=1e-12, hi=1e-3))
     linear_solver: str = declared(S("EigenDense", "-", "Exudyn's LinearSolverType (EigenDense: "
                                     "4 % faster than EXUdense, README 'Performance')",
                                     choices=LINEAR_SOLVERS))
