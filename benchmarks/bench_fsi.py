@@ -67,7 +67,7 @@ def main():
         "coupling_order": cfg.coupling_order, "coupling_kernel": m0.aero.kernel_name,
         "rigid_nodes": cfg.rigid_nodes, "newton_tolerance": cfg.newton_tolerance,
         "first_flight_overhead_s": overhead,
-        "status_fsi": best[True][1], "status_6dof": best["6dof"][1], "goal_ratio": 1.25,
+        "status_fsi": best[True][1], "status_6dof": best["6dof"][1], "goal_ratio": 1.15,
         "goal_real_time_factor": 1.5, "goal_longitudinal_over_6dof": 0.65,
         "versions": versions()}, indent=1))
 
