@@ -13,22 +13,13 @@ import time
 from pathlib import Path
 
 import pytest
-
-import orni_exudyn
+from subprocess_env import checkout_env
 
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc, signals")]
 
 #: a hang guard only (a loaded machine may be slow; nothing here asserts a speed)
 HANG_S = 900
-
-
-def _env() -> dict:
-    """This checkout's package first (a separately started process runs the code under test)."""
-    env = dict(os.environ)
-    root = str(Path(orni_exudyn.__file__).resolve().parents[1])
-    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-    return env
 
 
 def _children() -> dict:
@@ -78,7 +69,7 @@ class Command:
     def __init__(self, args, cwd):
         self.p = subprocess.Popen([sys.executable, "-m", "orni_exudyn.cli", *args], cwd=cwd,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                                  bufsize=1, env=_env(), start_new_session=True,
+                                  bufsize=1, env=checkout_env(), start_new_session=True,
                                   preexec_fn=lambda: signal.signal(signal.SIGINT,
                                                                    signal.SIG_DFL))
         self.err, self._done = [], False

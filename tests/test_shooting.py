@@ -59,20 +59,23 @@ def _forced_damped_mathieu(z0, p, t1=2 * math.pi):
     return s
 
 
+def _mathieu_residuals(us):
+    """The shooting residuals of the forced damped Mathieu oscillator for unknowns
+    (x0, v0, p): periodicity over one period and a mean-value condition (mean x = 0.5)."""
+    out = []
+    for u in us:
+        s = _forced_damped_mathieu(u[:2], u[2])
+        tt = np.linspace(0, 2 * math.pi, 401)
+        mean_x = np.trapezoid(s.sol(tt)[0], tt) / (2 * math.pi)
+        out.append((np.r_[s.y[:, -1] - u[:2], mean_x - 0.5], None))
+    return out
+
+
 def test_shooting_finds_the_periodic_orbit_and_its_parameter():
     """Unknowns (x0, v0, p); residuals: periodicity and a mean-value condition (mean x = 0.5),
     the structure of the vehicle's trim (slow states + delta_e, periodicity + zero climb)."""
-    def evaluate(us):
-        out = []
-        for u in us:
-            s = _forced_damped_mathieu(u[:2], u[2])
-            tt = np.linspace(0, 2 * math.pi, 401)
-            mean_x = np.trapezoid(s.sol(tt)[0], tt) / (2 * math.pi)
-            out.append((np.r_[s.y[:, -1] - u[:2], mean_x - 0.5], None))
-        return out
-
-    sol = solve_shooting(evaluate, [0.0, 0.0, 0.0], fd_step=[1e-6] * 3, tol=[1e-9] * 3,
-                         max_step=[1.0] * 3, max_iterations=20)
+    sol = solve_shooting(_mathieu_residuals, [0.0, 0.0, 0.0], fd_step=[1e-6] * 3,
+                         tol=[1e-9] * 3, max_step=[1.0] * 3, max_iterations=20)
     assert sol["converged"], sol["reason"]
     u = sol["u"]
     s = _forced_damped_mathieu(u[:2], u[2])
@@ -90,18 +93,9 @@ def test_broyden_updates_find_the_same_orbit_with_one_evaluation_per_iteration()
     rank-one updates replace the n + 1 evaluations of every Jacobian after the first: the same
     orbit (to the tolerance), the same number of iterations here, 10 evaluations instead of 28
     (deterministic: the same flights every run)."""
-    def evaluate(us):
-        out = []
-        for u in us:
-            s = _forced_damped_mathieu(u[:2], u[2])
-            tt = np.linspace(0, 2 * math.pi, 401)
-            mean_x = np.trapezoid(s.sol(tt)[0], tt) / (2 * math.pi)
-            out.append((np.r_[s.y[:, -1] - u[:2], mean_x - 0.5], None))
-        return out
-
     kw = dict(fd_step=[1e-6] * 3, tol=[1e-9] * 3, max_step=[0.1] * 3, max_iterations=40)
-    fd = solve_shooting(evaluate, [0.0, 0.0, 0.0], **kw)
-    br = solve_shooting(evaluate, [0.0, 0.0, 0.0], broyden=True, **kw)
+    fd = solve_shooting(_mathieu_residuals, [0.0, 0.0, 0.0], **kw)
+    br = solve_shooting(_mathieu_residuals, [0.0, 0.0, 0.0], broyden=True, **kw)
     assert fd["converged"] and br["converged"]
     assert np.allclose(br["u"], fd["u"], atol=1e-8)
     assert [h["jacobian"] for h in br["history"]] == (["finite differences"]

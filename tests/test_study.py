@@ -5,7 +5,6 @@ columns; an interrupted point is never saved; the local process pool, a Dask Loc
 a separately started scheduler with two workers give the same rows."""
 import csv
 import json
-import os
 import subprocess
 import sys
 import time
@@ -14,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from subprocess_env import checkout_env
 
-import orni_exudyn
 from orni_exudyn.cli import main
 from orni_exudyn.parametric import study as st
 from orni_exudyn.parametric.sweep import sweep_key
@@ -251,14 +250,6 @@ max_time_s = 0.3
 """
 
 
-def _env() -> dict:
-    """The environment of a separately started process: this checkout's package first."""
-    env = dict(os.environ)
-    root = str(Path(orni_exudyn.__file__).resolve().parents[1])
-    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-    return env
-
-
 def _rows(out: Path) -> list:
     lines = [ln for ln in (out / "results.csv").read_text().splitlines()
              if not ln.startswith("#")]
@@ -278,7 +269,7 @@ def test_the_same_plan_gives_the_same_rows_on_every_engine(tmp_path):
     sched_file = tmp_path / "scheduler.json"
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
                                "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                               "--scheduler-file", str(sched_file)], env=_env(),
+                               "--scheduler-file", str(sched_file)], env=checkout_env(),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
         deadline = time.monotonic() + HANG_S
@@ -289,7 +280,7 @@ def test_the_same_plan_gives_the_same_rows_on_every_engine(tmp_path):
             procs.append(subprocess.Popen(
                 [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file",
                  str(sched_file), "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
-                env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                env=checkout_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         with Client(scheduler_file=str(sched_file), timeout=f"{HANG_S}s") as c:
             c.wait_for_workers(2, timeout=HANG_S)
             address = c.scheduler.address

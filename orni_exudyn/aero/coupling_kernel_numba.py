@@ -257,17 +257,8 @@ def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, t
                 regime = 1
         else:
             regime = 2 if ale > alpha_stall else 0
-    Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
-    if turbulent:
-        Re = max(U * c / nu, 10.0)
-        Cdf = 0.89 / math.log10(Re) ** 2.58
-        Fx = Fx - Cdf * qcd * (Vx * Vx)
-    N = Nc + Na
-    Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
-    if cmac != 0.0:
-        Ma = Ma + cmac * qUV * c
-    M_le = -0.25 * c * Nc - 0.5 * c * Na + Ma
-    P = Fx * hdot * sphi + N * (hn + 0.25 * ctd) + Na * (0.25 * ctd) - Ma * theta_dot
+    Fx, N, M_le, P = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac,
+                                turbulent, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
     if separation:
         if regime == 1 and not ds_suction:
             Fx = Fx - Ts

@@ -1,0 +1,14 @@
+"""The environment of a separately started process in a test (the CLI, a dask scheduler or
+worker): this checkout's package first on PYTHONPATH, so that it runs the code under test
+whatever is installed."""
+import os
+from pathlib import Path
+
+import orni_exudyn
+
+
+def checkout_env() -> dict:
+    env = dict(os.environ)
+    root = str(Path(orni_exudyn.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
+    return env
