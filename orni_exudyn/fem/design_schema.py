@@ -68,6 +68,14 @@ SCHEMA: dict[str, dict[str, Setting]] = {
     },
     "reduction": {
         "n_modes": S(REQUIRED, "-", "fixed-interface normal modes kept", kind="int", lo=1),
+        "inertial_shapes": S(0, "-", "static-correction shapes of the inertial load fields of "
+                             "the interface's rigid motion (6 accelerations, 6 centrifugal "
+                             "fields; fem/reduction.py), appended after the normal modes",
+                             kind="int", lo=0, hi=12),
+        "strip_shapes": S(0, "-", "static-correction shapes of the strip load patterns (unit "
+                          "forces at every strip's load nodes, SVD-compressed; main wings "
+                          "only), appended after the inertial shapes", kind="int", lo=0,
+                          hi=60),
         "interfaces": S([], "-", "interface sets clamped together as one rigid interface "
                         "(default: all)", kind="list"),
     },

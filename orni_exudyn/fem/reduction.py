@@ -20,6 +20,14 @@ Craig-Bampton basis (Craig & Bampton 1968)::
 Mode-sign convention (deterministic): each normal mode is scaled so that its
 largest-magnitude *translational* entry (after rounding to 1e-9 of the maximum; ties broken
 by the lowest DOF index) is positive. ARPACK is started from a fixed vector.
+
+Static-correction augmentation (modal truncation augmentation, Dickens & Wilson 1997; the
+residual-flexibility idea of MacNeal 1971): the truncated modes' quasi-static share of the
+response to the loads the wing carries is added as extra basis vectors, the static responses
+``K_ii^-1 F`` of each load family minus their part in the kept modes, compressed by a mass-
+weighted SVD and diagonalised by Rayleigh-Ritz, so the reduced mass stays ``I`` and the reduced
+stiffness diagonal (``static_correction_shapes``, ``ritz_shapes``). The families of a wing
+(its inertial fields and its strip loads) are built in ``multibody/wingmodel.py``.
 """
 from __future__ import annotations
 
@@ -27,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from orni_exudyn.errors import DesignError, InputError
@@ -45,6 +54,11 @@ class CraigBamptonResult:
     # negative eigenvalues of the clamped stiffness K_ii (Sylvester's inertia of its LDL^T
     # pivots); -1 when the factorization pivoted off the diagonal and the count is unknown
     n_negative_stiffness: int = 0
+    # static-correction shapes appended after the normal modes (static_correction_shapes):
+    # per load family its count; the basis is [normal modes, Ritz vectors of the shapes]
+    n_normal_modes: int = -1
+    static_shapes: dict = None
+    singular_values: dict = None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -95,7 +109,11 @@ def fix_mode_signs(phi: np.ndarray) -> np.ndarray:
 
 
 def craig_bampton(K: sp.spmatrix, M: sp.spmatrix, nodes: np.ndarray, boundary_nodes,
-                  n_modes: int, x_ref=(0.0, 0.0, 0.0)) -> CraigBamptonResult:
+                  n_modes: int, x_ref=(0.0, 0.0, 0.0),
+                  load_families: list | None = None) -> CraigBamptonResult:
+    """The Craig-Bampton basis (module docstring); ``load_families`` (list of
+    :class:`LoadFamily`) appends each family's static-correction shapes after the normal modes
+    as Ritz vectors (M-orthonormal, K-diagonal: ``omega2`` then holds their Ritz values)."""
     n_dof = K.shape[0]
     boundary_nodes = np.unique(np.asarray(boundary_nodes, dtype=np.int64))
     if len(boundary_nodes) == 0:
@@ -136,7 +154,21 @@ def craig_bampton(K: sp.spmatrix, M: sp.spmatrix, nodes: np.ndarray, boundary_no
     # M-orthonormalise (guards against ARPACK scaling)
     g = np.einsum("ij,ij->j", vecs, Mii @ vecs)
     vecs = vecs / np.sqrt(g)
-    phi = np.zeros((n_dof, n_modes))
+    counts, svals = {}, {}
+    if load_families:
+        shapes = []
+        for fam in load_families:
+            if fam.n_keep <= 0:
+                continue
+            C = None if fam.readout is None else np.asarray(fam.readout)[:, i]
+            S, sv = static_correction_shapes(lu.solve, Mii, vecs, np.asarray(fam.loads)[i],
+                                             fam.n_keep, C)
+            counts[fam.name], svals[fam.name] = S.shape[1], sv
+            shapes.append(S)
+        if shapes:
+            lam, R = ritz_shapes(Kii, Mii, vecs, np.hstack(shapes))
+            vals, vecs = np.concatenate([vals, lam]), np.hstack([vecs, R])
+    phi = np.zeros((n_dof, vecs.shape[1]))
     phi[i] = vecs
     phi = fix_mode_signs(phi)
     Tb = rigid_interface_map(nodes, boundary_nodes, x_ref)
@@ -147,4 +179,66 @@ def craig_bampton(K: sp.spmatrix, M: sp.spmatrix, nodes: np.ndarray, boundary_no
     n_neg = (int(np.count_nonzero(lu.U.diagonal() < 0))
              if np.array_equal(lu.perm_r, lu.perm_c) else -1)
     return CraigBamptonResult(omega2=vals, phi=phi, psi_c=psi, boundary_nodes=boundary_nodes,
-                              x_ref=np.asarray(x_ref, float), n_negative_stiffness=n_neg)
+                              x_ref=np.asarray(x_ref, float), n_negative_stiffness=n_neg,
+                              n_normal_modes=n_modes, static_shapes=counts,
+                              singular_values=svals)
+
+
+@dataclass
+class LoadFamily:
+    """Load patterns whose static responses augment the normal modes: ``loads`` (6N, p) nodal
+    load vectors on the full FE DOFs, ``n_keep`` compressed shapes kept from them."""
+    name: str
+    loads: np.ndarray
+    n_keep: int
+    #: (r, 6N) outputs the compression is to keep: None = the mass norm of the responses
+    readout: np.ndarray | None = None
+
+
+def static_correction_shapes(solve, Mii, phi_i: np.ndarray, loads_i: np.ndarray,
+                             n_keep: int, readout_i=None) -> tuple[np.ndarray, np.ndarray]:
+    r"""Modal-truncation-augmentation shapes of one load family (Dickens & Wilson 1997):
+    the static responses ``X = K_ii^-1 F`` with their part in the kept modes removed
+    (``X - Phi Phi^T M X``, the residual flexibility of the truncated modes: M- and
+    K-orthogonal to ``Phi`` for exact eigenvectors), each column normalised to unit mass norm,
+    then compressed to the ``n_keep`` principal directions of their mass-weighted Gram matrix;
+    with ``readout_i`` (r, n_i) instead to the leading right singular vectors of the residual
+    static map ``C X`` (the load combinations that move those outputs most: the truncation
+    error of an input-output map, inputs the unit loads, outputs C).
+    Returns (shapes (n_i, k), singular values (all) of the compressed set)."""
+    X = np.column_stack([solve(loads_i[:, k]) for k in range(loads_i.shape[1])])
+    X -= phi_i @ (phi_i.T @ (Mii @ X))
+    X -= phi_i @ (phi_i.T @ (Mii @ X))          # second pass: Gram-Schmidt's round-off
+    if readout_i is not None:
+        _, sv, Vt = np.linalg.svd(np.asarray(readout_i @ X), full_matrices=False)
+        k = min(int(n_keep), int(np.count_nonzero(sv > 1e-10 * sv[0])))
+        S = X @ Vt[:k].T
+        return S / np.sqrt(np.einsum("ij,ij->j", S, Mii @ S)), sv
+    nrm = np.sqrt(np.einsum("ij,ij->j", X, Mii @ X))
+    keep = nrm > 1e-12 * max(nrm.max(), 1e-300)
+    X = X[:, keep] / nrm[keep]
+    G = X.T @ (Mii @ X)
+    s2, V = np.linalg.eigh(0.5 * (G + G.T))
+    order = np.argsort(s2)[::-1]
+    s2, V = np.maximum(s2[order], 0.0), V[:, order]
+    k = min(int(n_keep), int(np.count_nonzero(s2 > 1e-10 * s2[0])))
+    S = X @ (V[:, :k] / np.sqrt(s2[:k]))
+    return S, np.sqrt(s2)
+
+
+def ritz_shapes(Kii, Mii, phi_i: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The shapes ``S`` (several families) made M-orthonormal among themselves and against the
+    kept modes, then diagonalised on the subspace (Rayleigh-Ritz): returns (Ritz eigenvalues
+    ascending, Ritz vectors) with ``R^T M R = I`` and ``R^T K R = diag``, so the augmented
+    basis keeps the diagonal reduced matrices of the normal modes."""
+    S = S - phi_i @ (phi_i.T @ (Mii @ S))
+    S = S / np.sqrt(np.einsum("ij,ij->j", S, Mii @ S))
+    G = S.T @ (Mii @ S)
+    g, V = np.linalg.eigh(0.5 * (G + G.T))
+    ok = g > 1e-10 * g.max()
+    B = S @ (V[:, ok] / np.sqrt(g[ok]))
+    B -= phi_i @ (phi_i.T @ (Mii @ B))
+    Kr = B.T @ (Kii @ B)
+    Mr = B.T @ (Mii @ B)
+    lam, W = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+    return lam, B @ W

@@ -24,7 +24,7 @@ from orni_exudyn.errors import DesignError, InputError
 from orni_exudyn.fem.exchange import build_imported_fe_model
 from orni_exudyn.fem.mesh import Mesh
 from orni_exudyn.fem.model import build_fe_model, mass_properties, rigid_body_modes
-from orni_exudyn.fem.reduction import craig_bampton
+from orni_exudyn.fem.reduction import LoadFamily, craig_bampton
 
 CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
 
@@ -171,6 +171,67 @@ def cache_key(design: Design, n_modes: int) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+def inertial_load_fields(M, nodes, origin=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """(6N, 12) inertial load fields of the interface's rigid motion: ``M`` times the 6
+    rigid-body acceleration fields (translations, rotations about ``origin``) and the 6
+    symmetric linear fields ``a_j = r_k`` (+ ``r_j`` for k != j) that make up every centrifugal
+    acceleration ``omega x (omega x r)`` (the antisymmetric ones are rotations)."""
+    N = len(nodes)
+    r = np.asarray(nodes, float) - np.asarray(origin, float)
+    A = np.zeros((6 * N, 6))
+    for c, (j, k) in enumerate(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+        A[j::6, c] += r[:, k]
+        if j != k:
+            A[k::6, c] += r[:, j]
+    return np.hstack([M @ rigid_body_modes(nodes, origin), M @ A])
+
+
+def strip_load_patterns(n_dof: int, strips) -> np.ndarray:
+    """(n_dof, p) unit forces in x, y and z at every distinct load node (EA and PAIR) of the
+    strips: the aerodynamic loads are applied there (aero/coupling_kernel.py) and turn with the
+    flapping in the wing frame, so all three directions."""
+    nodes = np.unique(np.concatenate([strips.ea, strips.pair]))
+    F = np.zeros((n_dof, 3 * len(nodes)))
+    for c, (n, k) in enumerate((n, k) for n in nodes for k in range(3)):
+        F[6 * int(n) + k, c] = 1.0
+    return F
+
+
+def strip_readouts(n_dof: int, strips) -> np.ndarray:
+    """(4 n_strips, n_dof) what the strip theory reads of the deformation, as angles: per strip
+    the section pitch (P2 - P3) and camber (P3 - P4) slopes of Eqs. 5-6 and the plunge of P2
+    and of the load node EA over the half chord (u_z in the wing frame)."""
+    C = np.zeros((4 * strips.n, n_dof))
+    for k in range(strips.n):
+        half = 0.5 * float(strips.chord[k])
+        for r, (a, b) in enumerate(((strips.p2, strips.p3), (strips.p3, strips.p4))):
+            C[4 * k + r, 6 * int(a[k]) + 2] += 1.0 / half
+            C[4 * k + r, 6 * int(b[k]) + 2] -= 1.0 / half
+        C[4 * k + 2, 6 * int(strips.p2[k]) + 2] = 1.0 / half
+        C[4 * k + 3, 6 * int(strips.ea[k]) + 2] = 1.0 / half
+    return C
+
+
+def wing_load_families(fe, design: Design, elastic_axis: dict) -> list[LoadFamily]:
+    """The design's static-correction load families (``[reduction] inertial_shapes``,
+    ``strip_shapes``): its inertial fields and, for a main wing, its strip load patterns."""
+    red = design.reduction
+    fams = []
+    if red.get("inertial_shapes", 0):
+        fams.append(LoadFamily("inertial", inertial_load_fields(fe.M, fe.nodes),
+                               red["inertial_shapes"]))
+    if red.get("strip_shapes", 0) and not design.planform["symmetric"]:
+        from types import SimpleNamespace
+
+        from orni_exudyn.aero.strips import build_strips
+
+        s = build_strips(SimpleNamespace(design=design, mesh=fe.mesh,
+                                         elastic_axis=elastic_axis))
+        fams.append(LoadFamily("strip", strip_load_patterns(fe.K.shape[0], s),
+                               red["strip_shapes"], strip_readouts(fe.K.shape[0], s)))
+    return fams
+
+
 def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedWing:
     n_modes = design.reduction["n_modes"] if n_modes is None else n_modes
     t0 = time.perf_counter()
@@ -181,7 +242,13 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
     t1 = time.perf_counter()
     boundary = np.unique(np.concatenate(
         [fe.mesh.node_sets[n] for n in design.reduction["interfaces"]]))
-    cb = craig_bampton(fe.K, fe.M, fe.nodes, boundary, n_modes)
+    ea = {}
+    if not design.planform["symmetric"]:  # main wing: strips and their elastic axis
+        ea = compute_elastic_axis(fe.K, fe.mesh, design)
+        ea.pop("timing_s", None)
+    t_ea = time.perf_counter() - t1
+    cb = craig_bampton(fe.K, fe.M, fe.nodes, boundary, n_modes,
+                       load_families=wing_load_families(fe, design, ea))
     if cb.n_negative_stiffness > 0 or not np.all(cb.omega2 > 0):
         what = (f"{cb.n_negative_stiffness} negative pivots" if cb.n_negative_stiffness > 0
                 else f"eigenvalue {cb.omega2.min():.3g} 1/s^2")
@@ -199,18 +266,14 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
         tr[k::6] = True
     M_tt = fe.M[tr][:, tr].tocsr()
     t3 = time.perf_counter()
-    ea = {}
-    if not design.planform["symmetric"]:  # main wing: strips and their elastic axis
-        ea = compute_elastic_axis(fe.K, fe.mesh, design)
-        ea.pop("timing_s", None)
-    t4 = time.perf_counter()
     rw = ReducedWing(
         design=design, mesh=fe.mesh, omega2=cb.omega2, phi=cb.phi, psi_c=cb.psi_c,
         mass=mp["mass"], com=mp["com"], inertia_origin=mp["inertia_origin"],
         inertia_com=mp["inertia_com"], m_trans_flex=R[:, :3].T @ MPhi,
         m_rot_flex=R[:, 3:].T @ MPhi, M_tt=M_tt, element_mass=fe.element_mass,
         elastic_axis=ea,
-        info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1, "t_elastic_axis_s": t4 - t3})
+        info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1 - t_ea, "t_elastic_axis_s": t_ea,
+              "n_normal_modes": cb.n_normal_modes, "static_shapes": cb.static_shapes})
     try:
         from orni_exudyn.multibody.bridge import ffrf_interface_data
 
