@@ -155,3 +155,16 @@ def test_cli_no_traceback_subprocess(tmp_path):
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
     assert "missing required section" in r.stderr
+
+
+@pytest.mark.parametrize("name", ["main_wing", "main_wing_flat_strips", "tail_wing"])
+def test_written_design_file_loads_to_the_same_content(name, tmp_path):
+    """fem.design.write_design: a complete design file whose load has the same content hash
+    (so a varied design is a file a user can fly and a cache key that names it)."""
+    from orni_exudyn.fem.design import load_design, write_design
+
+    d = load_design(name)
+    p = write_design(d.with_overrides(reduction={"n_modes": 7}), tmp_path / "w.toml", "a copy")
+    e = load_design(str(p))
+    assert e.reduction["n_modes"] == 7
+    assert e.content_hash() == d.with_overrides(reduction={"n_modes": 7}).content_hash()

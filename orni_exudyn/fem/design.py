@@ -66,3 +66,46 @@ def load_design(name_or_path: str | Path) -> Design:
     if "fe" in raw:   # an FE export's manifest given as a file
         return load_fe_export(p)
     return validate(raw, str(p))
+
+
+def design_toml(design: Design, header: str = "") -> str:
+    """A complete design file of a (validated, not FE-export) design: every table of the
+    schema, values in their JSON form (valid TOML for the designs' bools, numbers, strings and
+    lists), optional values left out; loading it gives the same content hash."""
+    import json
+
+    if design.fe:
+        raise DesignError("an FE export is its files (orni-exudyn export writes them)", "design",
+                          design.source)
+    d = _to_raw(design.to_dict())
+    lines = [f"# {ln}" for ln in header.splitlines()] + [""] if header else []
+
+    def table(name, values):
+        lines.append(name)
+        lines.extend(f"{k} = {json.dumps(v)}" for k, v in values.items() if v is not None)
+        lines.append("")
+
+    for sec in ("design", "planform"):
+        table(f"[{sec}]", d[sec])
+    for name, mat in d["materials"].items():
+        table(f"[materials.{name}]", mat)
+    for sec in ("skin", "mesh", "reduction", "aero"):
+        table(f"[{sec}]", d[sec])
+    for arr in ("stiffeners", "interfaces", "calibrations"):
+        for item in d[arr]:
+            table(f"[[{arr}]]", item)
+    return "\n".join(lines)
+
+
+def write_design(design: Design, path, header: str = "") -> Path:
+    """Write :func:`design_toml` to ``path`` (atomically); returns the path."""
+    import os
+    import tempfile
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, suffix=".toml.tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(design_toml(design, header))
+    os.replace(tmp, p)
+    return p
