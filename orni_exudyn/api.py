@@ -21,6 +21,7 @@ import json
 from pathlib import Path
 
 from orni_exudyn.errors import InputError
+from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
 
 #: the trim method of trim(), sweep() and the CLI's trim, sweep and run
 DEFAULT_METHOD = "shooting"
@@ -192,13 +193,25 @@ def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=N
                 progress: bool = False) -> dict:
     """The FSI on/off comparison of the paper's Figs. 5-6 (``orni-exudyn fsi-compare``):
     bending and twist phases and amplitudes with and without the aerodynamic loads acting on
-    the wing's deformation. ``speed_mps`` None: the 12 Hz orbit speed."""
-    from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare as _fsi, fsi_snapshots
+    the wing's deformation, and the wings' own propulsion (``propulsion``: thrust, power and
+    their ratio with FSI and for the rigid wing, the thrust by tenth of the cycle).
+    ``speed_mps`` None: the mean speed of the vehicle's own 12 Hz shooting orbit (a trim is
+    run first)."""
+    from orni_exudyn.multibody.tunnel import fsi_compare as _fsi, fsi_snapshots
 
     dz = designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
-    speed = FSI_COMPARE_SPEED if speed_mps is None else speed_mps
-    res, runs, series = _fsi(frequency_hz, pitch_deg, speed, progress=progress, **dz)
+    source = "given"
+    if speed_mps is None:   # the vehicle's own orbit speed at FSI_ORBIT_FREQUENCY
+        orbit = trim(FSI_ORBIT_FREQUENCY, vehicle=vehicle, main_wing=main_wing,
+                     tail_wing=tail_wing, settings=settings, progress=progress)
+        if not orbit["converged"]:
+            raise InputError(f"no {FSI_ORBIT_FREQUENCY:g} Hz orbit to take the speed from "
+                             f"({orbit['reason']}): give the speed", "speed_mps")
+        speed_mps = orbit["mean_speed_mps"]
+        source = f"the vehicle's {FSI_ORBIT_FREQUENCY:g} Hz orbit (shooting trim)"
+    res, runs, series = _fsi(frequency_hz, pitch_deg, speed_mps, progress=progress, **dz)
+    res["speed_source"] = source
     if out:
         from orni_exudyn.io.plots import write_fsi_figures
 
@@ -207,6 +220,22 @@ def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=N
         p.write_text(json.dumps(res, indent=1))
         res["files"].append(str(p))
     return res
+
+
+def screen(frequency_hz: float = 12.0, *, neighbour_hz: float | None = 1.0,
+           workers: int = DEFAULT_WORKERS, vehicle=None, main_wing=None, tail_wing=None,
+           settings=None, progress: bool = False) -> dict:
+    """The trend criterion at the vehicle's orbit of ``frequency_hz`` (parametric/trend.py):
+    a shooting trim, 9 tethered runs about its mean state for N and D (the paper's trends
+    need N > 0 and D < 0: ``passes``), and with ``neighbour_hz`` the trims at f -+ that and a
+    tethered run at each for the free-flight residual's trend dR/df (None: skipped)."""
+    from orni_exudyn.parametric.trend import screen as _screen
+
+    if neighbour_hz is not None and not (0 < neighbour_hz <= 4):
+        raise InputError(f"must be in (0, 4] Hz or None, got {neighbour_hz!r}", "neighbour_hz")
+    dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
+    return _screen(frequency_hz, neighbour_hz=neighbour_hz, workers=workers, over=dz,
+                   progress=progress)
 
 
 def _trim_options(method: str, max_time_s, floquet=None) -> dict:

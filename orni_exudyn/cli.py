@@ -445,13 +445,13 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
-    from orni_exudyn.vehicle.config import FSI_COMPARE_SPEED
+    from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
     _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
     _flight_option(fc, "--pitch", "tether_pitch_deg", default=3.21)
     fc.add_argument("--speed", type=_num, default=None,
-                    help=f"inflow speed (m/s; default: the 12 Hz orbit speed, {FSI_COMPARE_SPEED} "
-                         "m/s)")
+                    help=f"inflow speed (m/s; default: the mean speed of the vehicle's own "
+                         f"{FSI_ORBIT_FREQUENCY:g} Hz orbit, trimmed first)")
     _add_design_options(fc)
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
@@ -558,7 +558,9 @@ def _print_modes_text(s: dict) -> None:
           f"({', '.join(f'{c:.5f}' for c in s['center_of_mass_m'])}) m")
     print(f"  {s['n_nodes']} nodes, {s['n_shell_elements']} shells + {s['n_beam_elements']} beams"
           f" = {s['n_elements']} elements, {s['n_dof']} DOF")
-    print(f"  {s['n_modes']} fixed-interface normal modes (first bending: mode "
+    extra = (f" + {s['n_static_shapes']} static-correction shapes (Ritz values)"
+             if s.get("n_static_shapes") else "")
+    print(f"  {s['n_normal_modes']} fixed-interface normal modes{extra} (first bending: mode "
           f"{s['first_bending_mode']}):")
     for i, (f, k) in enumerate(zip(s["frequencies_hz"], s["mode_kinds"]), 1):
         print(f"    {i:3d} {f:10.3f} Hz  {k}")

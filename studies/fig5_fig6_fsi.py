@@ -1,6 +1,6 @@
 """Paper Figs. 5-6: FSI on/off at 12 Hz, fuselage held at 3.21 deg (about 10 s).
 
-    python studies/fig5_fig6_fsi.py [--frequency 12] [--pitch 3.21] [--speed 4] [--out DIR]
+    python studies/fig5_fig6_fsi.py [--frequency 12] [--pitch 3.21] [--speed U] [--out DIR]
 
 Writes fig5_fsi_deformed_wing.png, fig6_fsi_time_histories.png, fig6_fsi_time_histories.csv
 (P1 bending and the twist of the most-twisting strip, FSI on and off, with the imposed kappa)
@@ -14,16 +14,21 @@ from pathlib import Path
 import numpy as np
 
 from orni_exudyn.io.plots import write_fsi_figures
-from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare, fsi_snapshots
+import orni_exudyn as o
+from orni_exudyn.multibody.tunnel import fsi_compare, fsi_snapshots
+from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--pitch", type=float, default=3.21)
-    ap.add_argument("--speed", type=float, default=FSI_COMPARE_SPEED)
+    ap.add_argument("--speed", type=float, default=None,
+                    help="inflow (m/s; default: the vehicle's own 12 Hz orbit speed)")
     ap.add_argument("--out", default="results/studies/fig5_fig6")
     a = ap.parse_args()
+    if a.speed is None:
+        a.speed = o.trim(FSI_ORBIT_FREQUENCY, progress=True)["mean_speed_mps"]
     res, runs, series = fsi_compare(a.frequency, a.pitch, a.speed)
     out = Path(a.out)
     files = write_fsi_figures(res, fsi_snapshots(runs), series, out)

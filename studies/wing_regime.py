@@ -135,11 +135,15 @@ def main():
         _write(rows, f"defects_{_design(a.design)}",
                "12 Hz, 3.21 deg, tethered, gravity off; one defect restored")
     elif a.what == "fsi":
-        from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED, fsi_compare
+        import orni_exudyn as o
+        from orni_exudyn.multibody.tunnel import fsi_compare
+        from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
+
+        speed = a.speed or o.trim(FSI_ORBIT_FREQUENCY)["mean_speed_mps"]
 
         for d in a.designs.split(","):
             for moment in (True, False):
-                res, _, _ = fsi_compare(12.0, 3.21, a.speed or FSI_COMPARE_SPEED, main_design=_design(d),
+                res, _, _ = fsi_compare(12.0, 3.21, speed, main_design=_design(d),
                                         strip_couple=moment)
                 row = {k: v for k, v in res.items() if not isinstance(v, (dict, list))}
                 for key in ("on", "off"):

@@ -171,14 +171,13 @@ def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
     amplitude of the most-twisting strip unchanged (measured x0.99; the paper: "the same
     value"); the first release's wing, with the axis on the leading edge, x5. The bound 1.5
     separates the two readings."""
-    from orni_exudyn.multibody.tunnel import FSI_COMPARE_SPEED
-
-    assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--json"]) == 0
+    assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--speed", "11.7",
+                 "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     for k in ("twist_amplitude_deg_fsi_on", "twist_amplitude_deg_fsi_off", "speed_mps",
               "bending_phase_deg_fsi_on", "twist_phase_deg_fsi_off", "max_twist_strip"):
         assert k in s, k
-    assert s["speed_mps"] == FSI_COMPARE_SPEED
+    assert s["speed_mps"] == 11.7 and s["speed_source"] == "given"
     assert len(s["twist_amplitude_deg_per_strip_fsi_on"]) == 27
     k = s["max_twist_strip"] - 1
     assert s["twist_amplitude_deg_fsi_on"] == pytest.approx(

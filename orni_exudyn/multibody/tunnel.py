@@ -8,7 +8,6 @@ import numpy as np
 
 from orni_exudyn.dynamics.analysis import amplitude, phase_deg
 from orni_exudyn.errors import InputError
-from orni_exudyn.vehicle.config import FSI_COMPARE_SPEED  # the FSI comparison's inflow (declared in config)
 from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 from orni_exudyn.versions import versions
 from orni_exudyn.vehicle.parameters import rot_x, rot_y
@@ -21,13 +20,14 @@ def _check(name, v, lo, hi):
 
 def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: float | None = None,
              rigid: bool = False, duration: float | None = None, dt: float = DEFAULT_DT,
-             fsi: bool = True, aero: bool = True, progress: bool = False, **kw):
+             fsi: bool = True, aero: bool = True, progress: bool = False,
+             vehicle: dict | None = None, **kw):
     """A tethered run; returns (FlightModel, FlightResult). ``amplitude_deg`` None: the
-    vehicle's flapping amplitude."""
+    vehicle's flapping amplitude; ``vehicle``: vehicle-setting overrides (gravity is off)."""
     _check("frequency", frequency, 0.0, 40.0)
     _check("speed", speed, 0.1, 30.0)
     _check("pitch", pitch_deg, -60.0, 60.0)
-    veh = {"gravity": 0.0}
+    veh = {**(vehicle or {}), "gravity": 0.0}
     if amplitude_deg is not None:   # else the vehicle file's flapping amplitude
         _check("amplitude", amplitude_deg, 0.0, 80.0)
         veh["kappa_amplitude_deg"] = amplitude_deg
@@ -68,8 +68,7 @@ def _twist_series(m):
     return tr, tw
 
 
-def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
-                speed: float = FSI_COMPARE_SPEED,
+def fsi_compare(frequency: float, pitch_deg: float, speed: float,
                 cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False, **kw):
     """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held.
     ``kw`` goes to :class:`FlightConfig` (e.g. ``main_design``, ``strip_couple``)."""
@@ -110,12 +109,47 @@ def fsi_compare(frequency: float = 12.0, pitch_deg: float = 3.21,
             float(amplitude(tr[wt], tw[wt, k], frequency)) for k in range(tw.shape[1])]
         series[key] = {"t": r.t, "kappa": r["kappa_cmd_deg"], "bend": r["tip_P1_left_dz_m"],
                        "t_tw": tr, "twist": tw[:, kmax]}
+    m_rg, r_rg = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, rigid=True,
+                          progress=progress, **kw)
+    if not r_rg.status["ok"]:
+        raise InputError(f"the rigid-wing run stopped: {r_rg.status['reason']}", "fsi-compare")
+    runs["rigid"] = (m_rg, r_rg)
+    res["propulsion"] = propulsion(m_on, r_on, r_rg, cycles)
     res["paper"] = {"bending_phase_deg_fsi_on": -56.0, "bending_phase_deg_fsi_off": 4.0,
                     "twist_phase_deg_fsi_on": 65.0, "twist_phase_deg_fsi_off": 160.0,
                     "max_twist_strip": 19}
     res["wall_time_s"] = sum(r.wall_time_s for _, r in runs.values())
     res["versions"] = versions()
     return res, runs, series
+
+
+def thrust_by_tenth(m, r, cycles: int = 10) -> list[float]:
+    """The main wings' mean x-force (aerodynamic, G frame: + forward) in ten tenths of the
+    flapping cycle, tenth j covering the cycle fraction [j/10, (j+1)/10) counted from the top
+    of the stroke (kappa at its maximum, phase 1/4 of Eq. 2's sine): tenths 1-5 the downstroke,
+    6-10 the upstroke. Averaged over the last ``cycles`` cycles."""
+    w = r.window_last_cycles(cycles)
+    frac = np.mod(np.array([m.flap.phase(t) for t in r.t[w]]) - 0.25, 1.0)
+    x = r["aero_wing_thrust_N"][w]
+    j = np.minimum((frac * 10).astype(int), 9)
+    return [float(x[j == k].mean()) if np.any(j == k) else float("nan") for k in range(10)]
+
+
+def propulsion(m_on, r_on, r_rigid, cycles: int = 10) -> dict:
+    """The main wings' own propulsion at the tethered condition: cycle-mean x-force and drive
+    (flapping) power with FSI on and for the rigid wing, their ratios, and the flexible wing's
+    x-force by tenth of the cycle (:func:`thrust_by_tenth`)."""
+    out = {}
+    for pre, r in (("", r_on), ("rigid_", r_rigid)):
+        T = r.stats("aero_wing_thrust_N", cycles)["mean"]
+        P = r.stats("flapping_power_W", cycles)["mean"]
+        out[f"{pre}wing_thrust_N"], out[f"{pre}wing_power_W"] = T, P
+        out[f"{pre}thrust_to_power_N_per_W"] = T / P if P > 0 else float("nan")
+    out["wing_thrust_by_tenth_N"] = thrust_by_tenth(m_on, r_on, cycles)
+    out["tenths"] = ("from the top of the stroke (kappa max): 1-5 downstroke, 6-10 upstroke; "
+                     "the paper's '4/10 to 5/10 cycle' read as the 5th tenth, the end of the "
+                     "downstroke")
+    return out
 
 
 def fsi_snapshots(runs) -> dict:

@@ -20,11 +20,10 @@ DEFAULT_DT = 5e-4
 MAX_STEPS = 1e7
 
 
-#: inflow of the FSI on/off comparison (m/s): the mean speed of the default vehicle's 12 Hz
-#: shooting orbit (11.70 m/s at 2.90 deg, delta_e 2.65 deg; tests/reference_values.py). The
-#: paper does not state the speed of this test; it holds the body at its mean trim attitude,
-#: 3.21 deg (Sec. II.D).
-FSI_COMPARE_SPEED = 11.70
+#: flapping frequency (Hz) of the orbit whose mean speed is the FSI on/off comparison's default
+#: inflow: the paper does not state the speed of that test; it holds the body at its mean 12 Hz
+#: trim attitude, 3.21 deg (Sec. II.D), so the vehicle's own 12 Hz orbit speed is used
+FSI_ORBIT_FREQUENCY = 12.0
 
 
 @dataclass
