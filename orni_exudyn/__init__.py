@@ -39,8 +39,8 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
                                                                ".cache", "orni-exudyn"),
     "numba"))
 
-from orni_exudyn.api import (fly, fsi_compare, load_vehicle, study, sweep, tethered,  # noqa: E402
-                             trim)
+from orni_exudyn.api import (fly, fsi_compare, load_vehicle, screen, study, sweep,  # noqa: E402
+                             tethered, trim)
 from orni_exudyn.fem.design import Design, builtin_designs, load_design  # noqa: E402
 from orni_exudyn.errors import DesignError, InputError, OrniError  # noqa: E402
 from orni_exudyn.fem.model import build_fe_model, mass_properties  # noqa: E402
@@ -56,7 +56,7 @@ def __getattr__(name):  # lazy: importing exudyn only when the bridge is used
     raise AttributeError(name)
 
 
-__all__ = ["fly", "tethered", "fsi_compare", "trim", "sweep", "study", "load_vehicle",
+__all__ = ["fly", "tethered", "fsi_compare", "trim", "sweep", "study", "screen", "load_vehicle",
            "Design", "DesignError", "InputError", "OrniError", "ReducedWing", "build_fe_model",
            "builtin_designs", "craig_bampton", "load_design", "mass_properties", "reduce_wing",
            "ffrf_interface", "clamped_exudyn_frequencies", "add_wing_body"]

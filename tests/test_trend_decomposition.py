@@ -119,3 +119,33 @@ def test_one_sided_derivatives_exact_on_a_linear_model():
         D = td.one_sided_derivatives(base, other, steps, sg)
         np.testing.assert_allclose(D["tail"], A["tail"], atol=1e-12)
         np.testing.assert_allclose(D["total"][2], Am, atol=1e-12)
+
+
+def test_screen_from_runs_on_a_linear_model():
+    """The screen (orni_exudyn.parametric.trend.screen_from_runs) on the runs of jobs_at over a
+    linear model: dU/df = -N/D is the exact trend, ``passes`` is N > 0 and D < 0, and with a
+    neighbour orbit on each side dR/df is the central difference of R = -F_tethered there."""
+    from orni_exudyn.parametric import trend
+
+    A, Am = _linear_case(3)
+    w = 0.6
+    o = {"frequency_hz": 12.0, "U": 9.0, "theta": 4.0, "delta": 2.0, "converged": True}
+    steps = trend.parse_steps("")
+
+    def run(job):
+        x = np.array([job["U"], job["theta"], job["delta"], job["f"]])
+        return {"job": job, "means": _means(A, Am, x, w)}
+
+    nb = [(11.0, {**o, "frequency_hz": 11.0, "U": 8.5}),
+          (13.0, {**o, "frequency_hz": 13.0, "U": 9.6})]
+    jobs = trend.jobs_at(o, steps)
+    jobs += [{"f": f, "U": n["U"], "theta": n["theta"], "delta": n["delta"],
+              "tag": f"orbit@{f:g}"} for f, n in nb]
+    out = trend.screen_from_runs(o, [run(j) for j in jobs], steps, w, nb)
+    T = np.vstack([sum(A[s] for s in td.SOURCES), Am])
+    assert out["dU_df"] == pytest.approx(-np.linalg.solve(T[:, :3], T[:, 3])[0], rel=1e-9)
+    assert out["dU_df"] == pytest.approx(-out["N"] / out["D"], rel=1e-12)
+    assert out["passes"] == (out["N"] > 0 and out["D"] < 0)
+    Rm = -np.array(td.split_forces(run(jobs[-2])["means"], w)["total"])
+    Rp = -np.array(td.split_forces(run(jobs[-1])["means"], w)["total"])
+    np.testing.assert_allclose(out["dR_df"], (Rp - Rm) / 2.0, rtol=1e-12)
