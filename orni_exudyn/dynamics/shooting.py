@@ -110,14 +110,18 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
                    upper=None, max_iterations: int = 20, max_halvings: int = 4,
                    chord_ratio: float = 0.25, accept_norm: float = 2.0, on_accept=None,
                    accept=None, log=None, broyden: bool = False,
-                   broyden_error: float = 0.5, hold_in_tolerance: bool = False) -> dict:
+                   broyden_error: float = 0.5, hold_in_tolerance: bool = False,
+                   distance_tol=None) -> dict:
     """Damped Newton on R(u) = 0 with finite-difference Jacobians (see module docstring).
 
     ``evaluate(list_of_u) -> list_of (r or None, aux)``: residuals of each point (None when the
     trial failed, aux then holds the reason), evaluated from the same ride-along state.
     ``on_accept(aux)`` is called with the base evaluation of every accepted iterate,
     ``accept(aux) -> bool`` may refuse convergence (default: always accept),
-    ``log(dict)`` receives one record per iteration.
+    ``log(dict)`` receives one record per iteration. ``distance_tol`` (per unknown): also
+    require the Newton step -J^-1 R, the distance to the orbit, within it. The residual alone
+    does not locate the orbit along a slow direction: a residual r leaves a distance of about
+    r / (1 - mu) for a multiplier mu near 1 (0.3 m/s for 5e-3 m/s at mu 0.986).
 
     Returns ``converged``, ``u``, ``r``, ``residual_norm`` (scaled max norm), ``jacobian`` (at
     the last full evaluation), ``iterations`` (Newton iterations), ``evaluations``,
@@ -207,13 +211,16 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
         hist.append(rec)
         if log:
             log(rec)
-        if norm <= 1.0 and (accept is None or accept(aux0)):
+        du = _limit(newton_step(J, r0, u_scale), max_step)
+        dist = 0.0 if distance_tol is None else _scaled_norm(du, distance_tol)
+        rec["distance_norm"] = dist
+        located = norm <= 1.0 and dist <= 1.0
+        if located and (accept is None or accept(aux0)):
             reason = "periodic orbit found"
             return {"converged": True, "u": u_acc, "r": r_acc, "residual_norm": norm,
-                    "jacobian": J, "iterations": it, "evaluations": n_eval, "history": hist,
-                    "reason": reason, "aux": aux_acc}
-        du = _limit(newton_step(J, r0, u_scale), max_step)
-        if hold_in_tolerance and norm <= 1.0:
+                    "distance_norm": dist, "jacobian": J, "iterations": it,
+                    "evaluations": n_eval, "history": hist, "reason": reason, "aux": aux_acc}
+        if hold_in_tolerance and located:
             du = np.zeros(n)      # only the ride-along states are left: Picard, u held
         du_last = du
         u = np.clip(u + du, lo, hi)
