@@ -94,6 +94,14 @@ SHOOTING_SETTINGS = {
     "tol_pitch_rate_deg_s": S(2.0, "deg/s", "periodicity of the pitch rate", **_POS),
     "tol_pitch_deg": S(0.05, "deg", "periodicity of the pitch", **_POS),
     "tol_climb_mps": S(3e-3, "m/s", "mean climb rate over the period", **_POS),
+    "tol_distance_speed_mps": S(5e-3, "m/s", "distance to the orbit (the Newton step) in vx "
+                                "and vz: locates the orbit along its slow directions, which "
+                                "the periodicity residual alone does not (a residual r leaves "
+                                "r / (1 - mu) there)", **_POS),
+    "tol_distance_pitch_deg": S(5e-3, "deg", "distance to the orbit in the pitch", **_POS),
+    "tol_distance_pitch_rate_deg_s": S(0.2, "deg/s", "distance to the orbit in the pitch rate",
+                                       **_POS),
+    "tol_distance_tail_deg": S(5e-3, "deg", "distance to the orbit in delta_e", **_POS),
     "tol_elastic": S(0.05, "1", "periodicity of the modal coordinates and of the modal rates "
                      "of every body (2-norm of the change / 2-norm)", **_POS),
     "fd_speed_mps": S(0.05, "m/s", "finite-difference step of vx and vz", **_POS),
@@ -291,6 +299,9 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                    d2r(o["fd_pitch_deg"]), d2r(o["fd_tail_deg"])])
     tol = np.array([o["tol_speed_mps"], o["tol_speed_mps"], d2r(o["tol_pitch_rate_deg_s"]),
                     d2r(o["tol_pitch_deg"]), o["tol_climb_mps"]])
+    dist_tol = np.array([o["tol_distance_speed_mps"], o["tol_distance_speed_mps"],
+                         d2r(o["tol_distance_pitch_rate_deg_s"]),
+                         d2r(o["tol_distance_pitch_deg"]), d2r(o["tol_distance_tail_deg"])])
     max_step = np.array([o["max_step_speed_mps"], o["max_step_speed_mps"],
                          d2r(o["max_step_pitch_rate_deg_s"]), d2r(o["max_step_pitch_deg"]),
                          d2r(o["max_step_tail_deg"])])
@@ -330,7 +341,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         log.append(rec)
         if progress:
             print(f"  shooting {frequency_hz:g} Hz it {rec['iteration']}: |R|/tol = "
-                  f"{rec.get('residual_norm', float('nan')):.3g}, delta_e "
+                  f"{rec.get('residual_norm', float('nan')):.3g}, distance/tol = "
+                  f"{rec.get('distance_norm', float('nan')):.3g}, delta_e "
                   f"{rec['tail_angle_deg']:.3f} deg, {rec['evaluations']} flights"
                   f"{' (rejected)' if rec.get('rejected') else ''}"
                   f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", file=sys.stderr,
@@ -343,7 +355,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                                  lower=lower, upper=upper, max_iterations=o["max_iterations"],
                                  on_accept=on_accept, accept=accept, log=logger,
                                  broyden=o["jacobian_update"] == "broyden",
-                                 hold_in_tolerance=o["jacobian_update"] == "broyden")
+                                 hold_in_tolerance=o["jacobian_update"] == "broyden",
+                                 distance_tol=dist_tol)
         except ShootingFailure as e:
             return _failed(frequency_hz, str(e), o, launch, wall0, log), None, None
         u = sol["u"]
@@ -520,6 +533,7 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
     out["newton_iterations"] = int(sol["iterations"])
     out["flights"] = int(sol["evaluations"])
     out["residual_norm"] = sol["residual_norm"]
+    out["distance_norm"] = sol.get("distance_norm")
     out["residual"] = None if sol["r"] is None else [float(x) for x in sol["r"]]
     out["elastic_periodicity"] = None if sol.get("aux") is None else float(
         sol["aux"]["elastic_change"])
