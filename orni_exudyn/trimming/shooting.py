@@ -73,6 +73,7 @@ import numpy as np
 from orni_exudyn.multibody.budget import fly_budget
 from orni_exudyn.errors import InputError
 from orni_exudyn.multibody.orbit import OrbitState, PeriodMap
+from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 from orni_exudyn.dynamics.shooting import (ShootingFailure, floquet_modes, reduced_monodromy, solve_shooting,
                        time_to_decay)
 from orni_exudyn.settings import S
@@ -385,11 +386,44 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     if budget is not None:
+        budget.update(tethered_counterpart(frequency_hz, s, budget, vehicle, over))
         s["budget"] = budget
     tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
+
+
+#: FlightConfig fields a tethered run sets itself (the rest of a trim's overrides carry over)
+_TETHER_SETS = ("dof", "duration", "tether_speed", "tether_pitch_deg", "vehicle", "progress",
+                "launch", "half_vehicle")
+
+
+def tethered_counterpart(frequency_hz: float, s: dict, budget: dict, vehicle: dict,
+                         over: dict) -> dict:
+    """The orbit's main-wing loads held at the orbit's mean state: a tethered run at its mean
+    speed, mean pitch and tail angle (gravity off), its wings' cycle-mean x- and z-force and the
+    whole vehicle's air loads beside the orbit's wing terms; ``body_motion_share`` is the
+    orbit's wing force minus the tethered one (R_X, R_Z: what the body's own pitch and heave
+    oscillation adds to the wings' force)."""
+    t0 = time.perf_counter()
+    cond = {"speed_mps": s["mean_speed_mps"], "pitch_deg": s["mean_pitch_deg"],
+            "tail_angle_deg": s["tail_angle_deg"]}
+    veh = {**(vehicle or {}), "tail_angle_deg": cond["tail_angle_deg"]}
+    kw = {k: v for k, v in over.items() if k not in _TETHER_SETS}
+    m, r = tethered(frequency_hz, cond["speed_mps"], cond["pitch_deg"], vehicle=veh, **kw)
+    if not r.status["ok"]:
+        return {"tethered": {"error": f"the tethered run stopped: {r.status['reason']}"}}
+    t = tethered_summary(m, r)
+    wings = [v for k, v in budget["sources"].items() if k.startswith(("left_wing", "right_wing"))]
+    orbit = {c: sum(v[c] for v in wings) for c in ("x_N", "z_N")}
+    teth = {"x_N": t["mean_wing_thrust_N"], "z_N": t["mean_wing_lift_N"]}
+    return {"tethered": {"condition": cond, "wings": teth,
+                         "all_air_loads": {"x_N": t["mean_thrust_N"], "z_N": t["mean_lift_N"],
+                                           "m_Nm": t["mean_pitching_moment_cg_Nm"]},
+                         "wall_time_s": time.perf_counter() - t0},
+            "wings_on_orbit": orbit,
+            "body_motion_share": {c: orbit[c] - teth[c] for c in orbit}}
 
 
 def _floquet_periods(o) -> int:
