@@ -208,12 +208,12 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
             on_accept(aux0)
         it += 1
         rec["accepted"] = True
-        hist.append(rec)
-        if log:
-            log(rec)
         du = _limit(newton_step(J, r0, u_scale), max_step)
         dist = 0.0 if distance_tol is None else _scaled_norm(du, distance_tol)
         rec["distance_norm"] = dist
+        hist.append(rec)
+        if log:
+            log(rec)
         located = norm <= 1.0 and dist <= 1.0
         if located and (accept is None or accept(aux0)):
             reason = "periodic orbit found"
