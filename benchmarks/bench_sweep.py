@@ -7,7 +7,7 @@ nothing is resumed), and of one 12 Hz trim. Prints one JSON object.
 Goal: the full 20-point 6.5-16 Hz sweep with ``--method shooting`` <= 2 min on this 2-core
 machine (nothing else running, the wing cache warm), every point with an orbit and its
 multipliers or a named reason; ``--floquet monodromy`` measures the one-period monodromy
-instead of the 16-period fit. With ``--method time`` the 5-point default of issue #5 (10.5:12.5:0.5) is the
+instead of the 16-period fit. With ``--method time`` the 5-point default (10.5:12.5:0.5) is the
 sensible size (each point may fly its 60 s limit); ``projected_full_sweep_min`` scales the
 measured time to 20 points.
 """

@@ -25,7 +25,7 @@ from orni_exudyn._version import __version__
 import os as _os
 
 # numpy's BLAS threads only wait on the small per-step arrays of a flight and take 9-15 % of a
-# core each (issue #10; measured 2.77 vs 3.39 ms per step with one vs two threads): one thread
+# core each (measured 2.77 vs 3.39 ms per step with one vs two threads): one thread
 # unless the user chose otherwise. Effective when orni_exudyn is imported before numpy (the
 # CLI, the sweep's and the shooting trim's worker processes).
 for _v in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):

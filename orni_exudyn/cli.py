@@ -418,8 +418,9 @@ def _parser() -> argparse.ArgumentParser:
     _flight_option(f, "--frequency", "frequency_hz", required=True)
     _flight_option(f, "--tail-angle", "vehicle.tail_angle_deg", "default: the vehicle's, 0")
     _flight_option(f, "--duration", "duration", default=2.0)
+    from orni_exudyn.vehicle.config import DEFAULT_DT
     f.add_argument("--dt", type=_num, default=None,
-                   help="time step (s; default: 0.0005, README 'Time step')")
+                   help=f"time step (s; default: {DEFAULT_DT:g}, docs/MODEL.md#time-step)")
     f.add_argument("--dof", default="longitudinal", choices=("longitudinal", "6dof"),
                    help="degrees of freedom of the free flight")
     _add_launch_options(f)
@@ -432,7 +433,7 @@ def _parser() -> argparse.ArgumentParser:
                    "ffmpeg): deformed wings, tail and fuselage, 40 frames")
     f.add_argument("--solution-file", metavar="FILE", default=None,
                    help="write Exudyn's solution file (every coordinate each 1 ms) for its "
-                   "SolutionViewer (README 'Animation')")
+                   "SolutionViewer (docs/USER_GUIDE.md#free-flight-fly-and-animate)")
     f.add_argument("--json", action="store_true", help="print one JSON summary object")
     te = sub.add_parser("tethered", help="wind-tunnel run: fuselage held in a uniform inflow")
     _flight_option(te, "--frequency", "frequency_hz", "0 = steady", required=True)
@@ -500,7 +501,7 @@ def _parser() -> argparse.ArgumentParser:
     ve.add_argument("--json", action="store_true", help="show: print one JSON object")
     _add_set_option(ve)
     st = sub.add_parser("study", help="trims over frequencies x a grid of vehicle settings "
-                        "(a plan file; README 'Studies')")
+                        "(a plan file; docs/USER_GUIDE.md#studies)")
     st.add_argument("plan", metavar="PLAN", help="plan file (.toml: [study] frequencies, [grid] "
                     "settings; see orni_exudyn/parametric/study.py)")
     st.add_argument("--out", metavar="DIR", required=True, help="points (a rerun resumes), "

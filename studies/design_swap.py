@@ -1,4 +1,4 @@
-"""Fly your own wing (issue #12, part 7): the default main wing and two variants through the
+"""Fly your own wing: the default main wing and two variants through the
 same 12 Hz shooting trim, tabulated (mass, first frequencies, trim delta_e, speed, pitch,
 power, phugoid multiplier).
 

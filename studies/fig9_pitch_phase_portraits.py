@@ -4,7 +4,7 @@
                       [--sweep-dir results/studies/sweep]
 
 Trims every frequency (or reuses the points saved in --sweep-dir by any Fig. 8-12 script:
-the first of them pays for the sweep, README "Studies"), writes sweep.csv / sweep.json and the
+the first of them pays for the sweep, docs/USER_GUIDE.md#studies), writes sweep.csv / sweep.json and the
 figure into the sweep folder and prints where.
 """
 from _common import figure_main

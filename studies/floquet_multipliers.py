@@ -1,5 +1,5 @@
 """Floquet multipliers of the trimmed orbits over the sweep, and the shooting trim against
-time marching (issue #11).
+time marching.
 
     python studies/floquet_multipliers.py sweep [--frequencies 6.5:16:0.5] [--workers 2]
                                                 [--sweep-dir DIR] [--saved]
@@ -11,7 +11,7 @@ time marching (issue #11).
 draws the multipliers against the unit circle and |mu| against f (floquet_multipliers.png).
 ``crosscheck`` finds the orbit by shooting, then flies the same vehicle from the hand launch
 with delta_e held at the shooting value and compares the last 10-cycle means with the orbit's:
-for a stable orbit they must agree (issue #11: U +- 0.05 m/s, theta +- 0.5 deg), and the
+for a stable orbit they must agree (U +- 0.05 m/s, theta +- 0.5 deg), and the
 transient's decay is compared with the slowest multiplier.
 ``monodromy`` compares the two ways of the trim to the multipliers (trim option
 ``floquet_method``): at each frequency one trim with the 16-period fit, whose central-difference
@@ -75,7 +75,7 @@ def _sweep(a):
 
 
 def markdown_table(pts) -> str:
-    """The README's sweep table (one row per frequency)."""
+    """The sweep table of the docs (one row per frequency)."""
     rows = ["| f [Hz] | orbit | δe [°] | U [m/s] | θ mean / p2p [°] | climb [m/s] | "
             "phugoid-like |μ|, period | other |μ| | stability | tail tip p2p [mm] | "
             "drive power [W] | Newton it. / wall [s] |",

@@ -1,4 +1,4 @@
-"""The measurements behind the model choices of issue #5 (README "Frequency range",
+"""The measurements behind the model choices (docs/MODEL.md#frequency-range,
 "Calibrations" J1, "The vehicle" structural damping, "Point of application").
 
     python studies/model_choices.py range [--design D]  # tethered tip amplitude at 13-16 Hz (40 s)
@@ -57,7 +57,7 @@ def _j1():
 
 def _damping():
     """8 Hz free flight at delta_e 15.7 deg from 5.9 m/s and 21 deg: tail-tip peak-to-peak per
-    second, for the first release's beta = 1e-4 s and the default 4e-4 s."""
+    second, for beta = 1e-4 s and the default 4e-4 s."""
     rows = []
     for beta in (1e-4, 4e-4):
         r = FlightModel(FlightConfig(

@@ -2,7 +2,7 @@
 
     python studies/timestep_convergence.py [--frequency 12] [--duration 1.5] [--out DIR]
     python studies/timestep_convergence.py --aero
-    python studies/timestep_convergence.py --coupled [--workers 2]   (issue #10)
+    python studies/timestep_convergence.py --coupled [--workers 2]
     python studies/timestep_convergence.py --rho     (the 1 ms step against the spectral radius)
 
 ``--coupled``: the coupled vehicle (air loads on) at 6.5, 12 and 16 Hz, tethered at the
@@ -147,7 +147,7 @@ def coupled(a):
             print(f"  dt {v[0] * 1e3:4.2f} ms, scheme {v[1]}, tol {v[2]:g}, {mode:8s}: {txt}"
                   f"   ({wall:.2f} s/s)")
     p = write_rows_csv(Path(a.out) / "timestep_convergence_coupled.csv", rows,
-                       "orni-exudyn coupled time-step study (issue #10)")
+                       "orni-exudyn coupled time-step study")
     print(f"wrote {p}")
 
 
@@ -180,7 +180,7 @@ def main():
     ap.add_argument("--out", default="results/studies")
     ap.add_argument("--aero", action="store_true", help="tethered with air loads (FSI on)")
     ap.add_argument("--coupled", action="store_true",
-                    help="6.5/12/16 Hz tethered and free, schemes 1 and 2 (issue #10)")
+                    help="6.5/12/16 Hz tethered and free, schemes 1 and 2")
     ap.add_argument("--rho", action="store_true",
                     help="6.5 Hz at 1 ms against the spectral radius (0.8-1.0)")
     ap.add_argument("--workers", type=int, default=2)

@@ -1,5 +1,5 @@
 """Which modelling choice sets the flight regime (issue "Main wing to the paper's structural
-intent"): measurements behind the README's "Main-wing designs" and "Trim and the paper".
+intent"): measurements behind docs/MODEL.md#main-wing-designs-the-readings-of-table-1 and docs/PAPER_COMPARISON.md.
 
     python studies/wing_regime.py tethered  [--designs A,B,C] [--speeds 6,10] [--pitch 3.21]
                                             [--tail-angle 0]                     # ~1 min
@@ -11,7 +11,7 @@ intent"): measurements behind the README's "Main-wing designs" and "Trim and the
 
 - tethered: 12 Hz at the paper's 3.21 deg, gravity off: cycle means of lift, net x-force,
   moment about the CG and drive power for every design, dynamic-stall stand-in on and off.
-- defects: the same at 10 m/s with each of the first release's three strip-kinematics
+- defects: the same at 10 m/s with each of three rejected strip-kinematics
   defects put back one at a time (Eq. 5 as the x-z atan2, the camber sign, Eq. 8 applied
   twice), to show what each one did. The old formulas are patched in for this study only.
 - fsi: FSI on/off at 12 Hz, 3.21 deg for every design, strip couple on and off: phases,

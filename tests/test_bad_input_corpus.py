@@ -1,4 +1,4 @@
-"""The bad-input corpus of issue #13: every entry must give a non-zero exit, ONE line on
+"""The bad-input corpus: every entry must give a non-zero exit, ONE line on
 stderr starting with "orni-exudyn: error:" that names the option or field, no traceback, no
 file outside the test's folder, and no computation before the refusal (conftest's
 no_computation: no flight model, wing mesh, reduced wing or worker pool is created; a fact,

@@ -1,4 +1,4 @@
-"""The wing-model cache verifies what it loads (issue #13): a corrupted, truncated, empty or
+"""The wing-model cache verifies what it loads: a corrupted, truncated, empty or
 altered cache file is rebuilt with one warning line, never used and never a traceback; an
 unwritable cache folder is reported once; design names cannot escape the cache folder."""
 import numpy as np

@@ -9,14 +9,16 @@ KEYS = {"design", "mass_kg", "center_of_mass_m", "n_nodes", "n_elements", "n_mod
         "frequencies_hz", "first_bending_mode", "versions"}
 
 
-@pytest.mark.parametrize("name,n", [("tail_wing", 1), ("main_wing", 25)])
-def test_modes_json(capsys, name, n):
+@pytest.mark.parametrize("name,n,shapes", [("tail_wing", 1, 0), ("main_wing", 12, 12)])
+def test_modes_json(capsys, name, n, shapes):
     assert main(["modes", name, "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert KEYS <= set(s)
-    assert s["design"] == name and s["n_modes"] == n == len(s["frequencies_hz"])
+    assert s["design"] == name and s["n_modes"] == n + shapes == len(s["frequencies_hz"])
+    assert (s["n_normal_modes"], s["n_static_shapes"]) == (n, shapes)
+    assert s["mode_kinds"][n:] == ["static"] * shapes
     assert len(s["center_of_mass_m"]) == 3
-    assert s["frequencies_hz"] == sorted(s["frequencies_hz"])
+    assert s["frequencies_hz"][:n] == sorted(s["frequencies_hz"][:n])
 
 
 @pytest.mark.slow
@@ -41,7 +43,7 @@ def test_modes_design_path(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_run_main_job(capsys, tmp_path):
-    """The README's first command, with the time-marching trim search cut short (its full
+    """The first command of the README, with the time-marching trim search cut short (its full
     60 s of flight finds no flapping-locked trim with the default vehicle: exit 2 after
     writing); the default method, shooting, is what test_trim_shooting.py runs."""
     assert main(["run", "--out", str(tmp_path), "--method", "time", "--max-time", "3"]) == 2

@@ -1,4 +1,4 @@
-"""CLI faults of issue #13: negative numbers as values, --out checked before computing, a
+"""CLI faults: negative numbers as values, --out checked before computing, a
 closed stdout pipe. One line on stderr, non-zero exit, no traceback."""
 import os
 import subprocess

@@ -116,7 +116,7 @@ def test_tethered_steady_json(capsys):
 
 
 def test_diverging_coupled_solution_is_reported():
-    """With the light structural damping of the first release (beta = 1e-4 s) the loosely
+    """With a light structural damping (beta = 1e-4 s, a quarter of the default) the loosely
     coupled steady wing diverges at 30 m/s (measured: at t = 0.037 s; README, point of
     application): the run must stop with that cause instead of returning garbage."""
     from orni_exudyn.multibody.flight import FlightConfig, FlightModel
@@ -165,11 +165,11 @@ def test_fuselage_parasite_drag_is_half_rho_cds_v_squared():
 
 @pytest.mark.slow
 def test_fsi_compare_json_reports_twist_amplitudes_and_speed(capsys):
-    """`fsi-compare --frequency 12 --pitch 3.21 --json` (issue #9): twist amplitudes with and
+    """`fsi-compare --frequency 12 --pitch 3.21 --json`: twist amplitudes with and
     without the air loads (most-twisting strip, first harmonic) and the inflow speed beside the
     phases. With the default wing (elastic axis on EA1-2) the air loads leave the twist
     amplitude of the most-twisting strip unchanged (measured x0.99; the paper: "the same
-    value"); the first release's wing, with the axis on the leading edge, x5. The bound 1.5
+    value"); the flat-strip wing, with the axis on the leading edge, x5. The bound 1.5
     separates the two readings."""
     assert main(["fsi-compare", "--frequency", "12", "--pitch", "3.21", "--speed", "11.7",
                  "--json"]) == 0
@@ -198,7 +198,7 @@ def test_fsi_compare_out_writes_figs_5_and_6(capsys, tmp_path):
 
 
 def test_strip_camber_is_a_declared_switch_that_changes_the_loads():
-    """FlightConfig.strip_camber (issue #14: no undeclared knob): off, every strip takes the
+    """FlightConfig.strip_camber (a declared switch, no hidden knob): off, every strip takes the
     MST's alpha0 instead of its deformed camber; the flight runs and the mean lift moves."""
     from orni_exudyn.multibody.tunnel import tethered, tethered_summary
 

@@ -1,6 +1,6 @@
-"""The per-step coupling kernel (aero/coupling_kernel.py) against the first release's hook.
+"""The per-step coupling kernel (aero/coupling_kernel.py) against a per-node reference hook.
 
-The reference below is the first release's preStep hook, kept here unchanged in its
+The reference below is a preStep hook written per node in the global frame, kept in its
 mathematics: every strip node rebuilt in the GLOBAL frame from ``GetNodeOutput`` reads
 (r = p + A (x + Psi q), v = v_p + omega x A(x + Psi q) + A Psi q_dot), the strip kinematics of
 ``aero/strips.py`` (``strip_kinematics``, ``section_angle`` on global vectors, one wing frame
@@ -25,7 +25,7 @@ OVT = exu.OutputVariableType
 
 
 class ReferenceHook:
-    """The first release's load computation (global frame, per node), loads of each state."""
+    """The per-node reference load computation (global frame), loads of each state."""
 
     def __init__(self, aero):
         self.a = aero

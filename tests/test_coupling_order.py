@@ -1,4 +1,4 @@
-"""The loose-coupling schemes of issue #10 (coupling.COUPLING_ORDERS): the pure load
+"""The loose-coupling schemes (coupling.COUPLING_ORDERS): the pure load
 extrapolation and the backward-difference accelerations on signals with known answers, and
 the scheme setting."""
 import numpy as np

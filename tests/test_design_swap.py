@@ -1,4 +1,4 @@
-"""Fly your own wing (issue #12, part 2): --main-wing / --tail-wing on the flight commands,
+"""Fly your own wing: --main-wing / --tail-wing on the flight commands,
 the designs' content hashes in every result and in the sweep's resume key."""
 import json
 from pathlib import Path
@@ -78,7 +78,7 @@ def test_time_trim_with_a_design_file_records_it(capsys, thick_le1, tmp_path):
 
 @pytest.mark.slow
 def test_fly_animate_writes_a_gif_of_the_last_cycles(capsys, tmp_path):
-    """issue #12: `fly ... --animate flight.gif` writes a GIF of >= 20 frames (40 by default)."""
+    """`fly ... --animate flight.gif` writes a GIF of >= 20 frames (40 by default)."""
     from PIL import Image
 
     gif = tmp_path / "flight.gif"

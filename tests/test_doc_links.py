@@ -108,7 +108,7 @@ def test_no_issue_numbers_in_the_user_documentation(page):
 
 
 def test_the_readme_keeps_the_commands_ci_runs():
-    """.ci/run runs the README's test command; the install and main-job commands stay."""
+    """.ci/run runs the test command of the README; the install and main-job commands stay."""
     readme = (ROOT / "README.md").read_text()
     assert 'python -m pip install ".[test]" && python -m pytest -q' in readme
     assert 'python -m pip install ".[fast]" && orni-exudyn run --out results' in readme
@@ -121,3 +121,41 @@ def test_the_images_the_docs_show_are_small():
             if target.lower().endswith((".png", ".gif", ".jpg", ".svg")):
                 f = (page.parent / target.partition("#")[0]).resolve()
                 assert f.stat().st_size < 300_000, (page.name, target)
+
+
+#: a page and section named in code, help texts and design files: docs/PAGE.md#anchor
+CODE_REF = re.compile(r"\b((?:docs/)?[A-Z_]+\.md)#([a-z0-9_-]+)")
+CODE_FOLDERS = ("orni_exudyn", "studies", "tests", "benchmarks", "fem_models")
+HISTORY = re.compile(r"""README[ ,]*['"]|earlier README|first release|issue #""")
+
+
+def _code_files():
+    for folder in CODE_FOLDERS:
+        for p in sorted((ROOT / folder).rglob("*")):
+            if p.suffix in (".py", ".toml") and "__pycache__" not in p.parts:
+                yield p
+
+
+def test_every_section_named_in_the_code_exists():
+    """Every docs/PAGE.md#anchor named in the package, studies, tests, benchmarks and designs
+    is a heading of that page (the help texts and docs/SETTINGS.md carry them)."""
+    bad, n = [], 0
+    for p in _code_files():
+        if p.name == "test_doc_links.py":
+            continue
+        for page, anchor in CODE_REF.findall(p.read_text()):
+            target = ROOT / page if page.startswith("docs/") or page == "AXES.md" else \
+                ROOT / "docs" / page
+            n += 1
+            if not target.is_file() or anchor not in anchors(target):
+                bad.append(f"{p.relative_to(ROOT)}: {page}#{anchor}")
+    assert n > 10 and not bad, bad
+
+
+def test_no_history_words_or_readme_sections_in_the_code():
+    """The code says what it does now: no README section names, no "first release", no issue
+    numbers (the history is CHANGELOG.md)."""
+    bad = [f"{p.relative_to(ROOT)}:{i}" for p in _code_files()
+           for i, line in enumerate(p.read_text().splitlines(), 1)
+           if HISTORY.search(line) and p.name != "test_doc_links.py"]
+    assert not bad, bad

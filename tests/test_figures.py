@@ -1,4 +1,4 @@
-"""Figure details a reader relies on (issue #12, part 5): failed sweep points are marked, not
+"""Figure details a reader relies on: failed sweep points are marked, not
 dropped; not-converged points are hollow."""
 import matplotlib
 

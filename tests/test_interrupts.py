@@ -1,4 +1,4 @@
-"""Ctrl-C (SIGINT) never falsifies a result (issue #13): an interrupted sweep saves none of
+"""Ctrl-C (SIGINT) never falsifies a result: an interrupted sweep saves none of
 the interrupted points and a rerun retries them; an interrupted trim says so."""
 import json
 import os

@@ -1,4 +1,4 @@
-"""Progress a person can follow (issue #12, part 6): the flight's progress line names the
+"""Progress a person can follow : the flight's progress line names the
 frequency and, during a time-marching trim, the search state."""
 from orni_exudyn.trimming.time_marching import TrimSearch, trim_options
 

@@ -1,4 +1,4 @@
-"""Shooting and Floquet kernels (issue #11) on systems with known answers, and the restart
+"""Shooting and Floquet kernels on systems with known answers, and the restart
 property of the flight's period map that the shooting trim relies on."""
 import math
 

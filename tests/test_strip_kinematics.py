@@ -40,7 +40,7 @@ def _section(kappa, tau, chord=0.1, camber_deg=0.0, y=0.1, theta_b=0.0):
 def test_eq5_is_body_pitch_plus_the_full_signed_twist(kappa_deg, tau_deg, theta_b_deg):
     """With the flapping rotation undone (the paper's aerodynamic surface), the strip pitch is
     theta_b + tau at any flapping angle; on a level body |theta| is the paper's arccos. The
-    first release's x-z atan2 of the flapped chord gave atan(tan(tau) cos(kappa)) for the
+    x-z atan2 of the flapped chord (rejected) gave atan(tan(tau) cos(kappa)) for the
     twist and fails here for kappa != 0."""
     (r2, r3, r4), Aw, Ab = _section(math.radians(kappa_deg), math.radians(tau_deg),
                                     theta_b=math.radians(theta_b_deg))
@@ -54,7 +54,7 @@ def test_eq5_is_body_pitch_plus_the_full_signed_twist(kappa_deg, tau_deg, theta_
     if kappa_deg != 0.0 and theta_b_deg == 0.0:
         d = r2 - r3
         old = math.degrees(math.atan2(d[2], d[0]))
-        assert abs(old - tau_deg) > 0.05 * abs(tau_deg)     # what the first release measured
+        assert abs(old - tau_deg) > 0.05 * abs(tau_deg)     # what the rejected reading gives
 
 
 def test_section_angle_rate_is_the_derivative():
@@ -77,7 +77,7 @@ def test_section_angle_rate_is_the_derivative():
 
 def test_cambered_static_strip_lifts_more_than_the_flat_one():
     """A trailing-edge-down camber is a positive camber: zero-lift angle alpha0 > 0 and more
-    lift at the same incidence (the first release had alpha0 < 0 here: less lift)."""
+    lift at the same incidence (the opposite sign gives alpha0 < 0 here: less lift)."""
     out = {}
     for cam in (0.0, 6.0):
         (r2, r3, r4), Aw, Ab = _section(0.3, math.radians(4.0), camber_deg=cam)

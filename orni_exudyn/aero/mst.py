@@ -182,7 +182,7 @@ class MSTParams:
                                   "dynamic-stall range"))
     """In the dynamic-stall range keep the leading-edge suction T_s (True, attached model
     unchanged) or drop it (False: the separated leading edge carries no suction, the
-    attached normal force is kept). The paper does not say; see the README's sensitivity."""
+    attached normal force is kept). The paper does not say; see docs/MODEL.md#dynamic-stall-range-the-reading-and-its-evidence."""
     separation: bool = declared(S(True, "-", "false: always attached flow (analytic tests, "
                                   "linear studies)"))
     """False: always attached flow (for the analytic tests and linear studies)."""

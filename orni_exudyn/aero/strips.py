@@ -35,7 +35,7 @@ velocity omega_W of the wing's floating frame, and those of the body, A_B and om
   theta_k = tau, a pitched rigid plate gives theta_k = theta_body, at any kappa -- both
   equal to the magnitude of the paper's arccos(d . e_X / |d|), with its sign, and smooth.
   Rejected: the arccos itself (it loses the sign, and once the chord has a spanwise
-  component it jumps where d_z changes sign) and the first release's atan2(d_z, d_x) of the
+  component it jumps where d_z changes sign) and atan2(d_z, d_x) of the
   flapped chord in the x-z plane (a twist tau about a span axis flapped by kappa has
   tan(theta) = tan(tau) cos(kappa) there: the twist times cos(kappa)).
 - camber angle (Eq. 6): theta_c_k, the same angle for the rear half r_P3 - r_P4.

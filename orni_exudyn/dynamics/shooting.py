@@ -38,7 +38,7 @@ iteration, moves it to the end of that iteration's base evaluation (``on_accept`
 Newton-Picard splitting (Lust et al., Int. J. Bifurcation Chaos 8, 1998): Newton on the slow
 states, fixed-point (Picard) iteration on the fast, strongly damped ones, which converges when
 their Floquet multipliers are well inside the unit circle (measured for the flight: < 0.5 per
-period, README "Shooting trim").
+period, docs/MODEL.md#shooting-trim-and-floquet-stability).
 
 **Floquet multipliers.** For a linear or linearised T-periodic system ``x' = A(t) x`` the
 monodromy matrix M (state after one period from the unit vectors) has the Floquet multipliers

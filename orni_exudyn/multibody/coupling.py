@@ -21,7 +21,7 @@ dt/2 behind): O(dt). With ``coupling_order`` 2 (the default) the loads are extra
 step midpoint, 1.5 L_j - 0.5 L_j-1, and the accelerations are second-order backward differences
 (BDF2): at 0.5 ms the cycle means and tip amplitudes are within 0.15-0.72 % of the 0.25 ms
 solution at 6.5, 12 and 16 Hz, tethered and free, where scheme 1 is within 0.69-2.73 %
-(README "Time step", ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'``
+(docs/MODEL.md#time-step, ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'``
 applies the same loads as one Exudyn force per loaded node instead (slower; used by the test
 that the two paths agree).
 """
@@ -274,7 +274,7 @@ class AeroCoupling:
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
         # stiffener node when the axis is on the leading edge; aero/strips.py), both on
         # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic
-        # torsional stiffness and damping explicitly; measured (first release): it diverges
+        # torsional stiffness and damping explicitly; measured: it diverges
         # within 20 ms at 12 m/s (P2/P3) or even at 5 m/s (P2/P4).
         self.load_path = load_path
         self.wings, self.geom, self.tail_w, self.tail_lx = coupling_geometry(model)

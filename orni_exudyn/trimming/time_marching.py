@@ -380,7 +380,7 @@ def trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None =
 #: frequencies the trim accepts (Hz): the paper's 6.5-16 Hz with margin below. With the default
 #: main wing (reading B, first bending 78.7 Hz) the tethered tip P1 moves 15-23 mm peak to peak
 #: at 13-16 Hz (5 m/s, 15 deg; `python studies/model_choices.py range`), inside the bound a
-#: linear modal wing represents (README "Frequency range": 0.1 x semispan = 27 mm peak to
+#: linear modal wing represents (docs/MODEL.md#frequency-range: 0.1 x semispan = 27 mm peak to
 #: peak). A softer design that leaves that range (reading A: 0.2-0.3 m at 13-14 Hz) is stopped
 #: by the coupling's half-span guard with that cause.
 TRIM_FREQ_RANGE = (4.0, 16.0)
@@ -388,7 +388,7 @@ TRIM_FREQ_RANGE = (4.0, 16.0)
 
 def default_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) for a cold start (no neighbouring trim): 16.2 deg at 12 Hz,
-    1.25 deg/Hz (the first release's orbits). Not the default vehicle's orbit (2.65 deg at
+    1.25 deg/Hz (the orbits of the design with the axis on the leading edge). Not the default vehicle's orbit (2.65 deg at
     12 Hz) but a start that converges: during the 1 s warm-up from the hand launch a large
     tail angle holds the nose up, while from 2.67 deg the warm-up pitches down and the 12 Hz
     Newton iteration diverges (measured 2026-12-19: 25 iterations to -37 deg, against 13

@@ -14,7 +14,7 @@ from orni_exudyn.aero import numba_available
 DOF_MODES = ("longitudinal", "6dof", "tethered")
 LINEAR_SOLVERS = ("EigenDense", "EXUdense", "EigenSparse")
 
-#: default time step (s): see README "Time step" (studies/timestep_convergence.py)
+#: default time step (s): docs/MODEL.md#time-step (studies/timestep_convergence.py)
 DEFAULT_DT = 5e-4
 #: most steps of one flight (1e7 steps: about 1.5 h of wall time; 1 h of flight at 0.5 ms)
 MAX_STEPS = 1e7
@@ -35,7 +35,7 @@ class FlightConfig:
     frequency_hz: float = declared(S(12.0, "Hz", "flapping frequency f", lo=0, hi=40))
     duration: float = declared(S(2.0, "s", "simulated time", lo=0, hi=3600, lo_open=True))
     dt: float = declared(S(DEFAULT_DT, "s", "time step (0.5 ms: the largest within 1 % of "
-                           "0.25 ms, README 'Time step')", lo=1e-6, hi=0.05))
+                           "0.25 ms, docs/MODEL.md#time-step)", lo=1e-6, hi=0.05))
     dof: str = declared(S("longitudinal", "-", "degrees of freedom: longitudinal free flight, "
                           "6dof, or tethered (fuselage held in a uniform inflow)",
                           choices=DOF_MODES))
@@ -82,7 +82,7 @@ class FlightConfig:
     strip_camber: bool = declared(S(True, "-", "each strip's zero-lift angle from its deformed "
                                     "camber (P2-P3-P4); false: the MST's alpha0 for every strip"))
     coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads at the step midpoint and "
-                                     "BDF2 accelerations (README 'Time step'), 1 = the first "
+                                     "BDF2 accelerations (docs/MODEL.md#time-step), 1 = the "
                                      "release's start-of-step loads", lo=1, hi=2))
     newton_tolerance: float = declared(S(1e-8, "-", "Newton's relative tolerance (absolute 100x "
                                          "smaller): 1e-8, the step converged (1e-5 stopped "
@@ -90,11 +90,11 @@ class FlightConfig:
                                          "1.6e-3 off; docs/PERFORMANCE.md)",
                                          lo=1e-12, hi=1e-3))
     linear_solver: str = declared(S("EigenDense", "-", "Exudyn's LinearSolverType (EigenDense: "
-                                    "4 % faster than EXUdense, README 'Performance')",
+                                    "4 % faster than EXUdense, docs/PERFORMANCE.md)",
                                     choices=LINEAR_SOLVERS))
     rigid_nodes: str = declared(S("rotation_vector", "-", "rigid nodes of fuselage and wing "
                                   "frames (rotation_vector: Lie group, the default by "
-                                  "measurement; euler_parameters: the first release)",
+                                  "measurement; euler_parameters: unit quaternions)",
                                   choices=("rotation_vector", "euler_parameters")))
     solution_file: str = declared(S("", "-", "Exudyn solution file for its SolutionViewer "
                                     "(empty: none)"))

@@ -297,13 +297,13 @@ def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
 
 
 def settings_table_markdown() -> str:
-    """The schema as a Markdown table (README 'Vehicle file')."""
+    """The schema as a Markdown table (docs/USER_GUIDE.md#vehicle-file)."""
     return markdown_table({k: st for k, (st, _t) in VEHICLE_FILE_SCHEMA.items()})
 
 
 def write_vehicle_file(path, name: str = "default", description: str = "") -> Path:
     """Write a vehicle file with every key at its declared default (the default vehicle)."""
-    lines = ["# orni-exudyn vehicle file (schema: orni_exudyn/vehicle/vehicle_file.py; README 'Vehicle file').",
+    lines = ["# orni-exudyn vehicle file (schema: orni_exudyn/vehicle/vehicle_file.py; docs/USER_GUIDE.md#vehicle-file).",
              "# Lengths m, masses kg, angles deg unless the key says rad; design paths relative",
              "# to this file.", ""]
     cur = None
