@@ -197,8 +197,9 @@ def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=N
     their ratio with FSI and for the rigid wing, the thrust by tenth of the cycle).
     ``speed_mps`` None: the mean speed of the vehicle's own 12 Hz shooting orbit (a trim is
     run first)."""
-    from orni_exudyn.multibody.tunnel import fsi_compare as _fsi, fsi_snapshots
+    from orni_exudyn.multibody.tunnel import check_fsi_compare, fsi_compare as _fsi, fsi_snapshots
 
+    check_fsi_compare(frequency_hz, pitch_deg)
     dz = designs(vehicle, main_wing, tail_wing, settings)
     out = out_dir(out)
     source = "given"

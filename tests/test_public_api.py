@@ -57,6 +57,10 @@ def test_the_internal_sweep_defaults_to_shooting_too():
     (lambda: api.trim(12.0, method="time", floquet="fit"), "floquet"),
     (lambda: api.sweep([12.0], vehicle="/nonexistent.vehicle.toml"), "vehicle"),
     (lambda: api.tethered(12.0, 10.0, 0.0, main_wing="no_such_wing"), "main_wing"),
+    (lambda: api.tethered(12.0, -1.0, 0.0), "speed_mps"),
+    (lambda: api.tethered(12.0, 10.0, 70.0), "pitch_deg"),
+    (lambda: api.tethered(12.0, 10.0, 0.0, amplitude_deg=90.0), "amplitude_deg"),
+    (lambda: api.screen(12.0, neighbour_hz=9.0), "neighbour_hz"),
 ])
 def test_bad_arguments_name_the_argument_before_computing(call, field, no_computation):
     with pytest.raises(o.InputError) as e:

@@ -24,12 +24,13 @@ def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: fl
              vehicle: dict | None = None, **kw):
     """A tethered run; returns (FlightModel, FlightResult). ``amplitude_deg`` None: the
     vehicle's flapping amplitude; ``vehicle``: vehicle-setting overrides (gravity is off)."""
-    _check("frequency", frequency, 0.0, 40.0)
-    _check("speed", speed, 0.1, 30.0)
-    _check("pitch", pitch_deg, -60.0, 60.0)
+    # named as the public API's arguments (orni_exudyn.tethered)
+    _check("frequency_hz", frequency, 0.0, 40.0)
+    _check("speed_mps", speed, 0.1, 30.0)
+    _check("pitch_deg", pitch_deg, -60.0, 60.0)
     veh = {**(vehicle or {}), "gravity": 0.0}
     if amplitude_deg is not None:   # else the vehicle file's flapping amplitude
-        _check("amplitude", amplitude_deg, 0.0, 80.0)
+        _check("amplitude_deg", amplitude_deg, 0.0, 80.0)
         veh["kappa_amplitude_deg"] = amplitude_deg
     if duration is None:
         duration = 1.0 if frequency == 0 else max(0.5, 0.25 + 14.0 / frequency)
@@ -68,12 +69,18 @@ def _twist_series(m):
     return tr, tw
 
 
+def check_fsi_compare(frequency, pitch_deg) -> None:
+    """The FSI comparison's own inputs (before any flight or trim)."""
+    if not (isinstance(frequency, (int, float)) and 0 < frequency <= 40):
+        raise InputError(f"must be in (0, 40] Hz, got {frequency!r}", "frequency")
+    _check("pitch_deg", pitch_deg, -60.0, 60.0)
+
+
 def fsi_compare(frequency: float, pitch_deg: float, speed: float,
                 cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False, **kw):
     """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held.
     ``kw`` goes to :class:`FlightConfig` (e.g. ``main_design``, ``strip_couple``)."""
-    if not (isinstance(frequency, (int, float)) and 0 < frequency <= 40):
-        raise InputError(f"must be in (0, 40] Hz, got {frequency!r}", "frequency")
+    check_fsi_compare(frequency, pitch_deg)
     duration = 0.25 + (cycles + 4) / frequency
     runs = {}
     for fsi in (True, False):
