@@ -1,4 +1,4 @@
-"""The shooting trim of issue #11 on the coupled vehicle at 12 Hz (default vehicle, cold start).
+"""The shooting trim on the coupled vehicle at 12 Hz (default vehicle, cold start).
 
 One CLI run (~1 min on 2 workers): the periodic orbit must be found, be level and periodic when
 flown without restarts, carry its Floquet multipliers and stability, and have the magnitudes
@@ -52,7 +52,14 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
         assert name in b["sources"], name
     assert abs(b["sum"]["x_N"]) < 1e-3 and abs(b["sum"]["z_N"]) < 1e-3
     assert abs(b["sum"]["m_Nm"]) < 1e-4
-    # the README's 12 Hz trim, pinned (tests/reference_values.py: tolerances and reasons)
+    # the tethered counterpart at the orbit's mean state, and the body-motion share it leaves:
+    # the orbit's wing force minus the held wings' (an 80 g vehicle: well under its weight)
+    t = b["tethered"]
+    assert t["condition"]["speed_mps"] == s["mean_speed_mps"]
+    for c in ("x_N", "z_N"):
+        assert b["body_motion_share"][c] == pytest.approx(b["wings_on_orbit"][c] - t["wings"][c])
+        assert abs(b["body_motion_share"][c]) < 0.5
+    # the 12 Hz trim the docs quote, pinned (tests/reference_values.py: tolerances and reasons)
     from reference_values import check
 
     check("trim_12Hz_tail_angle_deg", s["tail_angle_deg"])
