@@ -1,15 +1,19 @@
-"""Mode-count convergence of the 12 Hz orbit: means, main-wing tip amplitude and Floquet
-multipliers against the number of main-wing and tail modes (the paper's 25 + 3 the reference).
+"""Reduction-basis convergence of a main-wing design: tethered cycle means and the 12 Hz orbit
+against a reference basis of >= 100 normal modes with static-correction shapes.
 
-    python studies/mode_convergence.py [--pairs 25:3,18:3,12:3,8:3,12:2] [--out DIR]
+    python studies/mode_convergence.py [--designs main_wing,main_wing_flat_strips]
+        [--bases 100+12+30,12+0+12,25+0+0] [--doubled] [--no-trim] [--out DIR]
 
-Each pair is a shooting trim at 12 Hz with copies of the vehicle's wing designs whose
-``[reduction] n_modes`` is changed (nothing else). Writes ``DIR/mode_convergence.json`` and a
-Markdown table ``DIR/mode_convergence.md``; a rerun reuses the finished pairs (saved as they
-finish, keyed by the mode counts, the package's source hash and the vehicle's content hash). A pair passes when its
-cycle means (speed, pitch, tail angle, flapping power) and the main-wing tip amplitude are within
-0.5 % of the reference and every |mu| within 0.01 (the criteria of the mode-count choice,
-docs/PERFORMANCE.md).
+A basis is ``modes+inertial+strip``: the design's ``[reduction] n_modes``, ``inertial_shapes``
+and ``strip_shapes`` (fem/reduction.py), written into a copy of the design file (nothing else
+changes; the tail keeps its own basis). The first basis is the reference. ``--doubled`` adds,
+per design, a copy of the shipped design with twice its ``n_modes`` (its shapes kept). For every
+basis: a tethered run at the reference orbit's condition (12 Hz, 11.7 m/s, 2.9 deg: the wings'
+mean x- and z-force, power, tip amplitude) and, unless ``--no-trim``, the 12 Hz shooting trim.
+A basis passes when its orbit is within 0.5 % of the reference in speed and pitch and 0.05 deg
+in the tail angle (the criteria of docs/PERFORMANCE.md, "Reduction basis"). Rows are saved as
+they finish (``DIR/points.json``, keyed by design, basis, the package's source hash and the
+vehicle's content hash; a rerun reuses them); ``DIR/mode_convergence.json`` and ``.md`` at the end.
 """
 from __future__ import annotations
 
@@ -22,106 +26,139 @@ from pathlib import Path
 import orni_exudyn as o
 from orni_exudyn.versions import source_hash, versions
 
-MEANS = ("mean_speed_mps", "mean_pitch_deg", "tail_angle_deg", "mean_flapping_power_W",
-         "p2p_tip_P1_m")
-REL_TOL = 0.005     # means and amplitude: 0.5 % of the reference
-MU_TOL = 0.01       # Floquet moduli
+TETHER = (12.0, 11.7, 2.9)      # f [Hz], U [m/s], pitch [deg]: the 12 Hz orbit's mean state
+TETHER_KEYS = ("mean_wing_thrust_N", "mean_wing_lift_N", "mean_flapping_power_W",
+               "p2p_tip_P1_dz_m")
+REL_TOL = 0.005                 # orbit speed and pitch: 0.5 % of the reference
+TAIL_TOL_DEG = 0.05             # orbit tail angle
 
 
-def _design_copy(name: str, n_modes: int, folder: Path) -> Path:
-    """A copy of a shipped design file with ``[reduction] n_modes`` replaced."""
+def parse_basis(text: str) -> tuple[int, int, int]:
+    m, i, s = (int(x) for x in text.split("+"))
+    if m <= 0 or i < 0 or s < 0:
+        raise ValueError(text)
+    return m, i, s
+
+
+def design_copy(name: str, basis: tuple[int, int, int], folder: Path) -> Path:
+    """A copy of a design file with its ``[reduction]`` counts replaced."""
     src = Path(o.load_design(name).source)
-    text = src.read_text()
-    new, k = re.subn(r"(?m)^n_modes\s*=\s*\d+", f"n_modes = {n_modes}", text)
+    text = re.sub(r"(?m)^(inertial_shapes|strip_shapes)\s*=.*\n", "", src.read_text())
+    m, i, s = basis
+    new, k = re.subn(r"(?m)^n_modes\s*=.*$",
+                     f"n_modes = {m}\ninertial_shapes = {i}\nstrip_shapes = {s}", text)
     if k != 1:
         sys.exit(f"mode_convergence: {src} has {k} 'n_modes =' lines, expected 1")
-    p = folder / f"{name}_m{n_modes}.toml"
+    p = folder / f"{Path(name).stem}_{m}_{i}_{s}.toml"
     p.write_text(new)
     return p
 
 
-def _point(main_n: int, tail_n: int, folder: Path, workers: int) -> dict:
-    veh = o.load_vehicle()
-    mw = _design_copy(veh.main_wing, main_n, folder)
-    tw = _design_copy(veh.tail_wing, tail_n, folder)
-    s, res = o.trim(12.0, workers=workers, main_wing=str(mw), tail_wing=str(tw), progress=True,
-                    record=True)
-    row = {"main_modes": main_n, "tail_modes": tail_n, "converged": s["converged"],
-           "reason": s["reason"], "wall_time_s": s["wall_time_s"],
-           "designs": [o.load_design(str(mw)).content_hash(), o.load_design(str(tw)).content_hash()]}
-    if res is not None:
-        row.update({k: s.get(k) for k in MEANS if k in s})
-        row["p2p_tip_P1_m"] = res.stats("tip_P1_left_dz_m", s["window_cycles"])["p2p"]
-    row["moduli"] = sorted((m["modulus"] for m in s.get("floquet_modes", [])), reverse=True)
+def shipped_basis(name: str) -> tuple[int, int, int]:
+    r = o.load_design(name).reduction
+    return r["n_modes"], r.get("inertial_shapes", 0), r.get("strip_shapes", 0)
+
+
+def point(name: str, basis, folder: Path, workers: int, trim: bool) -> dict:
+    p = design_copy(name, basis, folder)
+    row = {"design": name, "basis": "+".join(map(str, basis)),
+           "coordinates": sum(basis), "design_hash": o.load_design(str(p)).content_hash()}
+    t = o.tethered(*TETHER, main_wing=str(p))
+    row["tethered"] = {k: t[k] for k in TETHER_KEYS}
+    row["tethered_wall_s"] = t["wall_time_s"]
+    if trim:
+        s = o.trim(TETHER[0], workers=workers, main_wing=str(p), progress=True)
+        row["trim"] = {k: s.get(k) for k in ("converged", "reason", "mean_speed_mps",
+                                            "mean_pitch_deg", "tail_angle_deg",
+                                            "mean_flapping_power_W", "wall_time_s")}
+        row["trim"]["largest_modulus"] = max(
+            (m["modulus"] for m in s.get("floquet_modes", [])), default=None)
     return row
 
 
-def _compare(rows: list[dict], ref: dict) -> None:
+def compare(rows: list[dict], ref: dict) -> None:
     for r in rows:
-        if not (r["converged"] and ref["converged"]):
+        t, rt = r["tethered"], ref["tethered"]
+        r["tethered_rel_diff"] = {k: abs(t[k] - rt[k]) / abs(rt[k]) for k in TETHER_KEYS}
+        a, b = r.get("trim"), ref.get("trim")
+        if a and b and a["converged"] and b["converged"]:
+            du = abs(a["mean_speed_mps"] - b["mean_speed_mps"]) / b["mean_speed_mps"]
+            dth = abs(a["mean_pitch_deg"] - b["mean_pitch_deg"]) / abs(b["mean_pitch_deg"])
+            dte = abs(a["tail_angle_deg"] - b["tail_angle_deg"])
+            r["orbit_diff"] = {"speed_rel": du, "pitch_rel": dth, "tail_angle_deg": dte}
+            r["passes"] = du <= REL_TOL and dth <= REL_TOL and dte <= TAIL_TOL_DEG
+        elif a:
             r["passes"] = False
-            continue
-        rel = {k: abs(r[k] - ref[k]) / abs(ref[k]) for k in MEANS}
-        dmu = [abs(a - b) for a, b in zip(r["moduli"], ref["moduli"])]
-        r["relative_difference"] = rel
-        r["max_modulus_difference"] = max(dmu) if dmu else None
-        r["passes"] = (max(rel.values()) <= REL_TOL and dmu and max(dmu) <= MU_TOL
-                       and len(r["moduli"]) == len(ref["moduli"]))
 
 
-def _table(rows: list[dict]) -> str:
-    head = ("| main + tail modes | U (m/s) | θ (deg) | δe (deg) | power (W) | tip p2p (mm) | "
-            "largest rel. diff. | |μ| | max Δ|μ| | trim wall (s) | within 0.5 % / 0.01 |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|\n")
-    out = []
+def table(rows: list[dict]) -> str:
+    out = ["| design | basis (modes+inertial+strip) | coords | tethered X (N) | Z (N) | "
+           "power (W) | tip p2p (mm) | orbit U (m/s) | θ (deg) | δe (deg) | |μ|max | "
+           "ΔU / Δθ / Δδe | within 0.5 % / 0.05° |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        if not r["converged"]:
-            out.append(f"| {r['main_modes']} + {r['tail_modes']} | no orbit: {r['reason']} |"
-                       + " |" * 9)
-            continue
-        rel = r.get("relative_difference", {})
-        out.append(
-            f"| {r['main_modes']} + {r['tail_modes']} | {r['mean_speed_mps']:.4f} | "
-            f"{r['mean_pitch_deg']:.4f} | {r['tail_angle_deg']:.4f} | "
-            f"{r['mean_flapping_power_W']:.4f} | {1e3 * r['p2p_tip_P1_m']:.3f} | "
-            f"{100 * max(rel.values()) if rel else 0:.3f} % | "
-            f"{' / '.join(f'{m:.3f}' for m in r['moduli'])} | "
-            f"{r.get('max_modulus_difference') or 0:.4f} | {r['wall_time_s']:.0f} | "
-            f"{'yes' if r.get('passes') else 'no'} |")
-    return head + "\n".join(out) + "\n"
+        t = r["tethered"]
+        cells = [r["design"], r["basis"], str(r["coordinates"]),
+                 f"{t['mean_wing_thrust_N']:.5f}", f"{t['mean_wing_lift_N']:.4f}",
+                 f"{t['mean_flapping_power_W']:.3f}", f"{1e3 * t['p2p_tip_P1_dz_m']:.3f}"]
+        tr = r.get("trim")
+        if tr and tr["converged"]:
+            d = r.get("orbit_diff")
+            cells += [f"{tr['mean_speed_mps']:.4f}", f"{tr['mean_pitch_deg']:.4f}",
+                      f"{tr['tail_angle_deg']:.4f}", f"{tr['largest_modulus']:.4f}",
+                      (f"{100 * d['speed_rel']:.2f} % / {100 * d['pitch_rel']:.2f} % / "
+                       f"{d['tail_angle_deg']:.3f}°") if d else "",
+                      "yes" if r.get("passes") else "no"]
+        elif tr:
+            cells += [f"no orbit: {tr['reason']}"] + [""] * 5
+        else:
+            cells += [""] * 6
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--pairs", default="25:3,18:3,12:3,8:3,12:2",
-                    help="main:tail mode counts; the first is the reference")
+    ap.add_argument("--designs", default="main_wing,main_wing_flat_strips")
+    ap.add_argument("--bases", default="100+12+30,12+0+12,25+0+0",
+                    help="modes+inertial+strip counts; the first is the reference")
+    ap.add_argument("--doubled", action="store_true",
+                    help="add the shipped basis and a copy with twice its n_modes")
+    ap.add_argument("--no-trim", action="store_true", help="tethered runs only")
     ap.add_argument("--out", default="results/studies/mode_convergence")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
     try:
-        pairs = [tuple(int(x) for x in p.split(":")) for p in a.pairs.split(",")]
-        assert pairs and all(len(p) == 2 and min(p) > 0 for p in pairs)
-    except (ValueError, AssertionError):
-        print(f"mode_convergence: --pairs: expected main:tail counts like 25:3,12:3, got "
-              f"{a.pairs!r}", file=sys.stderr)
+        bases = [parse_basis(b) for b in a.bases.split(",")]
+    except ValueError:
+        print(f"mode_convergence: --bases: expected modes+inertial+strip counts like "
+              f"100+12+30,12+0+12, got {a.bases!r}", file=sys.stderr)
         return 2
     out = Path(a.out)
     (out / "designs").mkdir(parents=True, exist_ok=True)
     done_p = out / "points.json"
     done = json.loads(done_p.read_text()) if done_p.exists() else {}
+    tag = f"{source_hash()[:16]}|{o.load_vehicle().content_hash()[:16]}"
     rows = []
-    for m, t in pairs:
-        key = f"{m}:{t}|{source_hash()[:16]}|{o.load_vehicle().content_hash()[:16]}"
-        if key not in done:
-            done[key] = _point(m, t, out / "designs", a.workers)
-            done_p.write_text(json.dumps(done, indent=1))   # progress kept as it goes
-        rows.append(done[key])
-    _compare(rows, rows[0])
+    for name in a.designs.split(","):
+        mine = list(bases)
+        if a.doubled:
+            m, i, s = shipped_basis(name)
+            mine += [(m, i, s), (2 * m, i, s)]
+        drows = []
+        for b in dict.fromkeys(mine):
+            key = f"{name}|{'+'.join(map(str, b))}|{int(not a.no_trim)}|{tag}"
+            if key not in done:
+                done[key] = point(name, b, out / "designs", a.workers, not a.no_trim)
+                done_p.write_text(json.dumps(done, indent=1))   # progress kept as it goes
+            drows.append(done[key])
+        compare(drows, drows[0])
+        rows += drows
     (out / "mode_convergence.json").write_text(json.dumps(
-        {"rows": rows, "reference": f"{pairs[0][0]} + {pairs[0][1]}", "rel_tol": REL_TOL,
-         "modulus_tol": MU_TOL, "versions": versions()}, indent=1))
-    (out / "mode_convergence.md").write_text(_table(rows))
-    print(_table(rows))
+        {"rows": rows, "tethered_condition": TETHER, "rel_tol": REL_TOL,
+         "tail_tol_deg": TAIL_TOL_DEG, "versions": versions()}, indent=1))
+    (out / "mode_convergence.md").write_text(table(rows))
+    print(table(rows))
     print(f"wrote {out / 'mode_convergence.json'} and {out / 'mode_convergence.md'}")
     return 0
 

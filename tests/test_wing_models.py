@@ -25,9 +25,15 @@ def test_tail_first_bending_frequency(tail_wing):
     assert tail_wing.frequencies_hz[k - 1] == pytest.approx(31.75, rel=0.03)
 
 
-def test_main_wing_has_25_modes(main_wing):
+def test_main_wing_basis_is_its_declared_modes_and_shapes(main_wing):
+    """The declared basis (docs/PERFORMANCE.md, 'Reduction basis'): the normal modes ascending,
+    then the static-correction shapes, whose Ritz values lie above the kept band."""
+    red = main_wing.design.reduction
     f = main_wing.frequencies_hz
-    assert len(f) >= 25 and np.all(np.diff(f) >= 0) and f[0] > 0
+    n = red["n_modes"]
+    assert main_wing.n_normal_modes == n
+    assert len(f) == n + red["inertial_shapes"] + red["strip_shapes"] <= 25
+    assert np.all(np.diff(f[:n]) >= 0) and f[0] > 0 and f[n:].min() > f[n - 1]
 
 
 def test_main_wing_planform_span_and_aspect_ratio():

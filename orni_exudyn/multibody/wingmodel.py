@@ -26,7 +26,8 @@ from orni_exudyn.fem.mesh import Mesh
 from orni_exudyn.fem.model import build_fe_model, mass_properties, rigid_body_modes
 from orni_exudyn.fem.reduction import LoadFamily, craig_bampton
 
-CACHE_FORMAT = 3  # 2: elastic axis stored with the reduced wing; 3: content checksum
+CACHE_FORMAT = 4  # 2: elastic axis stored with the reduced wing; 3: content checksum;
+#                   4: the count of normal modes (static-correction shapes after them)
 
 
 @dataclass
@@ -49,6 +50,13 @@ class ReducedWing:
     # length n_strips, keys elastic_axis.ARRAY_KEYS); empty for a symmetric (tail) planform
     elastic_axis: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)       # timings, cache key
+    # the first n_normal_modes columns of phi are normal modes, the rest static-correction
+    # shapes (Ritz vectors, fem/reduction.py); -1: all normal modes
+    n_normal_modes: int = -1
+
+    @property
+    def n_static_shapes(self) -> int:
+        return 0 if self.n_normal_modes < 0 else self.n_modes - self.n_normal_modes
 
     @property
     def n_modes(self) -> int:
@@ -85,12 +93,15 @@ class ReducedWing:
             _, partner = tree.query(np.column_stack([X[:, 0], -X[:, 1]]))
         le = self.mesh.node_sets["leading_edge"]
         te = self.mesh.node_sets["trailing_edge"]
+        n_normal = self.n_modes - self.n_static_shapes
         for j in range(self.n_modes):
             u = self.phi[:, j].reshape(-1, 6)[:, :3]
             oop = float((u[:, 2] ** 2).sum() / max((u ** 2).sum(), 1e-300))
             d = {"mode": j + 1, "frequency_hz": float(self.frequencies_hz[j]),
                  "out_of_plane_share": oop}
-            if oop < 0.5:
+            if j >= n_normal:   # a Ritz vector of the static-correction shapes
+                d["kind"] = "static"
+            elif oop < 0.5:
                 d["kind"] = "in-plane"
             elif sym:
                 uz = u[:, 2]
@@ -144,6 +155,8 @@ class ReducedWing:
             "n_beam_elements": int(len(self.mesh.beams)),
             "n_dof": int(6 * self.mesh.n_nodes),
             "n_modes": int(self.n_modes),
+            "n_normal_modes": int(self.n_modes - self.n_static_shapes),
+            "n_static_shapes": int(self.n_static_shapes),
             "frequencies_hz": [float(f) for f in self.frequencies_hz],
             "first_bending_mode": self.first_bending_mode(),
             "mode_kinds": [d["kind"] for d in c],
@@ -271,7 +284,7 @@ def compute_reduced_wing(design: Design, n_modes: int | None = None) -> ReducedW
         mass=mp["mass"], com=mp["com"], inertia_origin=mp["inertia_origin"],
         inertia_com=mp["inertia_com"], m_trans_flex=R[:, :3].T @ MPhi,
         m_rot_flex=R[:, 3:].T @ MPhi, M_tt=M_tt, element_mass=fe.element_mass,
-        elastic_axis=ea,
+        elastic_axis=ea, n_normal_modes=cb.n_normal_modes,
         info={"t_fe_s": t1 - t0, "t_cb_s": t2 - t1 - t_ea, "t_elastic_axis_s": t_ea,
               "n_normal_modes": cb.n_normal_modes, "static_shapes": cb.static_shapes})
     try:
@@ -299,6 +312,7 @@ def _save(rw: ReducedWing, path: Path, key: str) -> None:
         "m_trans_flex": rw.m_trans_flex, "m_rot_flex": rw.m_rot_flex,
         "Mtt_data": rw.M_tt.data, "Mtt_indices": rw.M_tt.indices, "Mtt_indptr": rw.M_tt.indptr,
         "element_mass": np.array(json.dumps(rw.element_mass)),
+        "n_normal_modes": np.array(rw.n_normal_modes),
     }
     for k, v in rw.elastic_axis.items():
         arrs["ea__" + k] = np.asarray(v, float)
@@ -363,7 +377,8 @@ def _load(design: Design, path: Path, key: str) -> ReducedWing | None:
             mass=float(z["mass"]), com=z["com"], inertia_origin=z["inertia_origin"],
             inertia_com=z["inertia_com"], m_trans_flex=z["m_trans_flex"],
             m_rot_flex=z["m_rot_flex"], M_tt=M_tt,
-            element_mass=json.loads(str(z["element_mass"])), cms_data=cms, elastic_axis=ea)
+            element_mass=json.loads(str(z["element_mass"])), cms_data=cms, elastic_axis=ea,
+            n_normal_modes=int(z["n_normal_modes"]))
     except (KeyError, ValueError, TypeError) as e:  # a consistent file of an older layout
         raise CacheCorrupt(f"incomplete ({type(e).__name__}: {e})") from None
 
@@ -454,7 +469,7 @@ def mirror_wing(rw: ReducedWing) -> ReducedWing:
         m_rot_flex=P3 @ rw.m_rot_flex, M_tt=M_tt.tocsr(), element_mass=rw.element_mass,
         elastic_axis={k: (-v if k in ("y_w", "y_center") else v.copy())
                       for k, v in rw.elastic_axis.items()},
-        info=dict(rw.info, mirrored=True))
+        info=dict(rw.info, mirrored=True), n_normal_modes=rw.n_normal_modes)
     out.info = copy.deepcopy(out.info)
     from orni_exudyn.multibody.bridge import ffrf_interface_data
 
