@@ -495,6 +495,10 @@ def run_wings(res) -> dict:
                              f"{d.content_hash()[:12]}, the run's {r['content_hash'][:12]})",
                              "RUN_DIR")
         n = sum(1 for k in res.series if k.startswith(f"q_{'left' if key == 'main_wing' else 'tail'}_"))
-        out[key] = reduce_wing(d, n_modes=n or None)
+        # the run recorded every coordinate: normal modes and the static-correction shapes
+        red = d.reduction
+        shapes = red.get("inertial_shapes", 0) + (0 if d.planform["symmetric"]
+                                                  else red.get("strip_shapes", 0))
+        out[key] = reduce_wing(d, n_modes=(n - shapes) if n > shapes else None)
     return {"left": out["main_wing"], "right": mirror_wing(out["main_wing"]),
             "tail": out["tail_wing"]}
