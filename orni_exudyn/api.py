@@ -280,8 +280,9 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     its Floquet multipliers, the Jacobian flights on ``workers`` processes; ``'time'``: the
     in-flight secant search waiting for the cycle means to settle (``max_time_s`` its
     simulated-time limit). ``floquet``: how the shooting trim's Floquet multipliers are
-    computed, 'fit' (the declared default: 16-period fit) or 'monodromy' (one-period
-    monodromy at the orbit: 16x fewer periods, |mu| up to 0.04 low, docs/MODEL.md). ``out``:
+    computed, 'subspace' (the declared default: 5 flights of 6 periods, the largest |mu|
+    within 0.01 of the fit at 8-16 Hz), 'fit' (8 flights of 16 periods) or 'monodromy'
+    (one-period monodromy at the orbit, |mu| up to 0.04 low; docs/MODEL.md). ``out``:
     trim.json, the time series and Fig. 7."""
     options = _trim_options(method, max_time_s, floquet)
     dz = _trim_designs(vehicle, main_wing, tail_wing, settings)

@@ -392,8 +392,9 @@ def _add_launch_options(sp) -> None:
                         f"{st.default:g})")
 
 
-FLOQUET_HELP = ("Floquet multipliers of the shooting trim: fit (16-period fit, the declared "
-                "default) or monodromy (one-period monodromy: 16x fewer periods, the largest "
+FLOQUET_HELP = ("Floquet multipliers of the shooting trim: subspace (5 flights of 6 periods, "
+                "the declared default; the largest |mu| within 0.01 of the fit at 8-16 Hz), "
+                "fit (8 flights of 16 periods) or monodromy (one-period monodromy: the largest "
                 "|mu| up to 0.04 low)")
 
 
@@ -470,7 +471,7 @@ def _parser() -> argparse.ArgumentParser:
                     "time: in-flight secant search waiting for the cycle means to settle")
     tr.add_argument("--workers", type=_positive_int, default=2,
                     help="processes for the shooting Jacobian flights")
-    tr.add_argument("--floquet", choices=("fit", "monodromy"), default=None, help=FLOQUET_HELP)
+    tr.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None, help=FLOQUET_HELP)
     _add_design_options(tr)
     tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
@@ -482,7 +483,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="simulated-time limit per time-marching trim (s)")
     sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
                     help="trim method of every point (see trim --help)")
-    sw.add_argument("--floquet", choices=("fit", "monodromy"), default=None, help=FLOQUET_HELP)
+    sw.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None, help=FLOQUET_HELP)
     _add_design_options(sw)
     sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
                     "(a rerun resumes from the saved points)")

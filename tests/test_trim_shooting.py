@@ -65,3 +65,25 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
     check("trim_12Hz_tail_angle_deg", s["tail_angle_deg"])
     check("trim_12Hz_mean_speed_mps", s["mean_speed_mps"])
     check("trim_12Hz_mean_pitch_deg", s["mean_pitch_deg"])
+
+
+@pytest.mark.slow
+def test_subspace_multipliers_match_the_fit_and_a_second_trim_finds_the_same_orbit():
+    """The default Floquet method ('subspace': 5 flights of 6 periods) against the 16-period
+    fit on the same 12 Hz orbit: the largest |mu| within 0.01 (measured 0.0004; 8 and 16 Hz:
+    0.002 and 0.008, docs/MODEL.md); the second trim in the same process (its period map
+    rebuilt for the cold start) finds the same orbit to the distance tolerances (5e-3)."""
+    import orni_exudyn as o
+
+    a = o.trim(12.0)
+    b = o.trim(12.0, floquet="fit")
+    assert a["converged"] and b["converged"]
+    assert a["floquet_convergence"]["method"] == "subspace"
+    mu = lambda s: max(m["modulus"] for m in s["floquet_modes"])  # noqa: E731
+    assert abs(mu(a) - mu(b)) < 0.01
+    assert abs(a["mean_speed_mps"] - b["mean_speed_mps"]) < 5e-3
+    assert abs(a["mean_pitch_deg"] - b["mean_pitch_deg"]) < 5e-3
+    # the Floquet flights' periods (all simulated periods less Newton's and the orbit flight's):
+    # at most half of the fit's (30 against 128)
+    floq = lambda s: s["cycles_simulated"] - s["flights"] - s["window_cycles"]  # noqa: E731
+    assert floq(a) <= 0.5 * floq(b)

@@ -35,9 +35,18 @@ differ by 0.06-0.6, but the fit does not resolve those either (its estimates fro
 half of its window differ by up to 0.16). With the strips' regime switch blended (the map's
 noise floor ~1e-9; the fit's resolution 0.0002-0.004) the same holds: 12 Hz +0.002, 16 Hz
 -0.011, 8 Hz -0.037 (largest |mu|, monodromy - fit): the bias is the slaving, not the noise.
-Hence 'fit' stays the default. A free flight from
+'subspace' (the default): five flights of ``floquet_subspace_periods`` (6) periods restarted
+each period like the fit's, one from the orbit and one per slow state perturbed by +h (h =
+``floquet_subspace_scale`` (0.2) x the finite-difference steps); the fit of
+:func:`shooting.reduced_monodromy` to their deviations from the unperturbed one, periods 2-6:
+the slow subspace once the elastic directions have decayed (by ~0.5 per period), 30 periods
+against the fit's 128. Against the fit on the same orbits (2026-12-22): largest |mu| 0.944 /
+0.9840 / 0.9517 against 0.9462 / 0.9836 / 0.9598 at 8 / 12 / 16 Hz (-0.002, +0.0004, -0.008);
+against the recorded orbit flight (flown without restarts, ~1e-4 m/s from a restarted one) as
+the reference instead, the one-sided differences were off by up to 0.02. A free flight from
 the 12 Hz orbit perturbed by +-0.1 m/s decays by 0.9961 per period over periods 30-60 (fit
-0.9969, monodromy 0.9910; studies/floquet_multipliers.py monodromy).
+0.9969, monodromy 0.9910; studies/floquet_multipliers.py monodromy; measured on the 25-mode
+basis).
 Newton's own forward-difference Jacobian is not used: it is taken at an earlier ride-along
 state, one-sided, at half the perturbation, and (with ``jacobian_update`` 'broyden') updated
 by secants; measured at 12 Hz its largest |mu| is 0.011 off the fit, its second 0.36.
@@ -120,11 +129,20 @@ SHOOTING_SETTINGS = {
                          "residual; an iterate within tolerance is held while the elastic "
                          "states settle) or 'chord' (reused while the residual falls fast; "
                          "the trim before Broyden)", choices=("broyden", "chord")),
-    "floquet_method": S("fit", "-", "Floquet multipliers from 'fit' (the least-squares fit "
+    "floquet_method": S("subspace", "-", "Floquet multipliers from 'fit' (the least-squares fit "
                         "over 8 flights of floquet_periods periods) or 'monodromy' (the "
                         "one-period slow-state monodromy at the orbit by central differences,"
                         " 8 one-period flights: 16x fewer periods, largest |mu| 0.066 below "
-                        "to 0.002 above the fit, measured at 8-16 Hz)", choices=("fit", "monodromy")),
+                        "to 0.002 above the fit, measured at 8-16 Hz) or 'subspace' (5 "
+                        "flights of floquet_subspace_periods periods, each slow state "
+                        "perturbed once and one unperturbed: the slow subspace once the "
+                        "elastic directions have decayed)",
+                        choices=("fit", "monodromy", "subspace")),
+    "floquet_subspace_periods": S(6, "periods", "length of the 5 flights of floquet_method "
+                                  "'subspace'", lo=3, hi=60),
+    "floquet_subspace_scale": S(0.2, "1", "perturbations of the 'subspace' flights in units "
+                                "of the finite-difference steps (one-sided: small, above the "
+                                "flights' noise floor ~1e-9)", **_POS),
     "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy "
                          "fit (floquet_method 'fit')", lo=2, hi=60),
     "floquet_skip_periods": S(2, "periods", "periods skipped before the monodromy fit "
@@ -276,6 +294,10 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     ev = Evaluator(workers) if own else evaluator
     ev.prepare(spec)            # the workers build their models during the warm-up
     tm = {}
+    if initial_state is None:
+        # a cold start warms up from the hand launch, the model's initial state, which a map
+        # kept from an earlier trim in this process has overwritten with its last restart
+        _MAPS.pop(spec, None)
     pm = _period_map(spec)
     T = pm.T
     if initial_state is not None:
@@ -427,13 +449,24 @@ def tethered_counterpart(frequency_hz: float, s: dict, budget: dict, vehicle: di
 
 
 def _floquet_periods(o) -> int:
+    if o["floquet_method"] == "subspace":
+        return o["floquet_subspace_periods"]
     return 1 if o["floquet_method"] == "monodromy" else o["floquet_periods"]
+
+
+def _floquet_flights(o) -> int:
+    return 5 if o["floquet_method"] == "subspace" else 8
 
 
 def _floquet_jobs(orbit, u, fd, o) -> list:
     """The 8 flights of one period ('monodromy') or ``floquet_periods`` periods ('fit') with
     each slow state perturbed by +-h (h = floquet_scale x the finite-difference step)."""
     K = _floquet_periods(o)
+    if o["floquet_method"] == "subspace":
+        # one-sided, against an unperturbed flight flown the same way (restarted each period:
+        # the recorded orbit flight, flown without restarts, differs from it by ~1e-4 m/s)
+        h = o["floquet_subspace_scale"] * fd
+        return [(orbit, u, K)] + [(orbit, u + h[i] * np.eye(5)[i], K) for i in range(4)]
     h = o["floquet_scale"] * fd
     return [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
 
@@ -446,10 +479,14 @@ def _floquet(outs, u, o, T, base=None) -> dict:
         return {"error": f"a perturbed flight failed: {bad[0]}"}
     if o["floquet_method"] == "monodromy":
         return _floquet_monodromy(outs, u, o, T, base)
-    K = o["floquet_periods"]
-    Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
-                   for i in range(4)])
-    Yb = np.zeros_like(Yp[0])
+    K = _floquet_periods(o)
+    if o["floquet_method"] == "subspace":
+        Yb = np.asarray(outs[0]["y_periods"], float)
+        Yp = np.stack([np.asarray(x["y_periods"], float) for x in outs[1:]])
+    else:
+        Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
+                       for i in range(4)])
+        Yb = np.zeros_like(Yp[0])
     k0 = o["floquet_skip_periods"]
     red = reduced_monodromy(Yb, Yp, first_period=k0)
     # resolution: the same fit on the first half of the window only
@@ -591,7 +628,8 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
         out["decay_time_5pct_s"] = time_to_decay(modes, 0.05)
     else:
         out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
-    out["cycles_simulated"] = int(sol["evaluations"] + (8 * _floquet_periods(o) if floq else 0)
+    out["cycles_simulated"] = int(sol["evaluations"]
+                                  + (_floquet_flights(o) * _floquet_periods(o) if floq else 0)
                                   + n)
     out["simulated_time_s"] = out["cycles_simulated"] * T
     out["wall_time_s"] = time.perf_counter() - wall0
