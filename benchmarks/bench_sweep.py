@@ -6,8 +6,8 @@ nothing is resumed), and of one 12 Hz trim. Prints one JSON object.
 
 Goal: the full 20-point 6.5-16 Hz sweep with ``--method shooting`` <= 2 min on this 2-core
 machine (nothing else running, the wing cache warm), every point with an orbit and its
-multipliers or a named reason; ``--floquet monodromy`` measures the one-period monodromy
-instead of the 16-period fit. With ``--method time`` the 5-point default (10.5:12.5:0.5) is the
+multipliers or a named reason; ``--floquet fit`` / ``monodromy`` measure the 16-period fit or
+the one-period monodromy instead of the declared slow-subspace multipliers. With ``--method time`` the 5-point default (10.5:12.5:0.5) is the
 sensible size (each point may fly its 60 s limit); ``projected_full_sweep_min`` scales the
 measured time to 20 points.
 """
@@ -25,8 +25,9 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--method", choices=("shooting", "time"), default="shooting")
     ap.add_argument("--skip-single", action="store_true")
-    ap.add_argument("--floquet", choices=("fit", "monodromy"), default=None,
-                    help="Floquet multipliers of every shooting point (default: the declared fit)")
+    ap.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None,
+                    help="Floquet multipliers of every shooting point (default: the declared "
+                         "subspace)")
     ap.add_argument("--out", default=None, help="sweep folder (default: a fresh temporary one;"
                     " an existing folder resumes and the time is then not a benchmark)")
     a = ap.parse_args()
