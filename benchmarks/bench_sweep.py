@@ -37,7 +37,7 @@ def main():
     from orni_exudyn.versions import versions
 
     reduce_wing("main_wing"), reduce_wing("tail_wing")   # fill the cache, not timed
-    out = {"benchmark": "trim_sweep", "method": a.method, "floquet": a.floquet or "fit"}
+    out = {"benchmark": "trim_sweep", "method": a.method, "floquet": a.floquet or "subspace"}
     if not a.skip_single:
         t0 = time.perf_counter()
         if a.method == "shooting":

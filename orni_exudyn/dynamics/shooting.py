@@ -139,6 +139,7 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
     norm_prev = np.inf
     halvings = 0
     use_chord = good_model = False
+    dist_prev = np.inf
     it = 0
     reason = f"not converged in {max_iterations} Newton iterations"
     while it < max_iterations:
@@ -228,9 +229,15 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
         # states are left to settle (the residual is within tolerance: Picard steps, one flight)
         use_chord = (ratio <= chord_ratio and norm < 10.0) or norm <= 1.0 or (
             broyden and (full or good_model or norm_prev <= accept_norm))
+        # within the residual tolerance the distance must still shrink: an old Jacobian that
+        # no longer contracts along a slow direction (|1 - mu| small) is rebuilt
+        if norm <= 1.0 and dist > 1.0 and dist > 0.5 * dist_prev and not full:
+            use_chord = False
+        dist_prev = dist
     return {"converged": False, "u": u_acc if u_acc is not None else u, "r": r_acc,
-            "residual_norm": norm_prev, "jacobian": J, "iterations": it,
-            "evaluations": n_eval, "history": hist, "reason": reason, "aux": aux_acc}
+            "residual_norm": norm_prev, "distance_norm": dist_prev, "jacobian": J,
+            "iterations": it, "evaluations": n_eval, "history": hist, "reason": reason,
+            "aux": aux_acc}
 
 
 # ---------------------------------------------------------------------------- Floquet

@@ -98,20 +98,23 @@ _POS = {"lo": 0, "lo_open": True}
 SHOOTING_SETTINGS = {
     "warmup_s": S(1.0, "s", "flight from the hand launch before the first shooting iterate "
                   "(cold start only): settles the elastic modes", lo=0),
-    "max_iterations": S(25, "1", "Newton iterations (accepted iterates) before giving up",
+    "max_iterations": S(40, "1", "Newton iterations (accepted iterates) before giving up (the "
+                        "elastic states settle by ~0.5 per held iterate after the orbit is "
+                        "located: 14.5 Hz from the cold start needs 23 without the distance "
+                        "criterion, more with it)",
                         lo=1, hi=200),
     "tol_speed_mps": S(5e-3, "m/s", "periodicity of vx and vz over one period", **_POS),
     "tol_pitch_rate_deg_s": S(2.0, "deg/s", "periodicity of the pitch rate", **_POS),
     "tol_pitch_deg": S(0.05, "deg", "periodicity of the pitch", **_POS),
     "tol_climb_mps": S(3e-3, "m/s", "mean climb rate over the period", **_POS),
-    "tol_distance_speed_mps": S(5e-3, "m/s", "distance to the orbit (the Newton step) in vx "
+    "tol_distance_speed_mps": S(1e-2, "m/s", "distance to the orbit (the Newton step) in vx "
                                 "and vz: locates the orbit along its slow directions, which "
                                 "the periodicity residual alone does not (a residual r leaves "
                                 "r / (1 - mu) there)", **_POS),
-    "tol_distance_pitch_deg": S(5e-3, "deg", "distance to the orbit in the pitch", **_POS),
-    "tol_distance_pitch_rate_deg_s": S(0.2, "deg/s", "distance to the orbit in the pitch rate",
+    "tol_distance_pitch_deg": S(1e-2, "deg", "distance to the orbit in the pitch", **_POS),
+    "tol_distance_pitch_rate_deg_s": S(0.4, "deg/s", "distance to the orbit in the pitch rate",
                                        **_POS),
-    "tol_distance_tail_deg": S(5e-3, "deg", "distance to the orbit in delta_e", **_POS),
+    "tol_distance_tail_deg": S(1e-2, "deg", "distance to the orbit in delta_e", **_POS),
     "tol_elastic": S(0.05, "1", "periodicity of the modal coordinates and of the modal rates "
                      "of every body (2-norm of the change / 2-norm)", **_POS),
     "fd_speed_mps": S(0.05, "m/s", "finite-difference step of vx and vz", **_POS),
@@ -565,8 +568,14 @@ def _repeat_period(hist: list, max_p: int = 6) -> int | None:
 def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict:
     out = {"frequency_hz": float(f), "method": "shooting", "converged": bool(sol["converged"])}
     reason = sol["reason"]
-    if not sol["converged"] and sol.get("aux") is not None and sol["residual_norm"] <= 1.0:
-        el = float(sol["aux"]["elastic_change"])
+    dist = sol.get("distance_norm")
+    el = None if sol.get("aux") is None else float(sol["aux"]["elastic_change"])
+    if (not sol["converged"] and el is not None and sol["residual_norm"] <= 1.0
+            and el <= o["tol_elastic"] and dist is not None and dist > 1.0):
+        reason += (f": the residual is within tolerance ({sol['residual_norm']:.2f}) but the "
+                   f"orbit is not located (the Newton step is {dist:.3g} of the distance "
+                   f"tolerances)")
+    elif not sol["converged"] and el is not None and sol["residual_norm"] <= 1.0:
         reason += (f": the slow states are periodic (residual {sol['residual_norm']:.2f} of the"
                    f" tolerance) but the elastic states are not (periodicity {el:.3f} >"
                    f" {o['tol_elastic']:g}), so there is no T-periodic orbit here")
