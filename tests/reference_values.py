@@ -8,7 +8,8 @@ Regenerate (after a change that is meant to move them; say so in the commit):
 
 The 12 Hz trim is pinned in tests/test_trim_shooting.py (it is the suite's longest run); its
 reference is here too. Values from 2026-12-22 (re-made for the main wing's basis with
-static-correction shapes: only the tip amplitude moved beyond its tolerance), before that 2026-12-19 (all
+static-correction shapes: only the tip amplitude moved beyond its tolerance; the trim for the
+distance criterion and the subspace multipliers, within its tolerances), before that 2026-12-19 (all
 regenerated for the recalibrated default vehicle: dynamic-stall range bounded, no leading-edge
 suction, J1 x 0.035 m; docs/MODEL.md), orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
 and numba kernel agree to 1e-10 (tests/test_coupling_kernel.py), so either may run them.
@@ -38,19 +39,19 @@ VALUES = {
                "tolerance became 1e-8: at 1e-5 the step was not converged (-0.6829 deg with two "
                "wings, -0.6136 with the half vehicle; -0.71874 at 1e-8 and 1e-10 alike)"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 2.700186006047, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
+        "value": 2.70569990963, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
                "depends on the start; 0.15 deg is carried over from the previous default's "
                "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
                "this stable one (|mu| 0.985)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 11.684285703886, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
+        "value": 11.678036935207, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.016 m/s). Re-pinned for the blended "
                "regime switch, Broyden's Newton and the one-mode tail (each within the pins: "
                "-0.015 m/s, +0.037 deg of delta_e, +0.041 deg of pitch together)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 2.909000529795, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
+        "value": 2.913353996345, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
                "calibration target of J1 x, so this pin also guards the calibration"},
 }
