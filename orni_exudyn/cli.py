@@ -460,7 +460,10 @@ def _parser() -> argparse.ArgumentParser:
     fc.add_argument("--out", metavar="DIR", help="write Fig. 5 and Fig. 6 PNGs and a JSON")
     fc.add_argument("--json", action="store_true", help="print one JSON object")
     tr = sub.add_parser("trim", help="trimmed level flight at one flapping frequency")
-    _flight_option(tr, "--frequency", "frequency_hz", required=True)
+    from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE
+    tr.add_argument("--frequency", type=_num, required=True,
+                    help=f"flapping frequency f (Hz, {TRIM_FREQ_RANGE[0]:g} <= value <= "
+                         f"{TRIM_FREQ_RANGE[1]:g}: the trims' model range)")
     _add_launch_options(tr)
     tr.add_argument("--initial-tail", type=_num, default=None,
                     help="first guess of the tail angle delta_e (deg)")

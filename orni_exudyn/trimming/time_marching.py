@@ -336,7 +336,7 @@ def check_trim_inputs(frequency_hz, vehicle: dict | None) -> dict:
     if isinstance(frequency_hz, bool) or not isinstance(frequency_hz, (int, float)) or not (
             TRIM_FREQ_RANGE[0] <= frequency_hz <= TRIM_FREQ_RANGE[1]):
         raise InputError(f"{frequency_hz!r} Hz is outside the model's range "
-                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency")
+                         f"[{TRIM_FREQ_RANGE[0]:g}, {TRIM_FREQ_RANGE[1]:g}] Hz", "frequency_hz")
     vehicle = dict(vehicle or {})
     if "tail_angle_deg" in vehicle:
         raise InputError("the tail angle is the trim unknown; use initial_tail_deg",
