@@ -189,7 +189,9 @@ def test_a_study_saves_its_points_and_a_rerun_resumes(tmp_path, monkeypatch):
     assert by[(12.0, 0.5)] == (None, 1) and by[(11.0, 0.5)] == (12.0, 1)
     assert by[(13.0, 0.98)] == (12.0, 1)
     with open(out / "results.csv") as fh:
-        rows = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
+        assert not fh.readline().startswith("#")         # a plain CSV: the header first
+        fh.seek(0)
+        rows = list(csv.DictReader(fh))
     assert list(rows[0]) == ["frequency_hz", "mst.eta_s"] + COLUMNS
     assert len(rows) == 6 and [r_["frequency_hz"] for r_ in rows[:3]] == ["11.0", "12.0", "13.0"]
     bad = [r_ for r_ in rows if r_["converged"] == "False"]

@@ -191,14 +191,16 @@ def write_json_atomic(path, obj) -> Path:
     return p
 
 
-def write_rows_csv(path, rows: list[dict], comment: str) -> Path:
+def write_rows_csv(path, rows: list[dict], comment: str | None) -> Path:
     """Write dict rows as CSV (union of keys, first-seen order) after a '# comment; versions'
-    line, so every study table carries the parameters and versions that made it."""
+    line, so every study table carries the parameters and versions that made it; ``comment``
+    None: a plain CSV, header first (the caller keeps the metadata elsewhere)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fields = list(dict.fromkeys(k for r in rows for k in r))
     with open(path, "w", newline="") as fh:
-        fh.write(f"# {comment}; versions {json.dumps(versions())}\n")
+        if comment is not None:
+            fh.write(f"# {comment}; versions {json.dumps(versions())}\n")
         w = csv.DictWriter(fh, fieldnames=fields)
         w.writeheader()
         w.writerows(rows)

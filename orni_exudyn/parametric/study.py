@@ -63,6 +63,7 @@ from orni_exudyn.trimming.shooting import shooting_options, shooting_trim
 from orni_exudyn.trimming.time_marching import trim, trim_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, check_settings
 from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA, load_vehicle, parse_settings
+from orni_exudyn.versions import versions
 
 #: the columns of results.csv after the grid keys (the grid keys follow frequency_hz)
 ROW_KEYS = ("converged", "tail_angle_deg", "mean_speed_mps", "mean_pitch_deg", "p2p_pitch_deg",
@@ -519,8 +520,8 @@ def write_study(out: Path, plan: Plan, grids: list, points: list, rows: list) ->
     the figures (``plots.plot_study``)."""
     csv_rows = [{k: (json.dumps(v) if isinstance(v, (list, tuple)) else v)
                  for k, v in r.items()} for r in rows]
-    files = [str(write_rows_csv(out / "results.csv", csv_rows,
-                                f"study {plan.name} ({plan.source}), {plan.method} trims"))]
+    # a plain CSV, header first; the plan and the versions are in results.json
+    files = [str(write_rows_csv(out / "results.csv", csv_rows, None))]
     objs = [{"frequency_hz": nd.f, "settings": grids[nd.g].settings,
              "vehicle_hash": grids[nd.g].vehicle_hash,
              "folder": str(grids[nd.g].folder.relative_to(out)),
@@ -531,6 +532,7 @@ def write_study(out: Path, plan: Plan, grids: list, points: list, rows: list) ->
               "vehicle_file": plan.vehicle_file, "grid": plan.grid, "options": plan.options,
               "launch": plan.launch}
     files.append(str(write_json_atomic(out / "results.json",
-                                       {"study": plan_d, "rows": rows, "points": objs})))
+                                       {"study": plan_d, "rows": rows, "points": objs,
+                                        "versions": versions()})))
     files += plot_study(out, rows, list(plan.grid))
     return files
