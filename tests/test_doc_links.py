@@ -159,3 +159,21 @@ def test_no_history_words_or_readme_sections_in_the_code():
            for i, line in enumerate(p.read_text().splitlines(), 1)
            if HISTORY.search(line) and p.name != "test_doc_links.py"]
     assert not bad, bad
+
+
+@pytest.mark.slow
+def test_the_readme_python_block_runs_as_a_script(tmp_path):
+    """The README's ```python block, saved as a file and run with `python FILE` in an empty
+    folder, exits 0 (it creates what it uses)."""
+    import subprocess
+    import sys
+
+    from subprocess_env import checkout_env
+
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    (tmp_path / "snippet.py").write_text(block)
+    p = subprocess.run([sys.executable, "snippet.py"], cwd=tmp_path, capture_output=True,
+                       text=True, env=checkout_env(), timeout=900)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert (tmp_path / "my_wing.toml").is_file() and (tmp_path / "my_sweep").is_dir()
