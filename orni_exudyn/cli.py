@@ -189,7 +189,7 @@ def _run_trim(f: float, launch: dict, max_time, initial_tail, out, as_json: bool
 
     s = api.trim(f, method=method, launch=launch, initial_tail_deg=initial_tail,
                  max_time_s=max_time, workers=workers, floquet=floquet, out=out,
-                 progress=not as_json,
+                 progress=True,       # on stderr, --json or not (stdout keeps the JSON)
                  **(designs or {}))
     if as_json:
         print(json.dumps(s, indent=1))
