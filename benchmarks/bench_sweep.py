@@ -25,7 +25,7 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--method", choices=("shooting", "time"), default="shooting")
     ap.add_argument("--skip-single", action="store_true")
-    ap.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None,
+    ap.add_argument("--floquet", choices=("subspace", "fit", "monodromy"), default=None,
                     help="Floquet multipliers of every shooting point (default: the declared "
                          "subspace)")
     ap.add_argument("--out", default=None, help="sweep folder (default: a fresh temporary one;"

@@ -392,6 +392,8 @@ def _add_launch_options(sp) -> None:
                         f"{st.default:g})")
 
 
+#: the shooting trim's Floquet methods (trimming.shooting, floquet_method)
+FLOQUET_METHODS = ("subspace", "fit", "monodromy")
 FLOQUET_HELP = ("Floquet multipliers of the shooting trim: subspace (5 flights of 6 periods, "
                 "the declared default; the largest |mu| within 0.01 of the fit at 8-16 Hz), "
                 "fit (8 flights of 16 periods) or monodromy (one-period monodromy: the largest "
@@ -474,7 +476,7 @@ def _parser() -> argparse.ArgumentParser:
                     "time: in-flight secant search waiting for the cycle means to settle")
     tr.add_argument("--workers", type=_positive_int, default=2,
                     help="processes for the shooting Jacobian flights")
-    tr.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None, help=FLOQUET_HELP)
+    tr.add_argument("--floquet", choices=FLOQUET_METHODS, default=None, help=FLOQUET_HELP)
     _add_design_options(tr)
     tr.add_argument("--out", metavar="DIR", help="write trim.json, time series and Fig. 7")
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
@@ -486,7 +488,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="simulated-time limit per time-marching trim (s)")
     sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
                     help="trim method of every point (see trim --help)")
-    sw.add_argument("--floquet", choices=("fit", "monodromy", "subspace"), default=None, help=FLOQUET_HELP)
+    sw.add_argument("--floquet", choices=FLOQUET_METHODS, default=None, help=FLOQUET_HELP)
     _add_design_options(sw)
     sw.add_argument("--out", metavar="DIR", help="points, sweep.csv/json and Figs. 9-12 "
                     "(a rerun resumes from the saved points)")

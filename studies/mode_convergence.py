@@ -19,11 +19,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 
 import orni_exudyn as o
+from orni_exudyn.fem.design import write_design
+from orni_exudyn.fem.design_settings import with_design_settings
 from orni_exudyn.versions import source_hash, versions
 
 TETHER = (12.0, 11.7, 2.9)      # f [Hz], U [m/s], pitch [deg]: the 12 Hz orbit's mean state
@@ -41,17 +42,12 @@ def parse_basis(text: str) -> tuple[int, int, int]:
 
 
 def design_copy(name: str, basis: tuple[int, int, int], folder: Path) -> Path:
-    """A copy of a design file with its ``[reduction]`` counts replaced."""
-    src = Path(o.load_design(name).source)
-    text = re.sub(r"(?m)^(inertial_shapes|strip_shapes)\s*=.*\n", "", src.read_text())
+    """A copy of a design with its ``[reduction]`` counts replaced, as a design file."""
     m, i, s = basis
-    new, k = re.subn(r"(?m)^n_modes\s*=.*$",
-                     f"n_modes = {m}\ninertial_shapes = {i}\nstrip_shapes = {s}", text)
-    if k != 1:
-        sys.exit(f"mode_convergence: {src} has {k} 'n_modes =' lines, expected 1")
-    p = folder / f"{Path(name).stem}_{m}_{i}_{s}.toml"
-    p.write_text(new)
-    return p
+    d = with_design_settings(o.load_design(name), {
+        "reduction.n_modes": m, "reduction.inertial_shapes": i, "reduction.strip_shapes": s})
+    return write_design(d, folder / f"{Path(name).stem}_{m}_{i}_{s}.toml",
+                        f"mode_convergence: {name} with the basis {m}+{i}+{s}")
 
 
 def shipped_basis(name: str) -> tuple[int, int, int]:

@@ -42,6 +42,15 @@ def test_fly_defaults_are_the_cli_defaults():
     assert sig["dof"].default == _default("fly", "dof")
 
 
+def test_the_cli_floquet_choices_are_the_declared_ones():
+    """The CLI lists the Floquet methods without importing the trim (no Exudyn for `modes`):
+    its list is the declaration's."""
+    from orni_exudyn.cli import FLOQUET_METHODS
+    from orni_exudyn.trimming.shooting import SHOOTING_SETTINGS
+
+    assert set(FLOQUET_METHODS) == set(SHOOTING_SETTINGS["floquet_method"].choices)
+
+
 def test_the_internal_sweep_defaults_to_shooting_too():
     from orni_exudyn.parametric.sweep import sweep
 

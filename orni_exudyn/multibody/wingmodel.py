@@ -13,11 +13,13 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.sparse as sp
 
 from orni_exudyn.versions import code_version_hash, versions  # noqa: F401 - versions: re-exported
+from orni_exudyn.aero.strips import build_strips
 from orni_exudyn.fem.design import Design, load_design
 from orni_exudyn.fem.elastic_axis import compute_elastic_axis
 from orni_exudyn.errors import DesignError, InputError
@@ -234,10 +236,6 @@ def wing_load_families(fe, design: Design, elastic_axis: dict) -> list[LoadFamil
         fams.append(LoadFamily("inertial", inertial_load_fields(fe.M, fe.nodes),
                                red["inertial_shapes"]))
     if red.get("strip_shapes", 0) and not design.planform["symmetric"]:
-        from types import SimpleNamespace
-
-        from orni_exudyn.aero.strips import build_strips
-
         s = build_strips(SimpleNamespace(design=design, mesh=fe.mesh,
                                          elastic_axis=elastic_axis))
         fams.append(LoadFamily("strip", strip_load_patterns(fe.K.shape[0], s),

@@ -463,7 +463,9 @@ def _floquet_flights(o) -> int:
 
 def _floquet_jobs(orbit, u, fd, o) -> list:
     """The 8 flights of one period ('monodromy') or ``floquet_periods`` periods ('fit') with
-    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step)."""
+    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step), or
+    ('subspace') 5 flights of ``floquet_subspace_periods``: one from the orbit and one per slow
+    state perturbed by +h (h = floquet_subspace_scale x the step)."""
     K = _floquet_periods(o)
     if o["floquet_method"] == "subspace":
         # one-sided, against an unperturbed flight flown the same way (restarted each period:
