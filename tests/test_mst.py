@@ -4,6 +4,7 @@ Test ids follow docs/notes/mst.md §4 (T1-T5, T7) plus dynamic stall, vectorisat
 power consistency and input errors. Tolerances are stated with their reason at each assert.
 """
 import functools
+import dataclasses
 import math
 import warnings
 
@@ -141,6 +142,40 @@ def test_t2_steady(AR, alpha0, omega):
     assert float(r["regime"]) == ATTACHED
     # no motion: no power
     assert float(r["P"]) == 0.0
+
+
+@pytest.mark.parametrize("deg", [2.0, 6.0, 10.0, 12.5])
+def test_suction_fades_as_a_gaussian_of_the_leading_edge_angle(deg):
+    """A static attached plate: with ``suction_fade`` the suction force is the constant-efficiency
+    one times exp(-(alpha_le/suction_fade)^2), alpha_le the leading-edge flow angle; the normal
+    force is unchanged (no other term sees the fade)."""
+    tb = math.radians(deg)
+    fade = math.radians(13.5)
+    p0 = MSTParams(aspect_ratio=5.58, friction="none")
+    kw = dict(theta=tb, theta_bar=tb, theta_a=0.0, omega=0.0, U=10.0, c=0.1, dy=0.05)
+    r0 = call(p0, **kw)
+    r1 = call(dataclasses.replace(p0, suction_fade=fade), **kw)
+    ale = float(r0["alpha_le"])
+    assert float(r1["Fx"]) == pytest.approx(float(r0["Fx"]) * math.exp(-(ale / fade) ** 2),
+                                            rel=1e-13)
+    assert float(r1["N"]) == float(r0["N"])
+
+
+def test_suction_fade_of_13_5_deg_matches_the_flat_plate_data():
+    """The fade's 13.5 deg against the suction a thin flat plate keeps at low Reynolds number:
+    Pelletier & Mueller's plate (Re 1.4e5, docs/notes/mst.md §2: C_L, C_D at 10, 15, 20 deg),
+    whose chordwise force C_L sin a - C_D cos a + C_D0 over the full-suction C_L^2/(2 pi) gives
+    the efficiency kept, 0.58 / 0.29 / 0.09; 0.98 exp(-(a/13.5)^2) gives 0.57 / 0.28 / 0.11
+    (within 0.02 each: the table's two digits in C_D are 0.01 of the efficiency at 10 deg and
+    0.015 at 20 deg)."""
+    a = np.radians([10.0, 15.0, 20.0])
+    CL, CD, CD0 = np.array([0.50, 0.70, 0.75]), np.array([0.08, 0.18, 0.28]), 0.015
+    kept = (CL * np.sin(a) - CD * np.cos(a) + CD0) / (CL ** 2 / (2 * np.pi))
+    from orni_exudyn.aero.mst import SUCTION_FADE_FLAT_PLATE as fade
+
+    assert fade == pytest.approx(math.radians(13.5))
+    model = 0.98 * np.exp(-(a / fade) ** 2)
+    assert np.abs(model - kept).max() < 0.02
 
 
 def test_t2_friction():

@@ -19,7 +19,7 @@ from numba import njit
 from orni_exudyn.aero.coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
                               KernelMemory, KernelState, prepare_memory)
 from orni_exudyn.aero.mst import MSTParams, jones_coefficients
-from orni_exudyn.aero.mst import attached_flow as mst_attached_flow
+from orni_exudyn.aero.mst import attached_flow as mst_attached_flow, suction_inv2
 from orni_exudyn.aero.strips import CAMBER_FACTOR
 from orni_exudyn.aero.tail import TailParams
 
@@ -165,14 +165,14 @@ def _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac, turbule
 
 @njit(cache=True, error_model="numpy")
 def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
-                   omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf,
+                   omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf,
                    turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction, ds_clip, blend,
                    ratio_blend):
     """One strip of mst._blended_loads: (N, Fx, M_le, P, regime)."""
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
                                        theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
-                                       eta_s, 0.0)
+                                       eta_s, eta_inv2, 0.0)
     alpha_le = a_qc - 0.75 * ctd * inv_U
     Vn = hn + 0.5 * ctd + U * sth
     V_res = math.sqrt(Vx * Vx + Vn * Vn)
@@ -198,7 +198,7 @@ def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_ba
                 (_i, _s, _h, _c, _a, _ad, _k, _sb, _ae, a_qcd, _ct, _st, _vx, _v, _q, qUVd,
                  Ncd, Nad, Tsd) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot,
                                                  theta_ddot, theta_bar, theta_a, omega, a0, C1,
-                                                 C2, arf, w0f, rho, eta_s, d_alpha)
+                                                 C2, arf, w0f, rho, eta_s, eta_inv2, d_alpha)
                 Fxa, Nd, Md, Pd = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu,
                                              cmac, turbulent, sphi, hn, ctd, a_qcd, Vx, qcd,
                                              qUVd, Ncd, Nad, Tsd)
@@ -225,19 +225,19 @@ def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_ba
 
 @njit(cache=True, error_model="numpy")
 def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
-               a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, turbulent,
+               a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf, turbulent,
                dynamic_stall, ds_ratio, ds_factor, ds_suction, separation, ds_clip, blend,
                ratio_blend):
     """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
     if separation and (blend > 0.0 or ratio_blend > 0.0):
         return _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar,
-                              theta_a, omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
+                              theta_a, omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac,
                               alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor,
                               ds_suction, ds_clip, blend, ratio_blend)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
                                        theta_bar, theta_a, omega, a0, C1, C2, arf, w0f, rho,
-                                       eta_s, 0.0)
+                                       eta_s, eta_inv2, 0.0)
     regime = 0
     alpha_le = a_qc - 0.75 * ctd * inv_U
     Vn = hn + 0.5 * ctd + U * sth
@@ -252,7 +252,7 @@ def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, t
                 (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx,
                  V, qcd, qUV, Nc, Na, Ts) = _attached_flow(
                     c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
-                    omega, a0, C1, C2, arf, w0f, rho, eta_s,
+                    omega, a0, C1, C2, arf, w0f, rho, eta_s, eta_inv2,
                     alpha_le - math.copysign(lim, alpha_le))
                 regime = 1
         else:
@@ -304,7 +304,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
     n = n2 // 2
     m = psi.shape[2]
     mt = tail_psi_cp.shape[1]
-    (C1, C2, arf, w0f, rho, nu, eta_s, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
+    (C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
      p_alpha0, blend, ratio_blend) = mst_f
     turbulent, dynamic_stall, ds_suction, separation, ds_clip = mst_b
     P_sum = 0.0
@@ -321,7 +321,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
             a0i = a0[i] if use_camber else p_alpha0
             N, Fx, M_le, P, regime = _strip_mst(
                 chord[i], width[i], U, hdot[i], acc[i], th[i], thd[i], acc[n2 + i],
-                theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, cmac,
+                theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac,
                 alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction,
                 separation, ds_clip, blend, ratio_blend)
             if not (math.isfinite(N) and math.isfinite(Fx)):
@@ -402,7 +402,8 @@ def _params(g, mst, tail):
     AR = float(mst.aspect_ratio)
     C1, C2 = jones_coefficients(AR)
     arf, w0f = (1.0, 0.0) if math.isinf(AR) else (AR / (2.0 + AR), 2.0 / (2.0 + AR))
-    mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s, mst.cmac,
+    mst_f = tuple(float(v) for v in (C1, C2, arf, w0f, mst.rho, mst.nu, mst.eta_s,
+                                     suction_inv2(mst), mst.cmac,
                                      mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
                                      mst.alpha0, mst.regime_blend, mst.ds_ratio_blend))
     mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),

@@ -110,6 +110,7 @@ __all__ = [
     "jones_coefficients",
     "modified_theodorsen",
     "strip_loads",
+    "SUCTION_FADE_FLAT_PLATE",
     "ATTACHED",
     "DYNAMIC_STALL",
     "SEPARATED",
@@ -120,6 +121,12 @@ DYNAMIC_STALL = 1
 SEPARATED = 2
 
 _TWO_PI = 2.0 * math.pi
+
+#: the suction fade identified from Pelletier & Mueller's thin flat plate at Re 1.4e5
+#: (docs/notes/mst.md §2): the chordwise force C_L sin a - C_D cos a + C_D0 over the
+#: full-suction C_L^2/(2 pi) is 0.58 / 0.29 / 0.09 at 10 / 15 / 20 deg, and
+#: 0.98 exp(-(a/13.5 deg)^2) is its least-squares fit (0.57 / 0.28 / 0.11)
+SUCTION_FADE_FLAT_PLATE = math.radians(13.5)
 
 
 @dataclass(frozen=True)
@@ -146,6 +153,14 @@ class MSTParams:
     Re ~ 6e4, not DeLaurier's rounded-nose airfoil (0.98), and only without suction does the
     wings' tethered thrust fall with the advance ratio, as measured on flapping membrane wings
     (docs/MODEL.md, "Dynamic-stall range: the reading and its evidence")."""
+    suction_fade: float = declared(S(0.0, "rad", "leading-edge flow angle over which the "
+                                     "suction efficiency fades as eta_s exp(-(alpha_le/"
+                                     "suction_fade)^2); 0 = no fade", lo=0, hi=1.0))
+    """The leading-edge suction of a thin plate at low Reynolds number is lost progressively as
+    the leading-edge separation bubble grows with the angle: ``eta_s exp(-(alpha_le /
+    suction_fade)^2)``; 0: no fade (DeLaurier's constant efficiency, the default).
+    :data:`SUCTION_FADE_FLAT_PLATE` (13.5 deg) is the value identified from published flat-plate
+    data (a fit to measurements, not to the paper: tests/test_mst.py)."""
     cmac: float = declared(S(0.0, "-", "section moment coefficient about the aerodynamic "
                              "centre, nose up +"))
     """Section moment coefficient about the a.c., nose-up positive: 0 for a flat plate."""
@@ -351,7 +366,7 @@ def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, 
 
 
 def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
-                  omega, a0, C1, C2, arf, w0f, rho, eta_s, d_alpha=0.0):
+                  omega, a0, C1, C2, arf, w0f, rho, eta_s, eta_inv2, d_alpha=0.0):
     """The kinematics and attached-flow terms of a strip (§1.1-1.4), for float64 arrays (this
     module) or floats (compiled as it is by ``coupling_kernel_numba``: one source for both).
 
@@ -388,9 +403,16 @@ def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar
     Nc = (_TWO_PI * (alpha_eff + sb)) * qUV
     Na = (0.25 * math.pi * rho) * (c * c) * dy * (U * alpha_dot - 0.25 * c * theta_ddot)
     ts_ang = a_qc - 0.25 * ctd * inv_U
-    Ts = (eta_s * _TWO_PI) * (ts_ang * ts_ang) * qUV     # leading-edge suction
+    a_le = a_qc - 0.75 * ctd * inv_U                     # leading-edge flow angle (§1.5)
+    eta = eta_s * np.exp(-(a_le * a_le) * eta_inv2)      # suction fading with it
+    Ts = (eta * _TWO_PI) * (ts_ang * ts_ang) * qUV       # leading-edge suction
     return (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
             qUV, Nc, Na, Ts)
+
+
+def suction_inv2(p: MSTParams) -> float:
+    """1/suction_fade^2 of the suction's Gaussian fade (0: no fade), as attached_flow takes it."""
+    return 0.0 if p.suction_fade == 0.0 else 1.0 / (p.suction_fade * p.suction_fade)
 
 
 def blend_step(x, b: float):
@@ -546,7 +568,7 @@ def _loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta
     rho = p.rho
 
     flow = (c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega, a0,
-            C1, C2, arf, w0f, rho, p.eta_s)
+            C1, C2, arf, w0f, rho, p.eta_s, suction_inv2(p))
     fl = attached_flow(*flow)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = fl
