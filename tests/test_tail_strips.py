@@ -108,3 +108,19 @@ def test_strip_loads_act_at_the_computed_elastic_axis(main_wing):
     assert np.all(s.pair[:25] != s.ea[:25]) and np.all(s.pair[25:] == s.ea[25:])
     x_axis = main_wing.elastic_axis["x_over_c"]
     assert np.abs(s.ea_x_over_c - x_axis)[2:25].max() <= 0.03
+def test_tail_elastic_angle_is_the_load_point_rise_over_its_arm():
+    """The elastic incidence of the tail chord: atan(z/arm) of the load point's elastic rise z
+    (tail frame) at its distance arm behind the hinge, trailing edge up positive as delta_e;
+    its rate the derivative of that angle (checked by a central difference)."""
+    from orni_exudyn.aero.tail import tail_elastic_angle
+
+    psi = np.array([[0.1, 0.0], [0.0, 0.0], [0.4, -0.2]])     # (3, 2) mode rows
+    x_cp = np.array([-0.08, 0.0, 0.0])
+    q, qd = np.array([0.01, 0.005]), np.array([0.3, -0.1])
+    a, a_dot = tail_elastic_angle(psi, x_cp, q, qd)
+    z = 0.4 * 0.01 - 0.2 * 0.005
+    assert a == pytest.approx(math.atan(z / 0.08), rel=1e-14) and a > 0
+    h = 1e-6
+    ap, _ = tail_elastic_angle(psi, x_cp, q + h * qd, qd)
+    am, _ = tail_elastic_angle(psi, x_cp, q - h * qd, qd)
+    assert a_dot == pytest.approx((ap - am) / (2 * h), rel=1e-8)

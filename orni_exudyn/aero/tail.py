@@ -83,3 +83,15 @@ def tail_loads(U, w_down__G, q, theta, delta_e, delta_e_dot, l_x,
     cg, sg = math.cos(g), math.sin(g)
     return {"L": L, "D": D, "CL": CL, "alpha_star": a_star, "alpha_hat": a_hat, "V": V,
             "F_xz": np.array([fx_t * cg - fz_t * sg, fx_t * sg + fz_t * cg])}
+
+
+def tail_elastic_angle(psi_cp__T, x_cp__T, q_T, qd_T) -> tuple[float, float]:
+    """The tail chord's elastic incidence change (rad, trailing edge up +, as delta_e) and its
+    rate: the elastic rise z of the tail's load point (the MAC's quarter chord, tail frame T;
+    ``psi_cp__T`` its (3, m) mode rows) over its distance behind the hinge, atan2(z, arm). Added
+    to delta_e it is the tail-wing motion of Eqs. (A1)-(A4), so that the lumped vortex carries
+    the tail's aerodynamic stiffness and damping."""
+    arm = abs(float(x_cp__T[0]))
+    z = float(np.asarray(psi_cp__T)[2] @ np.asarray(q_T))
+    z_dot = float(np.asarray(psi_cp__T)[2] @ np.asarray(qd_T))
+    return math.atan2(z, arm), arm * z_dot / (arm * arm + z * z)

@@ -37,7 +37,7 @@ from orni_exudyn.aero.coupling_kernel import (KernelDivergence, KernelMemory, Ke
                                    backward_acceleration, build_geometry)
 from orni_exudyn.aero.mst import MSTParams
 from orni_exudyn.aero.strips import build_strips, cross_rows
-from orni_exudyn.aero.tail import TailParams
+from orni_exudyn.aero.tail import TailParams, tail_elastic_angle
 from orni_exudyn.errors import OrniError
 from orni_exudyn.dynamics.rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
 from orni_exudyn.aero import coupling_kernel_function
@@ -271,6 +271,7 @@ class AeroCoupling:
             getattr(model.cfg, "coupling_kernel", "numpy"))
         self.use_camber = model.cfg.strip_camber
         self.use_moment = model.cfg.strip_couple
+        self.tail_elastic = model.cfg.tail_elastic_flow
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
         # stiffener node when the axis is on the leading edge; aero/strips.py), both on
         # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic
@@ -359,10 +360,15 @@ class AeroCoupling:
         p, A, v, om, u, ut = R.read()
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
+        q_T, qd_T = u[R.i_modal["tail"]], ut[R.i_modal["tail"]]
+        if self.tail_elastic:
+            e, e_dot = tail_elastic_angle(self.geom.tail_psi_cp, self.geom.tail_x_cp__T, q_T,
+                                          qd_T)
+            de, de_dot = de + e, de_dot + e_dot
         return KernelState(r_B__G=p[0], A_GB=A[0], v_B__G=v[0], om_B__G=om[0], r_W__G=p[1:3],
                            A_GW=A[1:3], v_W__G=v[1:3], om_W__G=om[1:3], q_W=u[R.i_wing_modal],
                            qd_W=ut[R.i_wing_modal], r_T__G=p[3], A_GT=A[3],
-                           q_T=u[R.i_modal["tail"]], tail_angle=de, tail_angle_rate=de_dot)
+                           q_T=q_T, tail_angle=de, tail_angle_rate=de_dot)
 
     def step(self, model, t_end: float) -> None:
         cfg = model.cfg
