@@ -21,12 +21,9 @@ import json
 from pathlib import Path
 
 from orni_exudyn.errors import InputError
-from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
-
-#: the trim method of trim(), sweep() and the CLI's trim, sweep and run
-DEFAULT_METHOD = "shooting"
-#: worker processes of the shooting trim's Jacobian flights and of a sweep
-DEFAULT_WORKERS = 2
+from orni_exudyn.processes import DEFAULT_WORKERS
+from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
+from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY, FSI_PITCH_DEG
 
 
 def load_vehicle(path=None, settings=None):
@@ -188,7 +185,7 @@ def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float, *,
     return (s, r) if record else s
 
 
-def fsi_compare(frequency_hz: float = 12.0, pitch_deg: float = 3.21, speed_mps=None, *,
+def fsi_compare(frequency_hz: float = FSI_ORBIT_FREQUENCY, pitch_deg: float = FSI_PITCH_DEG, speed_mps=None, *,
                 vehicle=None, main_wing=None, tail_wing=None, settings=None, out=None,
                 progress: bool = False) -> dict:
     """The FSI on/off comparison of the paper's Figs. 5-6 (``orni-exudyn fsi-compare``):
@@ -241,8 +238,9 @@ def screen(frequency_hz: float = 12.0, *, neighbour_hz: float | None = 1.0,
 
 def _trim_options(method: str, max_time_s, floquet=None) -> dict:
     """The trim options of ``method`` from the arguments (each checked by its declaration)."""
-    if method not in ("shooting", "time"):
-        raise InputError(f"unknown trim method {method!r} (choose shooting or time)", "method")
+    if method not in TRIM_METHODS:
+        raise InputError(f"unknown trim method {method!r} (choose {' or '.join(TRIM_METHODS)})",
+                         "method")
     if max_time_s is not None and method == "shooting":
         raise InputError("applies to the time-marching trim only (method='time')",
                          "max_time_s")

@@ -21,6 +21,9 @@ from pathlib import Path
 
 from orni_exudyn._version import __version__
 from orni_exudyn.errors import InputError, OrniError
+from orni_exudyn.processes import DEFAULT_WORKERS
+from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
+from orni_exudyn.vehicle.config import DEFAULT_DT, FSI_ORBIT_FREQUENCY, FSI_PITCH_DEG
 
 
 class _Parser(argparse.ArgumentParser):
@@ -183,7 +186,7 @@ def _trim(args) -> int:
 
 
 def _run_trim(f: float, launch: dict, max_time, initial_tail, out, as_json: bool,
-              method: str, workers: int = 2, designs: dict | None = None,
+              method: str, workers: int = DEFAULT_WORKERS, designs: dict | None = None,
               floquet: str | None = None) -> int:
     from orni_exudyn import api
 
@@ -447,14 +450,13 @@ def _parser() -> argparse.ArgumentParser:
     _flight_option(te, "--amplitude", "vehicle.kappa_amplitude_deg", "default: the vehicle's")
     te.add_argument("--rigid", action="store_true", help="freeze the elastic modes")
     _flight_option(te, "--duration", "duration", "default: 0.25 s + 14 cycles")
-    _flight_option(te, "--dt", "dt", "default 0.0005")
+    _flight_option(te, "--dt", "dt", f"default {DEFAULT_DT:g}")
     _add_design_options(te)
     te.add_argument("--out", metavar="DIR", help="write time series, parameters and figure")
     te.add_argument("--json", action="store_true", help="print one JSON summary object")
-    from orni_exudyn.vehicle.config import FSI_ORBIT_FREQUENCY
     fc = sub.add_parser("fsi-compare", help="FSI on/off phases (paper Figs. 5-6)")
-    _flight_option(fc, "--frequency", "frequency_hz", default=12.0)
-    _flight_option(fc, "--pitch", "tether_pitch_deg", default=3.21)
+    _flight_option(fc, "--frequency", "frequency_hz", default=FSI_ORBIT_FREQUENCY)
+    _flight_option(fc, "--pitch", "tether_pitch_deg", default=FSI_PITCH_DEG)
     fc.add_argument("--speed", type=_num, default=None,
                     help=f"inflow speed (m/s; default: the mean speed of the vehicle's own "
                          f"{FSI_ORBIT_FREQUENCY:g} Hz orbit, trimmed first)")
@@ -471,10 +473,10 @@ def _parser() -> argparse.ArgumentParser:
                     help="first guess of the tail angle delta_e (deg)")
     tr.add_argument("--max-time", type=_num, default=None,
                     help="simulated-time limit of the time-marching search (s)")
-    tr.add_argument("--method", choices=("shooting", "time"), default="shooting",
+    tr.add_argument("--method", choices=TRIM_METHODS, default=DEFAULT_METHOD,
                     help="shooting: periodic orbit by Newton + Floquet multipliers (default); "
                     "time: in-flight secant search waiting for the cycle means to settle")
-    tr.add_argument("--workers", type=_positive_int, default=2,
+    tr.add_argument("--workers", type=_positive_int, default=DEFAULT_WORKERS,
                     help="processes for the shooting Jacobian flights")
     tr.add_argument("--floquet", choices=FLOQUET_METHODS, default=None, help=FLOQUET_HELP)
     _add_design_options(tr)
@@ -482,11 +484,11 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--json", action="store_true", help="print the trim object as JSON")
     sw = sub.add_parser("sweep", help="trims over a frequency range (Figs. 9-12)")
     sw.add_argument("--frequencies", required=True, help="start:stop:step or f1,f2,...")
-    sw.add_argument("--workers", type=_positive_int, default=2, help="parallel processes")
+    sw.add_argument("--workers", type=_positive_int, default=DEFAULT_WORKERS, help="parallel processes")
     _add_launch_options(sw)
     sw.add_argument("--max-time", type=_num, default=None,
                     help="simulated-time limit per time-marching trim (s)")
-    sw.add_argument("--method", choices=("shooting", "time"), default="shooting",
+    sw.add_argument("--method", choices=TRIM_METHODS, default=DEFAULT_METHOD,
                     help="trim method of every point (see trim --help)")
     sw.add_argument("--floquet", choices=FLOQUET_METHODS, default=None, help=FLOQUET_HELP)
     _add_design_options(sw)
@@ -498,7 +500,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="results", metavar="DIR", help="output folder")
     r.add_argument("--max-time", type=_num, default=None,
                    help="simulated-time limit of the time-marching 12 Hz trim search (s)")
-    r.add_argument("--method", choices=("shooting", "time"), default="shooting",
+    r.add_argument("--method", choices=TRIM_METHODS, default=DEFAULT_METHOD,
                    help="trim method of the 12 Hz flight (see trim --help)")
     sub.add_parser("designs", help="list the built-in designs")
     ve = sub.add_parser("vehicle", help="vehicle files: `vehicle show [FILE]` prints the resolved "
@@ -514,7 +516,7 @@ def _parser() -> argparse.ArgumentParser:
                     "settings; see orni_exudyn/parametric/study.py)")
     st.add_argument("--out", metavar="DIR", required=True, help="points (a rerun resumes), "
                     "results.csv, results.json and figures")
-    st.add_argument("--workers", type=_positive_int, default=2, help="processes of the local "
+    st.add_argument("--workers", type=_positive_int, default=DEFAULT_WORKERS, help="processes of the local "
                     "pool or cluster; also the chains per grid point (the same workers give "
                     "the same rows on every engine)")
     st.add_argument("--engine", choices=("auto", "processes", "dask"), default="auto",

@@ -12,6 +12,8 @@ import math
 import subprocess
 import sys
 
+from orni_exudyn.trimming.shooting import shooting_options
+
 
 @pytest.mark.slow
 def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers():
@@ -26,8 +28,7 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
     assert mu_max <= 1.03
     n = s["orbit_drift"]["cycles"]
     acc = sum(mu_max ** k for k in range(n))            # tolerance accumulation over n periods
-    o = s["options"] if "options" in s else {"tol_speed_mps": 5e-3, "tol_pitch_deg": 0.05,
-                                             "tol_climb_mps": 3e-3}
+    o = shooting_options()      # the declared tolerances (the trim object carries none)
     d = s["orbit_drift"]
     assert abs(d["speed_mps"]) <= acc * o["tol_speed_mps"]
     assert abs(d["pitch_deg"]) <= acc * o["tol_pitch_deg"]

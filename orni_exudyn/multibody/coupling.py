@@ -266,9 +266,8 @@ class AeroCoupling:
         self.tail_p = tail or TailParams()
         self.apply_loads = apply_loads
         self.record_nodal_forces = record_nodal_forces
-        self.order = int(getattr(model.cfg, "coupling_order", 1))
-        self._kernel, self.kernel_name = coupling_kernel_function(
-            getattr(model.cfg, "coupling_kernel", "numpy"))
+        self.order = int(model.cfg.coupling_order)
+        self._kernel, self.kernel_name = coupling_kernel_function(model.cfg.coupling_kernel)
         self.use_camber = model.cfg.strip_camber
         self.use_moment = model.cfg.strip_couple
         self.tail_elastic = model.cfg.tail_elastic_flow

@@ -58,7 +58,8 @@ from orni_exudyn.io.plots import plot_study
 from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, _point_path, _save_point,
                                           _source_hash, chains, load_point, parse_frequencies,
                                           sweep_key)
-from orni_exudyn.processes import process_pool, watch_parent
+from orni_exudyn.processes import DEFAULT_WORKERS, process_pool, watch_parent
+from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
 from orni_exudyn.trimming.shooting import shooting_options, shooting_trim
 from orni_exudyn.trimming.time_marching import trim, trim_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, check_settings
@@ -83,7 +84,7 @@ class Plan:
     name: str
     source: str
     frequencies: list
-    method: str = "shooting"
+    method: str = DEFAULT_METHOD
     vehicle_file: str = ""                   # absolute path, "" = the shipped vehicle
     grid: dict = field(default_factory=dict)  # TABLE.KEY -> list of checked values
     options: dict = field(default_factory=dict)
@@ -131,8 +132,8 @@ def load_plan(path) -> Plan:
         raise DesignError("expected a non-empty text", "study.name", src)
     plan = Plan(name=name, source=str(p.resolve()), frequencies=_frequencies(st, src),
                 description=str(st.get("description", "")))
-    plan.method = st.get("method", "shooting")
-    if plan.method not in ("shooting", "time"):
+    plan.method = st.get("method", DEFAULT_METHOD)
+    if plan.method not in TRIM_METHODS:
         raise DesignError(f"{plan.method!r} is not a trim method (shooting or time)",
                           "study.method", src)
     if "vehicle" in st:
@@ -462,7 +463,7 @@ def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -
                 submit(c)
 
 
-def run_study(plan: Plan, out_dir, workers: int = 2, engine: str = "auto",
+def run_study(plan: Plan, out_dir, workers: int = DEFAULT_WORKERS, engine: str = "auto",
               scheduler: str | None = None, progress: bool = False,
               executor=None) -> dict:
     """Run (or resume) a study into ``out_dir``; returns {"rows", "files", "computed",

@@ -26,11 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
 from orni_exudyn.trimming import shooting as _shooting   # module attribute: late-bound (tests replace it)
 from orni_exudyn.fem.design import load_design
 from orni_exudyn.errors import InputError
 from orni_exudyn.io.results import write_rows_csv
-from orni_exudyn.processes import process_pool
+from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
 from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
 from orni_exudyn.trimming.shooting import Evaluator, shooting_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
@@ -114,7 +115,7 @@ def _source_hash() -> str:
     return source_hash()[:16]
 
 
-def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = "shooting",
+def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = DEFAULT_METHOD,
               config_overrides: dict | None = None) -> str:
     """Key of a sweep's points: the resolved launch, vehicle and trim settings (defaults
     included), the designs' and the vehicle file's content hashes (``config_overrides``
@@ -320,10 +321,10 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
     return [done[f] for f in fs]
 
 
-def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None,
+def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor | None = None,
           out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
           options: dict | None = None, progress: bool = False,
-          method: str = "shooting", config_overrides: dict | None = None) -> list[dict]:
+          method: str = DEFAULT_METHOD, config_overrides: dict | None = None) -> list[dict]:
     """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
     ``workers`` processes (``workers=1`` and no executor: in this process).
@@ -334,8 +335,9 @@ def sweep(freqs: list[float], workers: int = 2, executor: Executor | None = None
     ``config_overrides``: FlightConfig settings of every flight, e.g. ``main_design`` and
     ``tail_design`` (a built-in name or a design file); part of the resume key."""
     launch, vehicle, options = dict(launch or {}), dict(vehicle or {}), dict(options or {})
-    if method not in ("time", "shooting"):
-        raise InputError(f"unknown trim method {method!r} (choose time or shooting)", "method")
+    if method not in TRIM_METHODS:
+        raise InputError(f"unknown trim method {method!r} (choose {' or '.join(TRIM_METHODS)})",
+                         "method")
     over = dict(config_overrides or {})
     key = sweep_key(launch, vehicle, options, method, over)
     if method == "shooting":

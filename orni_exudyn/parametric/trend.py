@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from orni_exudyn.multibody.flight import FlightConfig, FlightModel
+from orni_exudyn.processes import DEFAULT_WORKERS
 from orni_exudyn.trimming.shooting import shooting_trim
 from orni_exudyn.vehicle.vehicle_file import load_vehicle
 
@@ -275,7 +276,7 @@ def screen_from_runs(o: dict, runs: list, steps: dict, weight_N: float,
 
 
 def screen(frequency_hz: float = 12.0, orbit: dict | None = None, steps: dict | None = None,
-           neighbour_hz: float | None = 1.0, workers: int = 2, over: dict | None = None,
+           neighbour_hz: float | None = 1.0, workers: int = DEFAULT_WORKERS, over: dict | None = None,
            progress: bool = False) -> dict:
     """The trend criterion at the orbit of ``frequency_hz``: the shooting trim there (unless
     ``orbit``, a trim dict, is given), 9 tethered runs for N and D, and with

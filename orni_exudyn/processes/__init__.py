@@ -32,6 +32,9 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+#: worker processes of a pool when the caller names none (the shooting trim's Jacobian
+#: flights, a sweep, a study): the two cores of the machine the benchmarks are measured on
+DEFAULT_WORKERS = 2
 #: seconds between two checks of the parent (the sentinel answers at once; this is the fallback)
 POLL_S = 0.2
 _PR_SET_PDEATHSIG = 1

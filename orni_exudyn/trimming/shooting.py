@@ -90,7 +90,7 @@ from orni_exudyn.trimming.time_marching import speed_pitch_statistics
 from orni_exudyn.vehicle.parameters import check_settings
 from orni_exudyn.trimming.time_marching import check_trim_inputs, default_initial_tail
 from orni_exudyn.versions import versions
-from orni_exudyn.processes import process_pool
+from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
 from orni_exudyn.trimming.time_marching import cycle_table
 
 #: name: Setting (settings.py) -- declared once, as TRIM_SETTINGS
@@ -271,7 +271,7 @@ def _labeler(theta0: float, U0: float, T: float):
 # ---------------------------------------------------------------------------- the trim
 def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None = None,
                   options: dict | None = None, initial_tail_deg: float | None = None,
-                  initial_state: OrbitState | None = None, workers: int = 2,
+                  initial_state: OrbitState | None = None, workers: int = DEFAULT_WORKERS,
                   progress: bool = False, config_overrides: dict | None = None,
                   evaluator: "Evaluator | None" = None):
     """Periodic-orbit trim at one frequency. Returns (trim dict, FlightResult or None,

@@ -24,6 +24,8 @@ MAX_STEPS = 1e7
 #: inflow: the paper does not state the speed of that test; it holds the body at its mean 12 Hz
 #: trim attitude, 3.21 deg (Sec. II.D), so the vehicle's own 12 Hz orbit speed is used
 FSI_ORBIT_FREQUENCY = 12.0
+#: the body pitch (deg) of the FSI on/off comparison: the paper's mean 12 Hz trim attitude
+FSI_PITCH_DEG = 3.21
 
 
 @dataclass
