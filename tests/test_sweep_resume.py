@@ -10,7 +10,7 @@ from orni_exudyn.parametric import sweep as sw
 
 
 class _FakeResult:
-    """What _save_point reads from a FlightResult."""
+    """What save_point reads from a FlightResult."""
 
     def __init__(self, f):
         self.t = np.linspace(0, 1, 11)

@@ -3,7 +3,9 @@ written by ``--out`` (``FlightResult.write``) and read back (``load_run``). No E
 model here: ``recording.flight_result`` fills a FlightResult from a model's sensors."""
 from __future__ import annotations
 
+import contextlib
 import csv
+import errno
 import json
 import os
 from dataclasses import dataclass, field
@@ -182,12 +184,33 @@ def load_run(run_dir) -> FlightResult:
     return res
 
 
+@contextlib.contextmanager
+def written(folder, field: str = "out"):
+    """Turn a failed write under ``folder`` (a full disk, a lost permission, a quota) into one
+    InputError naming the file and the cause: the run stops, and what it saved before (each
+    file complete or absent) is kept."""
+    try:
+        yield
+    except OSError as e:
+        full = e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS)
+        inside = e.filename is not None and Path(os.path.abspath(e.filename)).is_relative_to(
+            Path(os.path.abspath(folder)))
+        if isinstance(e, (ConnectionError, TimeoutError)) or not (full or inside):
+            raise
+        raise InputError(f"cannot write {e.filename}: {e.strerror or e}; the run stopped, the "
+                         f"files it finished in {str(folder)!r} are kept", field) from None
+
+
 def write_json_atomic(path, obj) -> Path:
     """JSON to ``path`` through a temporary file and a rename (complete or absent)."""
     p = Path(path)
-    tmp = p.with_name(f".{p.name}.tmp")
-    tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
-    os.replace(tmp, p)
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
+        os.replace(tmp, p)
+    except BaseException:
+        tmp.unlink(missing_ok=True)       # a full disk or an interrupt leaves no partial file
+        raise
     return p
 
 
@@ -198,12 +221,18 @@ def write_rows_csv(path, rows: list[dict], comment: str | None) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fields = list(dict.fromkeys(k for r in rows for k in r))
-    with open(path, "w", newline="") as fh:
-        if comment is not None:
-            fh.write(f"# {comment}; versions {json.dumps(versions())}\n")
-        w = csv.DictWriter(fh, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")   # complete or absent
+    try:
+        with open(tmp, "w", newline="") as fh:
+            if comment is not None:
+                fh.write(f"# {comment}; versions {json.dumps(versions())}\n")
+            w = csv.DictWriter(fh, fieldnames=fields)
+            w.writeheader()
+            w.writerows(rows)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 

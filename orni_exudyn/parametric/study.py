@@ -53,10 +53,11 @@ import numpy as np
 
 from orni_exudyn.errors import DesignError, InputError
 from orni_exudyn.fem.design_schema import read_toml
-from orni_exudyn.io.results import write_json_atomic, write_rows_csv
+from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
+from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.io.plots import plot_study
-from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, _point_path, _save_point,
-                                          _source_hash, chains, load_point, parse_frequencies,
+from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, point_path, save_point, write_point,
+                                          trim_source_hash, chains, load_point, parse_frequencies,
                                           sweep_key)
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool, watch_parent
 from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
@@ -270,7 +271,7 @@ def task_graph(freqs: list, n_grid: int, method: str, workers: int) -> list[Node
 
 
 class _Window:
-    """What ``sweep._save_point`` reads of a FlightResult, for the last window only (small and
+    """What ``sweep.save_point`` reads of a FlightResult, for the last window only (small and
     picklable: a worker sends it back instead of the whole flight)."""
 
     NAMES = ("pitch_deg", "pitch_rate_deg_s", "vx_mps", "vz_mps", "tail_tip_dz_m",
@@ -299,9 +300,9 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
     code refuses). Returns (summary, _Window or None, OrbitState or None)."""
     if guard_pid and os.getppid() == guard_pid:   # a LocalCluster worker: end with the study
         watch_parent(guard_pid)
-    if source is not None and source != _source_hash():
+    if source is not None and source != trim_source_hash():
         raise InputError(f"the worker in process {os.getpid()} runs other orni-exudyn code "
-                         f"than this study (source hash {_source_hash()}, the study's "
+                         f"than this study (source hash {trim_source_hash()}, the study's "
                          f"{source}): install the same version on every worker")
     # one write (workers share the stream: print's separate newline would interleave)
     sys.stderr.write(f"study: {f:g} Hz ({label}) started in process {os.getpid()}\n")
@@ -330,11 +331,9 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
     return s, (_Window(res, s["window_cycles"]) if res is not None else None), orbit
 
 
-def _save_failed(out_dir, f, key, summary) -> None:
+def save_failed(out_dir, f, key, summary) -> None:
     """A point without a flight (no orbit, no record) saved as the sweep's point file."""
-    p = _point_path(out_dir, f)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(p, {"sweep_key": key, "trim": summary})
+    write_point(point_path(out_dir, f), {"sweep_key": key, "trim": summary})
 
 
 # ---------------------------------------------------------------------------- the runner
@@ -427,7 +426,7 @@ def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -
             children[nd.parent].append(i)
     pending: dict = {}
     total, done_n = sum(nd.result is None for nd in nodes), 0
-    src = _source_hash()
+    src = trim_source_hash()
 
     def submit(i):
         nd = nodes[i]
@@ -448,9 +447,9 @@ def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -
             nd, gp = nodes[i], grids[nodes[i].g]
             s, win, orbit = fu.result()    # an exception (Ctrl-C, a lost worker): nothing saved
             if win is not None:
-                _save_point(gp.folder, nd.f, gp.key, s, win)
+                save_point(gp.folder, nd.f, gp.key, s, win)
             else:
-                _save_failed(gp.folder, nd.f, gp.key, s)
+                save_failed(gp.folder, nd.f, gp.key, s)
             nd.result = s
             _settle(nd, nodes, orbit)
             done_n += 1
@@ -475,6 +474,11 @@ def run_study(plan: Plan, out_dir, workers: int = DEFAULT_WORKERS, engine: str =
     if scheduler and engine == "auto":
         engine = "dask"
     out = Path(out_dir)
+    with RunLock(out, f"study {plan.source}"), written(out):
+        return _run_study(plan, out, workers, engine, scheduler, progress, executor)
+
+
+def _run_study(plan, out, workers, engine, scheduler, progress, executor) -> dict:
     grids = grid_points(plan, out)
     for gp in grids:
         gp.folder.mkdir(parents=True, exist_ok=True)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import sys
 from concurrent.futures import Executor
 from pathlib import Path
@@ -30,7 +31,8 @@ from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
 from orni_exudyn.trimming import shooting as _shooting   # module attribute: late-bound (tests replace it)
 from orni_exudyn.fem.design import load_design
 from orni_exudyn.errors import InputError
-from orni_exudyn.io.results import write_rows_csv
+from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
+from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
 from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
 from orni_exudyn.trimming.shooting import Evaluator, shooting_options
@@ -109,7 +111,7 @@ def saved_points(out_dir, key: str) -> dict:
     return {float(t["frequency_hz"]): t for t in pts if t is not None and t.get("converged")}
 
 
-def _source_hash() -> str:
+def trim_source_hash() -> str:
     """Hash of every module that takes part in a trim (versions.NOT_IN_A_TRIM aside): a saved
     point made by other code is stale."""
     return source_hash()[:16]
@@ -132,7 +134,7 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = DEFAULT_
     else:
         opts = trim_options(options)
     blob = json.dumps({"launch": launch, "vehicle": vehicle, "options": opts, "method": method,
-                       "source": _source_hash(),
+                       "source": trim_source_hash(),
                        "designs": [load_design(n).content_hash() for n in designs],
                        "vehicle_file": veh.content_hash(),
                        "overrides": {k: v for k, v in over.items()
@@ -141,27 +143,84 @@ def sweep_key(launch: dict, vehicle: dict, options: dict, method: str = DEFAULT_
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def _point_path(out_dir: Path, f: float) -> Path:
+def point_path(out_dir: Path, f: float) -> Path:
     return Path(out_dir) / "points" / f"f_{f:07.3f}.json"
+
+
+def point_checksum(payload: dict) -> str:
+    """The checksum a point file carries: sha256 of its payload's canonical JSON (keys sorted;
+    a JSON round trip gives the same text, so any edit or cut shows)."""
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def write_point(path: Path, payload: dict) -> Path:
+    """A point file, written once and atomically (a temporary name, then a rename: complete
+    or absent), with the checksum of its payload."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps({**payload, "checksum": point_checksum(payload)}, indent=1,
+                                  default=str))
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)       # a full disk or an interrupt leaves no partial file
+        raise
+    return path
+
+
+def _reject(path: Path, why: str) -> None:
+    """Move a point file that cannot be a result aside (``NAME.rejected``, numbered when that
+    exists) with one warning; the point is then computed again."""
+    dest = path.with_name(path.name + ".rejected")
+    i = 1
+    while dest.exists():
+        i += 1
+        dest = path.with_name(f"{path.name}.rejected{i}")
+    try:
+        os.replace(path, dest)
+    except FileNotFoundError:
+        return                            # moved by another chain meanwhile
+    print(f"orni-exudyn: warning: point file {path} {why}: moved to {dest.name}, computing the "
+          f"point again", file=sys.stderr, flush=True)
 
 
 def _read_point(path: Path, key: str) -> dict | None:
     """The trim object of a saved point file if it was made under `key` (converged or not:
-    a finished point; delete its file to retry it), else None."""
+    a finished point; delete its file to retry it), else None. A file that is not a complete
+    point (cut short, edited: its checksum does not match) or was made under another key
+    (other settings, vehicle, options or code) is moved aside with a warning (``_reject``)."""
+    path = Path(path)
     try:
-        d = json.loads(Path(path).read_text())
-    except (OSError, ValueError):
+        text = path.read_text()
+    except FileNotFoundError:
         return None
-    if d.get("sweep_key") != key or "trim" not in d:
+    except OSError as e:
+        _reject(path, f"cannot be read ({e.strerror or e})")
+        return None
+    try:
+        d = json.loads(text)
+    except ValueError:
+        _reject(path, "is not valid JSON (cut short?)")
+        return None
+    if not isinstance(d, dict) or "trim" not in d or "sweep_key" not in d:
+        _reject(path, "is not a point file")
+        return None
+    payload = {k: v for k, v in d.items() if k != "checksum"}
+    if d.get("checksum") != point_checksum(payload):
+        _reject(path, "does not match its checksum (edited or cut short)")
+        return None
+    if d["sweep_key"] != key:
+        _reject(path, "was made with other settings, vehicle, options or code")
         return None
     return d["trim"]
 
 
 def load_point(out_dir, f: float, key: str) -> dict | None:
-    return _read_point(_point_path(out_dir, f), key)
+    return _read_point(point_path(out_dir, f), key)
 
 
-def _save_point(out_dir, f, key, summary, res) -> None:
+def save_point(out_dir, f, key, summary, res) -> None:
     d = Path(out_dir) / "points"
     d.mkdir(parents=True, exist_ok=True)
     n = summary["window_cycles"]
@@ -176,12 +235,10 @@ def _save_point(out_dir, f, key, summary, res) -> None:
                 res["vz_mps"][w], dz, np.gradient(dz, t) if len(t) > 1 else 0 * t,
                 res["tail_elastic_angle_deg"][w])]
     write_rows_csv(d / f"f_{f:07.3f}_window.csv", rows, f"last {n} cycles of the trim at {f} Hz")
-    p = _point_path(out_dir, f)
-    tmp = p.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"sweep_key": key, "trim": summary, "parameters": res.config,
-                               "designs": res.extra.get("designs"),
-                               "vehicle": res.extra.get("vehicle")}, indent=1, default=str))
-    tmp.replace(p)   # atomic: a point file is either complete or absent
+    write_point(point_path(out_dir, f), {"sweep_key": key, "trim": summary,
+                                          "parameters": res.config,
+                                          "designs": res.extra.get("designs"),
+                                          "vehicle": res.extra.get("vehicle")})
 
 
 def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, out_dir,
@@ -208,7 +265,7 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
                                 config_overrides=config_overrides)
             summary["continuation_from_hz"] = seed["frequency_hz"] if seed else None
             if out_dir:
-                _save_point(out_dir, f, key, summary, res)
+                save_point(out_dir, f, key, summary, res)
             got = summary
             if progress:
                 print(f"  {f:g} Hz: {'converged' if got['converged'] else got['reason']}, "
@@ -305,7 +362,7 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
                 summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
                                                    (seed["frequency_hz"] if seed else None))
                 if out_dir and res is not None:
-                    _save_point(out_dir, f, key, summary, res)
+                    save_point(out_dir, f, key, summary, res)
                 got = summary
                 orbits = (orbits + [(f, orbit)])[-2:] if orbit is not None else []
                 if f == fs[c]:
@@ -340,6 +397,17 @@ def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor
                          "method")
     over = dict(config_overrides or {})
     key = sweep_key(launch, vehicle, options, method, over)
+    if out_dir:   # one writer per folder; a failed write stops with one line
+        with RunLock(out_dir, f"sweep {', '.join(f'{f:g}' for f in sorted(freqs))} Hz"), \
+                written(out_dir):
+            return _sweep(freqs, workers, executor, out_dir, launch, vehicle, options,
+                          progress, method, over, key)
+    return _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress,
+                  method, over, key)
+
+
+def _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress, method,
+           over, key) -> list[dict]:
     if method == "shooting":
         return run_shooting_sweep(sorted(freqs), launch, vehicle, options, out_dir, key,
                                   workers, progress, over)
@@ -370,9 +438,7 @@ def write_sweep(out_dir, points: list[dict]) -> list[str]:
     d.mkdir(parents=True, exist_ok=True)
     rows = [{k: p.get(k) for k in SWEEP_ROW_KEYS} for p in points]
     files = [str(write_rows_csv(d / "sweep.csv", rows, "trimmed level flight per frequency"))]
-    pj = d / "sweep.json"
-    pj.write_text(json.dumps(points, indent=1, default=str))
-    files.append(str(pj))
+    files.append(str(write_json_atomic(d / "sweep.json", points)))
     return files
 
 
