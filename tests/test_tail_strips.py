@@ -124,3 +124,24 @@ def test_tail_elastic_angle_is_the_load_point_rise_over_its_arm():
     ap, _ = tail_elastic_angle(psi, x_cp, q + h * qd, qd)
     am, _ = tail_elastic_angle(psi, x_cp, q - h * qd, qd)
     assert a_dot == pytest.approx((ap - am) / (2 * h), rel=1e-8)
+
+
+def test_the_tail_that_sees_its_elastic_incidence_carries_less_load_in_proportion():
+    """Tethered at 12 Hz and 11.68 m/s, 2.9 deg: with ``elastic_flow`` the tail's upward
+    deflection under its lift lowers its incidence, so its mean lift and its mean tip
+    deflection fall together -- by the same ratio, as a linear structure's deflection follows
+    its load (1 % between the two ratios: the tip's and the load point's shapes differ only
+    by the other modes, the tail has one). The wings are untouched."""
+    from orni_exudyn.multibody import tunnel
+
+    out = {}
+    for on in (False, True):
+        m, r = tunnel.tethered(12.0, 11.68, 2.9, tail_params={"elastic_flow": on})
+        s = tunnel.tethered_summary(m, r)
+        w = r.window_last_cycles(3)
+        out[on] = (s["mean_lift_N"] - s["mean_wing_lift_N"], float(np.mean(r["tail_tip_dz_m"][w])),
+                   s["mean_wing_lift_N"])
+    (l0, z0, w0), (l1, z1, w1) = out[False], out[True]
+    assert 0 < l1 < l0 and 0 < z1 < z0
+    assert l1 / l0 == pytest.approx(z1 / z0, rel=0.01)
+    assert w1 == pytest.approx(w0, rel=1e-9)      # the solver's rounding only

@@ -270,7 +270,6 @@ class AeroCoupling:
         self._kernel, self.kernel_name = coupling_kernel_function(model.cfg.coupling_kernel)
         self.use_camber = model.cfg.strip_camber
         self.use_moment = model.cfg.strip_couple
-        self.tail_elastic = model.cfg.tail_elastic_flow
         # the strip couple acts as a force pair on the EA node and the PAIR node (P2, or an EA
         # stiffener node when the axis is on the leading edge; aero/strips.py), both on
         # stiffeners. A pair on skin nodes makes the light membrane carry the aerodynamic
@@ -360,7 +359,7 @@ class AeroCoupling:
         de = model.tail_angle(t)
         de_dot = (model.tail_angle(t + 1e-6) - model.tail_angle(t - 1e-6)) / 2e-6
         q_T, qd_T = u[R.i_modal["tail"]], ut[R.i_modal["tail"]]
-        if self.tail_elastic:
+        if self.tail_p.elastic_flow:
             e, e_dot = tail_elastic_angle(self.geom.tail_psi_cp, self.geom.tail_x_cp__T, q_T,
                                           qd_T)
             de, de_dot = de + e, de_dot + e_dot

@@ -81,11 +81,6 @@ class FlightConfig:
     strip_couple: bool = declared(S(True, "-", "apply each strip's pitching moment about the "
                                     "elastic axis (paper Sec. II.C.1); false: the strip force "
                                     "alone, at the EA"))
-    tail_elastic_flow: bool = declared(S(False, "-", "true: the tail's lumped vortex sees its "
-                                         "elastic deflection and rate added to delta_e (a reading "
-                                         "of Eq. A1's tail-wing motion; docs/MODEL.md#propulsion-"
-                                         "the-wings-own-thrust-and-the-trend-screen); false: the "
-                                         "commanded delta_e alone"))
     strip_camber: bool = declared(S(True, "-", "each strip's zero-lift angle from its deformed "
                                     "camber (P2-P3-P4); false: the MST's alpha0 for every strip"))
     coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads at the step midpoint and "
