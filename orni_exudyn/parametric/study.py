@@ -46,6 +46,7 @@ import math
 import os
 import sys
 from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -359,8 +360,53 @@ def grid_points(plan: Plan, out_dir) -> list[GridPoint]:
     return out
 
 
-def _engine(engine: str, workers: int, scheduler: str | None):
-    """(executor, guard pid or None, close function) of an engine."""
+#: seconds the study waits for a lost scheduler to come back before it stops
+SCHEDULER_GRACE_S = 20.0
+#: times a point is run again after the process pool lost its worker (killed, out of memory)
+POOL_RESTARTS = 3
+
+
+@dataclass
+class Engine:
+    """Where the points run: ``executor`` (submit), ``guard`` (the pid LocalCluster workers
+    watch, or None), ``close()``, its name ``used``; ``lost()`` says why the engine can no longer
+    run points (a scheduler gone for ``SCHEDULER_GRACE_S``), else None; ``restart()`` a new
+    executor after a worker of a process pool was lost (None: the engine reschedules by itself,
+    as Dask does)."""
+
+    executor: object
+    guard: int | None
+    close: object
+    used: str
+    lost: object = lambda now=False: None
+    restart: object = None
+
+
+def _dask_lost(client, address: str):
+    """A check of the Dask client's connection: the reason once it has not been running for
+    SCHEDULER_GRACE_S seconds (Dask reconnects meanwhile; ``now``: at once), else None."""
+    since = {"t": None}
+
+    def lost(now: bool = False):
+        import time
+        if client.status == "running":
+            since["t"] = None
+            return None
+        since["t"] = since["t"] or time.monotonic()
+        waited = time.monotonic() - since["t"]
+        if not now and waited < SCHEDULER_GRACE_S:
+            return None
+        import logging   # the client's reconnection, cancelled by the close: no traceback
+        for name in ["distributed"] + [n for n in logging.root.manager.loggerDict
+                                       if n.startswith("distributed.")]:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        return (f"lost the scheduler {address} (no connection for {waited:.0f} s)" if not now
+                else f"lost the scheduler {address} (its connection closed)")
+    return lost
+
+
+def _engine(engine: str, workers: int, scheduler: str | None) -> Engine:
+    """The engine of a study (see :class:`Engine`)."""
     if engine == "auto":
         try:
             import distributed  # noqa: F401
@@ -370,8 +416,16 @@ def _engine(engine: str, workers: int, scheduler: str | None):
     if engine == "processes":
         if scheduler:
             raise InputError("a scheduler needs the dask engine", "scheduler")
-        ex = process_pool(workers)
-        return ex, None, lambda: ex.shutdown(wait=False, cancel_futures=True), "processes"
+        box = {"ex": process_pool(workers)}
+
+        def restart():
+            box["ex"].shutdown(wait=False, cancel_futures=True)
+            box["ex"] = process_pool(workers)
+            return box["ex"]
+
+        return Engine(box["ex"], None,
+                      lambda: box["ex"].shutdown(wait=False, cancel_futures=True),
+                      "processes", restart=restart)
     try:
         import logging
 
@@ -386,7 +440,9 @@ def _engine(engine: str, workers: int, scheduler: str | None):
         except (OSError, TimeoutError, ValueError) as e:
             raise InputError(f"cannot reach the scheduler {scheduler!r}: {e}",
                              "scheduler") from None
-        return client.get_executor(pure=False), None, client.close, f"dask at {scheduler}"
+        return Engine(client.get_executor(pure=False), None,
+                      lambda: client.close(timeout=5), f"dask at {scheduler}",
+                      lost=_dask_lost(client, scheduler))
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=":0",   # its HTTP server on a free port
                            silence_logs=logging.ERROR)
@@ -396,8 +452,9 @@ def _engine(engine: str, workers: int, scheduler: str | None):
         client.close()
         cluster.close()
 
-    return (client.get_executor(pure=False), os.getpid(), close,
-            f"dask LocalCluster of {workers}")
+    return Engine(client.get_executor(pure=False), os.getpid(), close,
+                  f"dask LocalCluster of {workers}",
+                  lost=_dask_lost(client, cluster.scheduler_address))
 
 
 def _resume(nodes: list, grids: list) -> int:
@@ -418,8 +475,16 @@ def _settle(nd: Node, nodes: list, orbit) -> None:
     nd.seed = nd.result if nd.result.get("converged") else (p.seed if p else None)
 
 
-def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -> None:
-    """Submit every point whose neighbour has finished; save each result as it arrives."""
+def _finished(nodes: list) -> str:
+    n = sum(nd.result is not None for nd in nodes)
+    return f"{n} finished point{'' if n == 1 else 's'} saved"
+
+
+def _schedule(plan: Plan, nodes: list, grids: list, eng: Engine, progress: bool) -> None:
+    """Submit every point whose neighbour has finished; save each result as it arrives. A
+    point whose process-pool worker was lost is submitted again on a new pool (at most
+    POOL_RESTARTS times); Dask runs a lost worker's point again by itself; a lost scheduler
+    stops the study (InputError of ``scheduler``), the finished points saved."""
     children = {i: [] for i in range(len(nodes))}
     for i, nd in enumerate(nodes):
         if nd.parent is not None:
@@ -433,19 +498,46 @@ def _schedule(plan: Plan, nodes: list, grids: list, ex, guard, progress: bool) -
         if nd.result is not None or (nd.parent is not None and nodes[nd.parent].result is None):
             return
         p = nodes[nd.parent] if nd.parent is not None else None
-        fu = ex.submit(run_point, nd.f, plan.method, plan.launch, plan.options,
-                       grids[nd.g].over, p.seed if p else None, p.orbits if p else [], guard,
-                       _label(grids[nd.g].settings), src)
+        fu = box["ex"].submit(run_point, nd.f, plan.method, plan.launch, plan.options,
+                              grids[nd.g].over, p.seed if p else None,
+                              p.orbits if p else [], eng.guard,
+                              _label(grids[nd.g].settings), src)
         pending[fu] = i
 
+    box, restarts = {"ex": eng.executor}, 0
     for i in range(len(nodes)):
         submit(i)
     while pending:
-        finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+        finished, _ = wait(list(pending), timeout=2.0, return_when=FIRST_COMPLETED)
+        why = eng.lost()
+        if why:
+            raise InputError(f"{why}; {_finished(nodes)} (rerun to resume)", "scheduler")
         for fu in finished:
             i = pending.pop(fu)
             nd, gp = nodes[i], grids[nodes[i].g]
-            s, win, orbit = fu.result()    # an exception (Ctrl-C, a lost worker): nothing saved
+            try:
+                s, win, orbit = fu.result()   # Ctrl-C, an error: raised, nothing saved
+            except BrokenProcessPool:
+                if eng.restart is None or restarts >= POOL_RESTARTS:
+                    raise InputError(f"a worker process of the pool was lost {restarts + 1} "
+                                     f"times (killed, out of memory?); {_finished(nodes)} "
+                                     f"(rerun to resume)", "workers") from None
+                restarts += 1
+                print(f"study: a worker process was lost at {nd.f:g} Hz "
+                      f"({_label(gp.settings)}): running its points again on a new pool",
+                      file=sys.stderr, flush=True)
+                lost = [i] + list(pending.values())
+                pending.clear()
+                box["ex"] = eng.restart()
+                for j in lost:
+                    submit(j)
+                break                         # the rest of `finished` was resubmitted
+            except Exception as e:
+                why = eng.lost(True)          # a future cancelled by a lost scheduler
+                if why:
+                    raise InputError(f"{why}; {_finished(nodes)} (rerun to resume)",
+                                     "scheduler") from None
+                raise e
             if win is not None:
                 save_point(gp.folder, nd.f, gp.key, s, win)
             else:
@@ -488,17 +580,16 @@ def _run_study(plan, out, workers, engine, scheduler, progress, executor) -> dic
     loaded = _resume(nodes, grids)
     used = "none (every point saved)"
     if loaded < len(nodes):
-        if executor is not None:
-            ex, guard, close, used = executor, None, lambda: None, type(executor).__name__
-        else:
-            ex, guard, close, used = _engine(engine, workers, scheduler)
+        eng = (Engine(executor, None, lambda: None, type(executor).__name__)
+               if executor is not None else _engine(engine, workers, scheduler))
+        used = eng.used
         if progress:
             print(f"study {plan.name}: {len(nodes)} points, {loaded} saved, "
                   f"{len(nodes) - loaded} to trim on {used}", file=sys.stderr, flush=True)
         try:
-            _schedule(plan, nodes, grids, ex, guard, progress)
+            _schedule(plan, nodes, grids, eng, progress)
         finally:
-            close()
+            eng.close()
     points = sorted(nodes, key=lambda nd: (nd.g, nd.f))
     rows = [study_row(plan, grids[nd.g], nd) for nd in points]
     files = write_study(out, plan, grids, points, rows)
