@@ -30,6 +30,10 @@ CLOSURE_ON = ["LE*"]            # the hardware line mass on the leading edge
 FSI = (12.0, 3.21, 11.7)        # f [Hz], pitch [deg], inflow [m/s] of the FSI comparison
 TETHER_SPEEDS = (4.0, 8.0, 14.0)
 SUCTION = {"mst.eta_s": 0.98, "mst.ds_suction": False}
+#: DeLaurier's efficiency fading with the leading-edge angle (mst.SUCTION_FADE_FLAT_PLATE)
+FADE = {"mst.eta_s": 0.98, "mst.suction_fade": 0.2356}
+#: the fade with the tail seeing its elastic incidence, J1 x calibrated to the 12 Hz pitch
+FADE_TAIL = {**FADE, "tail_aero.elastic_flow": True, "geometry.J1": [0.015, 0.0, 0.015]}
 
 #: name: (design settings, vehicle settings)
 LEVERS = {
@@ -37,6 +41,12 @@ LEVERS = {
     "suction_J1x0.01": ({}, {**SUCTION, "geometry.J1": [0.01, 0.0, 0.015]}),
     "suction_J1x0.006": ({}, {**SUCTION, "geometry.J1": [0.006, 0.0, 0.015]}),
     "suction_every_regime": ({}, {"mst.eta_s": 0.98}),
+    "suction_fade": ({}, FADE),
+    "suction_fade_J1x0.006": ({}, {**FADE, "geometry.J1": [0.006, 0.0, 0.015]}),
+    "tail_elastic": ({}, {"tail_aero.elastic_flow": True}),
+    "fade_tail_J1x0.015": ({}, FADE_TAIL),
+    "fade_tail_J1x0.015_cdcf1.2": ({}, {**FADE_TAIL, "mst.cd_cf": 1.2}),
+    "fade_tail_J1x0.015_skin45": ({"skin.nonstructural_mass": 0.025}, FADE_TAIL),
     "flat_cs_ea4": ({"stiffeners.CS*.thickness": 0.4e-3, "stiffeners.CS*.width": 3e-3,
                      "stiffeners.EA*.thickness": 4e-3}, {}),
     "flat_cs_ea4_suction_J1x0.01": ({"stiffeners.CS*.thickness": 0.4e-3,

@@ -49,7 +49,9 @@ def test_strip_terms_add_up_to_the_strip_loads_in_every_regime(params):
     c, dy, U = args["c"], args["dy"], args["U"]
     qUV = 0.5 * params.rho * c * dy * U * full["V"]
     a_qc = full["alpha_eff"] + args["theta_bar"]
-    Ts = params.eta_s * 2 * math.pi * (a_qc - 0.25 * c * args["theta_dot"] / U) ** 2 * qUV
+    fade = (np.exp(-(full["alpha_le"] / params.suction_fade) ** 2) if params.suction_fade
+            else 1.0)                  # the efficiency fading with the leading-edge angle
+    Ts = params.eta_s * fade * 2 * math.pi * (a_qc - 0.25 * c * args["theta_dot"] / U) ** 2 * qUV
     Vx = U * np.cos(args["theta"]) - args["hdot"] * np.sin(args["theta"] - args["theta_a"])
     Df = 0.89 / np.log10(U * c / params.nu) ** 2.58 * 0.5 * params.rho * c * dy * Vx ** 2
     for name, want in (("suction", Ts), ("friction", -Df),

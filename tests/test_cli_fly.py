@@ -1,8 +1,12 @@
 """`orni-exudyn fly`: the issue's done-when command, outputs and bad options."""
 import csv
 import json
+import subprocess
+import sys
 
 import pytest
+
+from subprocess_env import checkout_env
 
 from orni_exudyn.cli import main
 
@@ -60,3 +64,21 @@ def test_fly_divergence_reports_and_keeps_data(capsys, tmp_path):
     assert "below the floor" in err
     rows = (tmp_path / "timeseries.csv").read_text().splitlines()
     assert 600 < len(rows) < 900
+
+
+@pytest.mark.slow
+def test_fly_with_every_default_flies_into_the_neighbourhood_of_the_12hz_orbit():
+    """The vehicle's default tail angle (its 12 Hz orbit's delta_e) and the default hand launch:
+    10 s of flight stay airborne (exit 0, the whole duration) and the last cycles' mean speed is
+    within 15 % of the pinned 12 Hz orbit's (the flight is still settling along the slow speed
+    mode, |mu| 0.996 per period, so it is near the orbit, not on it)."""
+    from reference_values import VALUES
+
+    p = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "fly", "--frequency", "12",
+                        "--duration", "10", "--json"], capture_output=True, text=True,
+                       env=checkout_env(), timeout=900)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads(p.stdout)
+    assert s["duration_s"] == pytest.approx(10.0)
+    U = VALUES["trim_12Hz_mean_speed_mps"]["value"]
+    assert abs(s["mean_speed_mps"] - U) < 0.15 * U

@@ -11,7 +11,7 @@ from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
 def tethered(**kw):
     base = dict(frequency_hz=0.0, duration=0.05, dt=5e-4, dof="tethered", tether_pitch_deg=5.0,
-                tether_speed=5.0, vehicle={"gravity": 0.0})
+                tether_speed=5.0, vehicle={"gravity": 0.0, "tail_angle_deg": 0.0})
     base.update(kw)
     m = FlightModel(FlightConfig(**base))
     return m, m.run()
@@ -43,8 +43,9 @@ def test_fsi_off_is_vacuum_motion():
 
 def test_steady_wing_lift_is_finite_wing_theory():
     """Steady tethered wing at 5 m/s and 5 deg: the total lift of the two main wings (rigid)
-    equals the finite-wing thin-airfoil lift 2 pi AR/(AR+2) alpha q S of the strips (+ tail)."""
-    m, r = tethered(rigid=True, duration=0.1)
+    equals the finite-wing thin-airfoil lift 2 pi AR/(AR+2) alpha q S of the strips (+ tail, at
+    delta_e 0 and without its elastic incidence, which tail_loads does not see)."""
+    m, r = tethered(rigid=True, duration=0.1, tail_params={"elastic_flow": False})
     from orni_exudyn.aero.strips import build_strips
     from orni_exudyn.aero.tail import tail_loads
 

@@ -125,10 +125,14 @@ class ReferenceHook:
             loads += [fn.sum(0), np.cross(r - p, fn).sum(0),
                       np.einsum("kim,ki->m", psi, fn @ A)]
         # tail and fuselage drag
-        de = model.tail_angle(t)
-        tl = tail_loads(U, -float(vB[2]), -(AB.T @ omB)[1], theta_b, de, 0.0, a.tail_lx,
+        de, de_dot = model.tail_angle(t), 0.0
+        pt, At, _, _, qt, qdt = self.body_state(mbs, "tail")
+        if a.tail_p.elastic_flow:   # the tail-wing motion: the load point's rise over its arm
+            arm = -a.geom.tail_x_cp__T[0]
+            z, zd = a.geom.tail_psi_cp[2] @ qt, a.geom.tail_psi_cp[2] @ qdt
+            de, de_dot = de + math.atan(z / arm), zd / arm / (1.0 + (z / arm) ** 2)
+        tl = tail_loads(U, -float(vB[2]), -(AB.T @ omB)[1], theta_b, de, de_dot, a.tail_lx,
                         a.tail_p)
-        pt, At, _, _, qt, _ = self.body_state(mbs, "tail")
         r_cp = pt + At @ (a.geom.tail_x_cp__T + a.geom.tail_psi_cp @ qt)
         Ft = np.array([tl["F_xz"][0], 0.0, tl["F_xz"][1]])
         loads += [Ft, np.cross(r_cp - pt, Ft), a.geom.tail_psi_cp.T @ (At.T @ Ft)]

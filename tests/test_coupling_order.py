@@ -42,19 +42,24 @@ def test_unknown_coupling_order_is_refused(bad):
 @pytest.mark.parametrize("mode", ["tethered", "free"])
 def test_halving_the_default_step_changes_the_12hz_cycle_means_by_less_than_1_percent(mode):
     """Issue #10 on a short case (the full study: studies/timestep_convergence.py --coupled):
-    the coupled vehicle at 12 Hz near its orbit (13.3 deg, 5.38 m/s, delta_e 16.2 deg), the
-    default scheme and step against half the step. Forces in % of the weight, pitch of
-    max(|pitch|, 1 deg); the study measured 0.24 % (tethered) and 0.37 % (free) at 1.5-2 s."""
+    the coupled vehicle at 12 Hz at the mean state of its orbit (the pinned trim of
+    tests/reference_values.py), the default scheme and step against half the step. Forces in %
+    of the weight, pitch of max(|pitch|, 1 deg); the study measured 0.24 % (tethered) and
+    0.37 % (free) at 1.5-2 s on an earlier vehicle."""
     from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
+    from reference_values import VALUES
+
+    U, th, de = (VALUES[f"trim_12Hz_{k}"]["value"] for k in
+                 ("mean_speed_mps", "mean_pitch_deg", "tail_angle_deg"))
 
     def fly(dt):
-        common = dict(frequency_hz=12.0, dt=dt, vehicle={"tail_angle_deg": 16.2})
+        common = dict(frequency_hz=12.0, dt=dt, vehicle={"tail_angle_deg": de})
         if mode == "tethered":
-            cfg = FlightConfig(duration=0.6, dof="tethered", tether_pitch_deg=13.3,
-                               tether_speed=5.38, **common)
+            cfg = FlightConfig(duration=0.6, dof="tethered", tether_pitch_deg=th,
+                               tether_speed=U, **common)
         else:
-            cfg = FlightConfig(duration=0.8, launch={"launch_speed": 5.38, "launch_force": 0.0,
-                                                     "initial_pitch_deg": 13.3,
+            cfg = FlightConfig(duration=0.8, launch={"launch_speed": U, "launch_force": 0.0,
+                                                     "initial_pitch_deg": th,
                                                      "initial_altitude": 100.0}, **common)
         r = FlightModel(cfg).run()
         assert r.status["ok"], r.status

@@ -90,7 +90,8 @@ def test_tethered_mode_holds_attitude_and_speed():
 
 
 def test_tail_angle_changed_during_run():
-    cfg = FlightConfig(frequency_hz=12.0, duration=0.3, aero=False, dof="tethered")
+    cfg = FlightConfig(frequency_hz=12.0, duration=0.3, aero=False, dof="tethered",
+                       vehicle={"tail_angle_deg": 0.0})
     m = FlightModel(cfg)
     m.load_hooks.append(lambda mdl, t: mdl.set_tail_angle(4.0, t) if abs(t - 0.1) < 1e-9 else None)
     r = m.run()

@@ -24,11 +24,13 @@ from orni_exudyn.aero.mst import (
     theodorsen_exact,
 )
 
-#: the closed forms below are DeLaurier's model with his suction efficiency 0.98 (the default
-#: vehicle has none, aero/mst.py eta_s) and its hard regime switch (the default blends it over
-#: narrow bands, regime_blend and ds_ratio_blend; the tests of the blend set their widths):
-#: every MSTParams of this file starts from it
-MSTParams = functools.partial(MSTParams, eta_s=0.98, regime_blend=0.0, ds_ratio_blend=0.0)
+#: the closed forms below are DeLaurier's model with his constant suction efficiency 0.98 (the
+#: default fades it with the leading-edge angle, aero/mst.py suction_fade; its own tests set it)
+#: and its hard regime switch (the default blends it over narrow bands, regime_blend and
+#: ds_ratio_blend; the tests of the blend set their widths): every MSTParams of this file
+#: starts from it
+MSTParams = functools.partial(MSTParams, eta_s=0.98, suction_fade=0.0, regime_blend=0.0,
+                              ds_ratio_blend=0.0)
 
 ARGS = ("c", "dy", "U", "hdot", "hddot", "theta", "theta_dot", "theta_ddot", "theta_bar",
         "theta_a", "omega")

@@ -136,7 +136,8 @@ def test_the_tail_that_sees_its_elastic_incidence_carries_less_load_in_proportio
 
     out = {}
     for on in (False, True):
-        m, r = tunnel.tethered(12.0, 11.68, 2.9, tail_params={"elastic_flow": on})
+        m, r = tunnel.tethered(12.0, 11.68, 2.9, tail_params={"elastic_flow": on},
+                               vehicle={"tail_angle_deg": 0.0})
         s = tunnel.tethered_summary(m, r)
         w = r.window_last_cycles(3)
         out[on] = (s["mean_lift_N"] - s["mean_wing_lift_N"], float(np.mean(r["tail_tip_dz_m"][w])),

@@ -40,8 +40,10 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
         assert m["label"] and m["modulus"] >= 0
     # complex multipliers come in conjugate pairs
     assert sorted(round(m[1], 9) for m in mu) == sorted(round(-m[1], 9) for m in mu)
-    # magnitudes: a few m/s, a few watts, a tail angle inside its range
-    assert 2.0 < s["mean_speed_mps"] < 12.0
+    # magnitudes: an 80 g ornithopter flapping 35 deg at 12 Hz (tip speed 7.9 m/s) flies at a
+    # few to 15 m/s on a few to 30 W (the bounds of test_trim_flight's flight), a tail angle
+    # inside its range
+    assert 2.0 < s["mean_speed_mps"] < 15.0
     assert 0.5 < s["mean_flapping_power_W"] < 30.0
     assert -45.0 < s["tail_angle_deg"] < 45.0
     assert "Traceback" not in p.stderr

@@ -403,5 +403,6 @@ def coupling_step(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt: floa
                            "theta_ddot": acc[2 * n:], "theta_bar": theta_bar,
                            "theta_a": theta_b, "omega": 2.0 * math.pi * f},
             "alpha0": alpha0 if use_camber else None, "strip_out": out,
-            "r2": r2, "rea": rea, "rpr": rpr, "tail": tl, "x_cp": x_cp, "theta_b": theta_b}
+            "r2": r2, "rea": rea, "rpr": rpr, "tail": tl, "x_cp": x_cp, "theta_b": theta_b,
+            "delta_e": s.tail_angle}
     return res

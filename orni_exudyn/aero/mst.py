@@ -145,20 +145,19 @@ class MSTParams:
     alpha0: float = declared(S(0.0, "rad", "zero-lift angle of the section (0: flat membrane at "
                                "rest)"))
     """Zero-lift angle of the section, rad: 0 for the flat membrane wing at rest."""
-    eta_s: float = declared(S(0.0, "-", "leading-edge suction efficiency: 0, none, chosen by "
-                              "evidence (docs/MODEL.md; DeLaurier's rounded-nose airfoil: 0.98)",
-                              lo=0))
-    """Leading-edge suction efficiency. 0 (no suction), a modelling choice by evidence, not a
-    fit to the paper's numbers: the wing is a 0.04 mm membrane behind a 1-2 mm rod at
-    Re ~ 6e4, not DeLaurier's rounded-nose airfoil (0.98), and only without suction does the
-    wings' tethered thrust fall with the advance ratio, as measured on flapping membrane wings
-    (docs/MODEL.md, "Dynamic-stall range: the reading and its evidence")."""
-    suction_fade: float = declared(S(0.0, "rad", "leading-edge flow angle over which the "
-                                     "suction efficiency fades as eta_s exp(-(alpha_le/"
-                                     "suction_fade)^2); 0 = no fade", lo=0, hi=1.0))
+    eta_s: float = declared(S(0.98, "-", "leading-edge suction efficiency at small angles "
+                              "(DeLaurier 0.98; faded with the angle by suction_fade)", lo=0))
+    """Leading-edge suction efficiency at small leading-edge angles: DeLaurier's 0.98. The
+    paper's axial force (Eq. 10) "includes the leading-edge suction force of the oscillating
+    wing", the MST's partial suction; the thin plate's loss of it at low Reynolds number is
+    :attr:`suction_fade` (docs/MODEL.md#propulsion-the-wings-own-thrust-and-the-trend-screen)."""
+    suction_fade: float = declared(S(SUCTION_FADE_FLAT_PLATE, "rad", "leading-edge flow angle "
+                                     "over which the suction efficiency fades as eta_s "
+                                     "exp(-(alpha_le/suction_fade)^2) (13.5 deg: a thin flat "
+                                     "plate at Re 1.4e5); 0 = no fade", lo=0, hi=1.0))
     """The leading-edge suction of a thin plate at low Reynolds number is lost progressively as
     the leading-edge separation bubble grows with the angle: ``eta_s exp(-(alpha_le /
-    suction_fade)^2)``; 0: no fade (DeLaurier's constant efficiency, the default).
+    suction_fade)^2)``; 0: no fade (DeLaurier's constant efficiency).
     :data:`SUCTION_FADE_FLAT_PLATE` (13.5 deg) is the value identified from published flat-plate
     data (a fit to measurements, not to the paper: tests/test_mst.py)."""
     cmac: float = declared(S(0.0, "-", "section moment coefficient about the aerodynamic "

@@ -51,10 +51,10 @@ class TailParams:
                                "0.8-0.85 for AR 2)", lo=0, hi=1, lo_open=True))
     cd0: float = declared(S(0.02, "-", "profile drag coefficient (flat plate at Re ~ 3e4)",
                             lo=0))
-    elastic_flow: bool = declared(S(False, "-", "true: the lumped vortex sees the tail's "
-                                    "elastic incidence and its rate added to delta_e (a reading "
-                                    "of the tail-wing motion of Eqs. A1-A4; tail_elastic_angle); "
-                                    "false: the commanded delta_e alone"))
+    elastic_flow: bool = declared(S(True, "-", "the lumped vortex sees the tail's elastic "
+                                    "incidence and its rate added to delta_e (the tail-wing "
+                                    "motion of Eqs. A1-A4, whose angle the paper's Fig. 11 "
+                                    "shows oscillating); false: the commanded delta_e alone"))
 
     def __post_init__(self):   # every field against its declaration (settings.py)
         check_fields(self, "tail_params.")

@@ -120,7 +120,8 @@ def plot_flight(result, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     st = result.status
-    fig.suptitle(f"f = {result.frequency_hz:g} Hz, dof = {result.config['dof']}"
+    de = float(result["tail_angle_cmd_deg"][-1])     # the commanded delta_e at the end
+    fig.suptitle(f"f = {result.frequency_hz:g} Hz, δe = {de:.2f}°, dof = {result.config['dof']}"
                  + ("" if st["ok"] else f"  (stopped: {st['reason']})"), fontsize=10)
     fig.tight_layout()
     path = Path(path)

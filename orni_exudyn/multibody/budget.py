@@ -181,7 +181,10 @@ def step_sources(res: dict, geom, params: MSTParams, delta_e: float,
             F, T = strip_resultants(N, Fx, M, th[sl], det["r2"][sl], det["rea"][sl],
                                     det["rpr"][sl], geom.has_pair[sl], use_moment)
             src[f"{side}_wing.{name}"] = (side, F, T)
-    for name, (F, T) in tail_terms(det["tail"], det["theta_b"], delta_e, det["x_cp"]).items():
+    # the tail's angle as the kernel saw it (delta_e, plus the elastic incidence with
+    # tail_aero.elastic_flow)
+    de = det.get("delta_e", delta_e)
+    for name, (F, T) in tail_terms(det["tail"], det["theta_b"], de, det["x_cp"]).items():
         src[f"tail.{name}"] = ("tail", F, T)
     L = res["loads"]
     lay = geom.layout

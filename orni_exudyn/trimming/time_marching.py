@@ -399,11 +399,11 @@ def default_initial_tail(frequency_hz: float) -> float:
 
 def time_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) of the in-flight search: the default vehicle's shooting
-    orbits, 2.65 deg at 12 Hz and 3.25 deg at 16 Hz, 1.58 deg at 8 Hz (docs/MODEL.md, 2026-12-19;
-    0.2 deg/Hz). Unlike the shooting's warm-up (``default_initial_tail``) the search flies on
-    from the hand launch at the guess, and a guess 13 deg off makes its first steps across a
-    dive. A guess, not a calibration."""
-    return float(np.clip(2.65 + 0.2 * (frequency_hz - 12.0), -40.0, 44.0))
+    orbits, 8.28 deg at 12 Hz, 9.48 deg at 6.5 Hz, 8.07 deg at 13.5 Hz (docs/PAPER_COMPARISON.md,
+    the full sweep, 2026-12-22; -0.2 deg/Hz). Unlike the shooting's warm-up
+    (``default_initial_tail``) the search flies on from the hand launch at the guess, and a
+    guess 6 deg off makes its first steps across a dive. A guess, not a calibration."""
+    return float(np.clip(8.28 - 0.2 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def speed_pitch_statistics(res, n: int) -> dict:

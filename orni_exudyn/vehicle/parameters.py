@@ -8,15 +8,12 @@ Geometry assumption (Fig. 3b has no dimensions): the body frame B has its origin
 **vehicle** centre of gravity (all bodies, undeformed, wings at kappa_mean, tail at the
 initial delta_e), x_B forward, z_B up. The joints are placed relative to it:
 
-- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.035, 0, +0.015) m:
+- J1 (main-wing driving point, root leading edge on the flapping axis) at (+0.015, 0, +0.015) m:
   the wing root sits ahead of and above the CG, as on a high-wing ornithopter whose wing lift
-  acts near the CG. **Calibration** (docs/MODEL.md, Calibrations): x_J1 sets the trim's
-  attitude level (Fig. 3b has no dimensions). 0.035 m is fitted to the paper's 12 Hz mean
-  attitude of 3.21 deg: its stable 12 Hz orbit flies at 2.90 deg; 0.040 / 0.045 / 0.050 m
-  give 3.68 / 4.36 / 4.93 deg, and from the default cold start 0.037 m and 0.030 m find no
-  12 Hz orbit (calibration map, docs/MODEL.md). The first
-  release's 0.050 m (trims inside |delta_e| < 45 deg) was chosen with the separating
-  dynamic-stall reading and DeLaurier's suction;
+  acts near the CG. **Calibration** (docs/MODEL.md#calibrations): x_J1 sets the trim's
+  attitude level (Fig. 3b has no dimensions). 0.015 m is fitted to the paper's 12 Hz mean
+  attitude of 3.21 deg: its stable 12 Hz orbit flies at 3.24 deg; 0.012 / 0.025 m give
+  2.31 / 5.94 deg (docs/MODEL.md#propulsion-the-wings-own-thrust-and-the-trend-screen);
 - J2 follows from the wing design (0.025 m behind J1 on the same axis);
 - J3 (tail joint, apex of the delta tail) at (-0.160, 0, 0) m.
 
@@ -41,7 +38,7 @@ VEHICLE_SETTINGS = {
                          lo_open=True),
     "fuselage_width": S(0.03, "m", "width of the box", lo=0, lo_open=True),
     "fuselage_height": S(0.04, "m", "height of the box", lo=0, lo_open=True),
-    "J1": S((0.035, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
+    "J1": S((0.015, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
             "CG, body frame (the right wing's is mirrored); x calibrated to the paper's 12 Hz "
             "mean attitude 3.21 deg (docs/MODEL.md, Calibrations)"),
     "J3": S((-0.160, 0.0, 0.0), "m", "tail joint relative to the vehicle CG, body frame"),
@@ -51,8 +48,9 @@ VEHICLE_SETTINGS = {
     "kappa_mean_deg": S(10.0, "deg", "mean flapping angle (Eq. 2)", lo=-60, hi=60),
     "kappa_amplitude_deg": S(35.0, "deg", "flapping amplitude (Eq. 2)", lo=0, hi=80),
     "ramp_time": S(0.25, "s", "C2 ramp of flapping amplitude and frequency", lo=0),
-    "tail_angle_deg": S(0.0, "deg", "tail mean deflection delta_e, trailing edge up positive",
-                        lo=-45, hi=45),
+    "tail_angle_deg": S(8.3, "deg", "tail mean deflection delta_e, trailing edge up positive "
+                        "(8.3: the default vehicle's 12 Hz orbit, so that a flight with every "
+                        "default flies into its neighbourhood)", lo=-45, hi=45),
     "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
     "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
                             "(zeta_n = beta omega_n / 2)", lo=0),
