@@ -557,9 +557,13 @@ def _modes(design, n_modes, plot_dir, use_cache):
             raise InputError(f"cannot create {d}: {e}", "--plot") from None
         from orni_exudyn.multibody.wingmodel import safe_file_name
 
-        stem = safe_file_name(rw.design.name)
-        out["figures"] = [str(plot_mesh(rw, d / f"{stem}_mesh.png")),
-                          str(plot_modes(rw, d / f"{stem}_modes.png"))]
+        # a design file is named by its file (a copy of main_wing.toml keeps the name inside)
+        src = Path(str(design))
+        stem = safe_file_name(src.stem if src.suffix == ".toml" or src.is_dir()
+                              else rw.design.name)
+        label = rw.design.name if stem == rw.design.name else f"{stem} (design '{rw.design.name}')"
+        out["figures"] = [str(plot_mesh(rw, d / f"{stem}_mesh.png", label=label)),
+                          str(plot_modes(rw, d / f"{stem}_modes.png", label=label))]
     return out
 
 

@@ -40,7 +40,7 @@ def _draw_elastic_axis(ax, ea) -> None:
         ax.plot(y, xle - ea[key] * c, style, color=col, ms=4, lw=1.0, label=lab)
 
 
-def plot_mesh(model, path: Path) -> Path:
+def plot_mesh(model, path: Path, label: str | None = None) -> Path:
     """Planform view (y_W to the right, x_W up) of skin triangles, stiffeners and interfaces."""
     plt = _plt()
     mesh, design = model.mesh, model.design
@@ -57,7 +57,7 @@ def plot_mesh(model, path: Path) -> Path:
     ax.set_aspect("equal")
     ax.set_xlabel("y_W [m] (spanwise)")
     ax.set_ylabel("x_W [m] (forward)")
-    ax.set_title(f"{design.name}: {mesh.n_nodes} nodes, {len(mesh.triangles)} shells, "
+    ax.set_title(f"{label or design.name}: {mesh.n_nodes} nodes, {len(mesh.triangles)} shells, "
                  f"{len(mesh.beams)} beams")
     ax.legend(loc="best", fontsize=8, ncol=2)
     fig.tight_layout()
@@ -67,7 +67,7 @@ def plot_mesh(model, path: Path) -> Path:
     return path
 
 
-def plot_modes(reduced, path: Path, n: int = 6) -> Path:
+def plot_modes(reduced, path: Path, n: int = 6, label: str | None = None) -> Path:
     """Out-of-plane displacement (colour) of the first n fixed-interface modes, each scaled to
     unit maximum translation, with the stiffeners drawn on top."""
     plt = _plt()
@@ -96,9 +96,12 @@ def plot_modes(reduced, path: Path, n: int = 6) -> Path:
         _draw_stiffeners(ax, mesh, design, lw=1.0, legend=False)
         ax.set_aspect("equal")
         ax.set_title(f"mode {j + 1}: {f[j]:.2f} Hz, {kinds[j]}", fontsize=12)
-        ax.set_xticks([]); ax.set_yticks([])
+        if j // cols == rows - 1 or j + cols >= n:      # the bottom panel of each column
+            ax.set_xlabel("y_W [m] (spanwise)")
+        if j % cols == 0:
+            ax.set_ylabel("x_W [m] (forward)")
     fig.colorbar(tc, ax=axes.ravel().tolist(), shrink=0.7, label="u_z / max|u|")
-    fig.suptitle(f"{design.name}: fixed-interface normal modes (planform view, x_W up)")
+    fig.suptitle(f"{label or design.name}: fixed-interface normal modes (planform view, x_W up)")
     path = Path(path)
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -107,12 +110,22 @@ def plot_modes(reduced, path: Path, n: int = 6) -> Path:
 
 def plot_flight(result, path: Path) -> Path:
     """Fig. 7-style time histories: imposed wing motion, tail-tip response, pitch, forward
-    speed, vertical speed, altitude."""
+    speed, vertical speed, altitude; a tethered run (attitude and speed held) instead the air
+    loads, the drive power and the wing-tip and tail-tip deflections."""
     plt = _plt()
     t = result.t
-    panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("tail_tip_dz_m", "tail-tip elastic dz [m]"),
-              ("pitch_deg", "pitch θ [deg]"), ("vx_mps", "forward speed [m/s]"),
-              ("vz_mps", "vertical speed [m/s]"), ("z_m", "altitude [m]")]
+    if result.config.get("dof") == "tethered":
+        panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("aero_lift_N", "air-load lift [N]"),
+                  ("aero_thrust_N", "air-load x-force [N]"),
+                  ("flapping_power_W", "drive power [W]"),
+                  ("tip_P1_left_dz_m", "wing-tip P1 elastic dz [m]"),
+                  ("tail_tip_dz_m", "tail-tip elastic dz [m]")]
+        panels = [pn for pn in panels if pn[0] in result.series]
+    else:
+        panels = [("kappa_cmd_deg", "imposed κ [deg]"),
+                  ("tail_tip_dz_m", "tail-tip elastic dz [m]"), ("pitch_deg", "pitch θ [deg]"),
+                  ("vx_mps", "forward speed [m/s]"), ("vz_mps", "vertical speed [m/s]"),
+                  ("z_m", "altitude [m]")]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 11), sharex=True)
     for ax, (k, lab) in zip(axes, panels):
         ax.plot(t, result[k], lw=0.8)
@@ -121,8 +134,11 @@ def plot_flight(result, path: Path) -> Path:
     axes[-1].set_xlabel("time [s]")
     st = result.status
     de = float(result["tail_angle_cmd_deg"][-1])     # the commanded delta_e at the end
+    held = (f", held at {result.config.get('tether_speed', 0):g} m/s and "
+            f"{result.config.get('tether_pitch_deg', 0):g}°"
+            if result.config.get("dof") == "tethered" else "")
     fig.suptitle(f"f = {result.frequency_hz:g} Hz, δe = {de:.2f}°, dof = {result.config['dof']}"
-                 + ("" if st["ok"] else f"  (stopped: {st['reason']})"), fontsize=10)
+                 + held + ("" if st["ok"] else f"  (stopped: {st['reason']})"), fontsize=10)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
