@@ -63,7 +63,9 @@ _OPTION_OF = {"fly": {**_FLIGHT_OPTIONS, **_DESIGN_OPTIONS, "dof": "--dof",
               "run": {**_DESIGN_OPTIONS, "duration": "--max-time", "max_time_s": "--max-time",
                       "method": "--method"},
               "study": {"plan": "PLAN", "out": "--out", "workers": "--workers",
-                        "engine": "--engine", "scheduler": "--scheduler"}}
+                        "engine": "--engine", "scheduler": "--scheduler"},
+              "tailor": {"plan": "PLAN", "out": "--out", "workers": "--workers",
+                         "scheduler": "--scheduler"}}
 
 
 class _Help(argparse.ArgumentDefaultsHelpFormatter):
@@ -274,6 +276,63 @@ def _design_args(args) -> dict:
     --tail-wing / --set."""
     return {k: getattr(args, k, None) for k in ("vehicle", "main_wing", "tail_wing", "settings")
             if getattr(args, k, None) is not None}
+
+
+def _add_tailor_parser(sub, positive_int) -> None:
+    t = sub.add_parser("tailor", help="fit or optimise a wing design's structure against "
+                       "flight targets (a plan file; docs/USER_GUIDE.md#tailoring-a-wing-tailor)")
+    t.add_argument("plan", metavar="PLAN", help="plan file (.toml: [tailor] base, [parameters] "
+                   "bounds, [evaluate], [objective], [constraints], [search]; see "
+                   "orni_exudyn/parametric/tailor.py)")
+    t.add_argument("--out", metavar="DIR", required=True, help="designs, points (a rerun "
+                   "resumes), results.csv and results.json")
+    t.add_argument("--workers", type=positive_int, default=DEFAULT_WORKERS,
+                   help="processes evaluating designs side by side")
+    t.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="evaluate on an existing Dask scheduler (tcp://HOST:PORT; extra "
+                   "[cluster])")
+    t.add_argument("--json", action="store_true", help="print the rows and the best design")
+
+
+def _tailor(args) -> int:
+    from orni_exudyn import api
+    from orni_exudyn.parametric.tailor import load_plan, run_tailor
+
+    plan = load_plan(args.plan)
+    out = api.out_dir(args.out)
+    client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise InputError("dask distributed is not installed (pip install "
+                             "'orni-exudyn[cluster]')", "--scheduler") from None
+        try:
+            client = Client(args.scheduler, timeout="20s")
+        except (OSError, TimeoutError, ValueError) as e:
+            raise InputError(f"cannot reach the scheduler {args.scheduler!r}: {e}",
+                             "--scheduler") from None
+    try:
+        r = run_tailor(plan, out, workers=args.workers,
+                       executor=client.get_executor(pure=False) if client else None,
+                       progress=not args.json)
+    finally:
+        if client is not None:
+            client.close()
+    if args.json:
+        print(json.dumps({k: r[k] for k in ("rows", "best", "files", "evaluated")}, indent=1,
+                         default=str))
+        return 0
+    b = r["best"]
+    if b is None:
+        print(f"tailor: {r['evaluated']} designs evaluated, none feasible")
+    else:
+        xs = ", ".join(f"{k} = {b[k]:.6g}" for k in plan.parameters)
+        print(f"tailor: {r['evaluated']} designs evaluated; best (objective {b['objective']:.6g}):"
+              f" {xs}; design {b['design_hash'][:16]}")
+    for f in r["files"]:
+        print(f"wrote {f}")
+    return 0 if b is not None else 3
 
 
 def _study(args) -> int:
@@ -525,6 +584,7 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--scheduler", metavar="ADDRESS", default=None,
                     help="an existing Dask scheduler (tcp://HOST:PORT)")
     st.add_argument("--json", action="store_true", help="print the rows as JSON")
+    _add_tailor_parser(sub, _positive_int)
     an = sub.add_parser("animate", help="animate a saved flight (the folder of fly --out)")
     an.add_argument("run_dir", metavar="RUN_DIR", help="folder written by `fly --out`")
     an.add_argument("--out", metavar="FILE", default=None,
@@ -679,6 +739,8 @@ def _main(argv=None) -> int:
             return _sweep(args)
         elif args.command == "study":
             return _study(args)
+        elif args.command == "tailor":
+            return _tailor(args)
         elif args.command == "run":
             if args.method == "shooting" and args.max_time is not None:   # before computing
                 raise InputError("--max-time applies to the time-marching trim only",

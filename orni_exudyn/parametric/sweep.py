@@ -107,7 +107,7 @@ def chains(freqs: list[float], workers: int) -> list[list[float]]:
 
 def saved_points(out_dir, key: str) -> dict:
     """Converged points saved in out_dir under `key`: {frequency: trim object}."""
-    pts = (_read_point(p, key) for p in sorted((Path(out_dir) / "points").glob("f_*.json")))
+    pts = (read_point(p, key) for p in sorted((Path(out_dir) / "points").glob("f_*.json")))
     return {float(t["frequency_hz"]): t for t in pts if t is not None and t.get("converged")}
 
 
@@ -185,7 +185,7 @@ def _reject(path: Path, why: str) -> None:
           f"point again", file=sys.stderr, flush=True)
 
 
-def _read_point(path: Path, key: str) -> dict | None:
+def read_point(path: Path, key: str) -> dict | None:
     """The trim object of a saved point file if it was made under `key` (converged or not:
     a finished point; delete its file to retry it), else None. A file that is not a complete
     point (cut short, edited: its checksum does not match) or was made under another key
@@ -217,7 +217,7 @@ def _read_point(path: Path, key: str) -> dict | None:
 
 
 def load_point(out_dir, f: float, key: str) -> dict | None:
-    return _read_point(point_path(out_dir, f), key)
+    return read_point(point_path(out_dir, f), key)
 
 
 def save_point(out_dir, f, key, summary, res) -> None:

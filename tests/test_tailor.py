@@ -1,0 +1,104 @@
+"""`orni-exudyn tailor` (parametric/tailor.py): a plan is checked field by field (numerical
+design keys refused); a grid over a design setting with the mass closure evaluates each design
+once, writes it as a design file and its row (parameters, outputs, objective, feasibility,
+design hash) as it goes; a rerun reuses every point; the seeded differential evolution gives
+the same rows on one process and on a pool of two."""
+import json
+import math
+
+import pytest
+
+from orni_exudyn.cli import main
+from orni_exudyn.fem.design import load_design
+from orni_exudyn.parametric import tailor as T
+
+PLAN = """[tailor]
+name = "t"
+base = "main_wing"
+[parameters]
+"stiffeners.CS*.thickness" = [0.8e-3, 1.4e-3]
+[closure]
+mass_kg = 3.84e-3
+on = ["LE*"]
+[evaluate]
+modes = true
+[objective]
+targets = {"modes.first_frequency_hz" = {value = 30.0, tol = 1.0}}
+[constraints]
+"modes.axis_distance_c" = {max = 0.05}
+[search]
+method = "grid"
+points = 3
+budget = 5
+"""
+
+
+def _plan(tmp_path, text=PLAN, name="plan.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("edit, field", [
+    (("[closure]", "[bogus]\n[closure]"), "bogus"),
+    (('"stiffeners.CS*.thickness" = [0.8e-3, 1.4e-3]', '"reduction.n_modes" = [10, 20]'),
+     "parameters.reduction.n_modes"),
+    (("[0.8e-3, 1.4e-3]", "[1.4e-3, 0.8e-3]"), "parameters.stiffeners.CS*.thickness"),
+    (("[0.8e-3, 1.4e-3]", "[-1e-3, 1.4e-3]"), "parameters.stiffeners.CS*.thickness"),
+    (("modes = true", 'tethered = {frequency_hz = 12.0}'), "evaluate.tethered"),
+    (("budget = 5", "budget = 2"), "search.budget"),
+    (('method = "grid"', 'method = "random"'), "search.method"),
+    (("tol = 1.0", "tol = 0.0"), "objective.targets.modes.first_frequency_hz"),
+])
+def test_a_bad_plan_field_is_one_line_naming_it(tmp_path, capsys, edit, field):
+    p = _plan(tmp_path, PLAN.replace(*edit))
+    assert main(["tailor", str(p), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"'{field}'" in err, err
+    assert not (tmp_path / "out" / "points").exists()
+
+
+def test_a_grid_writes_every_design_and_its_row_and_a_rerun_reuses_them(tmp_path, monkeypatch):
+    plan = T.load_plan(_plan(tmp_path))
+    r = T.run_tailor(plan, tmp_path / "out", workers=1)
+    rows = r["rows"]
+    assert [row["stiffeners.CS*.thickness"] for row in rows] == pytest.approx([8e-4, 1.1e-3,
+                                                                                1.4e-3])
+    for row in rows:
+        # the closure keeps Table 2's 3.84 g (the FE mass, to its rounding)
+        assert row["modes.mass_kg"] == pytest.approx(3.84e-3, rel=1e-9)
+        d = load_design(tmp_path / "out" / "designs" / f"{row['design_hash'][:16]}.toml")
+        assert d.content_hash() == row["design_hash"]
+        assert row["objective"] == pytest.approx((row["modes.first_frequency_hz"] - 30.0) ** 2)
+        assert row["feasible"] is True and row["modes.axis_distance_c"] <= 0.05
+    # stiffer cross stiffeners (their mass taken off the leading edge) raise the skin mode
+    f = [row["modes.first_frequency_hz"] for row in rows]
+    assert f == sorted(f)
+    assert r["best"]["design_hash"] == rows[2]["design_hash"]
+    csv = (tmp_path / "out" / "results.csv").read_text().splitlines()
+    assert len(csv) == 4 and csv[0].startswith("stiffeners.CS*.thickness,design_hash")
+    # the rerun evaluates nothing: every design's point is read back
+    monkeypatch.setattr(T, "evaluate_design", lambda *a: pytest.fail("evaluated twice"))
+    r2 = T.run_tailor(plan, tmp_path / "out", workers=1)
+    assert json.dumps(r2["rows"]) == json.dumps(rows)
+
+
+def test_a_constraint_makes_a_design_infeasible_and_the_cli_says_none_is(tmp_path, capsys):
+    p = _plan(tmp_path, PLAN.replace("{max = 0.05}", "{max = 0.001}"))
+    assert main(["tailor", str(p), "--out", str(tmp_path / "out"), "--workers", "1"]) == 3
+    assert "none feasible" in capsys.readouterr().out
+    rows = json.loads((tmp_path / "out" / "results.json").read_text())["rows"]
+    assert all(not r["feasible"] and r["violated"] == "modes.axis_distance_c" for r in rows)
+    assert all(r["objective"] >= T.INFEASIBLE for r in rows)
+
+
+@pytest.mark.slow
+def test_the_seeded_evolution_gives_the_same_rows_on_one_process_and_on_two(tmp_path):
+    text = PLAN.replace('method = "grid"', 'method = "de"').replace("budget = 5", "budget = 10")
+    plan = T.load_plan(_plan(tmp_path, text))
+    a = T.run_tailor(plan, tmp_path / "one", workers=1)
+    b = T.run_tailor(plan, tmp_path / "two", workers=2)
+    assert a["evaluated"] == b["evaluated"] == 10
+    key = lambda rows: [(r["design_hash"], r["objective"]) for r in rows]  # noqa: E731
+    assert key(a["rows"]) == key(b["rows"])
+    assert not math.isnan(a["best"]["objective"])
