@@ -39,6 +39,14 @@ def load_vehicle(path=None, settings=None):
 SETTINGS_FIELD = 'settings["{key}"]'
 
 
+def settings_key(field) -> str | None:
+    """The vehicle-setting key an error's field names when it is :data:`SETTINGS_FIELD`'s
+    (``settings["mst.eta_s"]`` -> ``mst.eta_s``), else None."""
+    head, tail = SETTINGS_FIELD.split("{key}")
+    f = str(field)
+    return f[len(head):len(f) - len(tail)] if f.startswith(head) and f.endswith(tail) else None
+
+
 def _settings(settings) -> dict:
     """``settings`` checked by the vehicle file's declarations (vehicle_file.parse_settings)."""
     from orni_exudyn.vehicle.vehicle_file import parse_settings

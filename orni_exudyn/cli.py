@@ -436,8 +436,8 @@ def _flight_option(sp, opt: str, name: str, note: str = "", **kw) -> None:
     from orni_exudyn.settings import field_settings
     from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS
 
-    st = (VEHICLE_SETTINGS[name[8:]] if name.startswith("vehicle.")
-          else field_settings(FlightConfig)[name])
+    table, _, key = name.partition(".")
+    st = (VEHICLE_SETTINGS[key] if table == "vehicle" else field_settings(FlightConfig)[name])
     kw.setdefault("default", None)
     text = f"{st.description} ({st.unit}, {st.allowed()}{'; ' + note if note else ''})"
     sp.add_argument(opt, type=_num, help=text.replace("%", "%%"), **kw)
@@ -760,8 +760,9 @@ def _main(argv=None) -> int:
                              False, method=args.method, designs=designs)
         return 0
     except OrniError as e:
-        if isinstance(e, InputError) and str(e.field).startswith('settings["'):
-            e = e.renamed(f"--set {e.field[10:-2]}".strip())   # api.SETTINGS_FIELD
+        from orni_exudyn.api import settings_key
+        if isinstance(e, InputError) and settings_key(e.field) is not None:
+            e = e.renamed(f"--set {settings_key(e.field)}")
         if isinstance(e, InputError) and e.field in _OPTION_OF.get(
                 getattr(args, "command", None), {}):
             e = e.renamed(_OPTION_OF[args.command][e.field])

@@ -294,6 +294,15 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
             raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
                              f"{o['tail_max_deg']:g}]", "initial_tail_deg")
     own = evaluator is None
+
+    def say(text):
+        if progress:
+            print(f"  shooting {frequency_hz:g} Hz: {text} "
+                  f"({time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
+
+    say("building the vehicle model" + ("" if initial_state is not None else
+                                        f" and the {o['warmup_s']:g} s warm-up flight from "
+                                        f"the hand launch"))
     ev = Evaluator(workers) if own else evaluator
     ev.prepare(spec)            # the workers build their models during the warm-up
     tm = {}
@@ -396,6 +405,9 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         # together with the Floquet flights
         rec_job = (orbit, u, o["window_cycles"], True)
         if sol["converged"]:
+            say(f"orbit located; its Floquet multipliers ({o['floquet_method']}: "
+                f"{len(_floquet_jobs(orbit, u, fd, o))} flights) and {o['window_cycles']} "
+                f"cycles flown on it")
             # the long recorded flight first: one worker flies it, the other the short ones
             outs = ev.map(spec, [rec_job] + _floquet_jobs(orbit, u, fd, o))
             fl = outs[0]
@@ -408,6 +420,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     res = fl.get("result")
     tm["floquet_and_orbit_flight_s"] = time.perf_counter() - wall0 - sum(tm.values())
     # the force and moment budget of one period of the orbit, by source (budget.py)
+    if sol["converged"]:
+        say("the force budget of one period and its tethered counterpart")
     budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     if budget is not None:
