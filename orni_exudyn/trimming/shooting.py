@@ -294,15 +294,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
             raise InputError(f"{d0!r} deg is outside [{o['tail_min_deg']:g}, "
                              f"{o['tail_max_deg']:g}]", "initial_tail_deg")
     own = evaluator is None
-
-    def say(text):
-        if progress:
-            print(f"  shooting {frequency_hz:g} Hz: {text} "
-                  f"({time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
-
-    say("building the vehicle model" + ("" if initial_state is not None else
-                                        f" and the {o['warmup_s']:g} s warm-up flight from "
-                                        f"the hand launch"))
+    say = _teller(progress, frequency_hz, wall0)
+    say(f"the model{'' if initial_state is not None else ' and the warm-up from the launch'}")
     ev = Evaluator(workers) if own else evaluator
     ev.prepare(spec)            # the workers build their models during the warm-up
     tm = {}
@@ -342,8 +335,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                          d2r(o["max_step_tail_deg"])])
     lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
     upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
-    box = {"ride": ride}
-    log = []
+    box, log = {"ride": ride}, []
 
     def evaluate(us):
         outs = ev.map(spec, [(box["ride"], u, 1) for u in us])
@@ -405,9 +397,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         # together with the Floquet flights
         rec_job = (orbit, u, o["window_cycles"], True)
         if sol["converged"]:
-            say(f"orbit located; its Floquet multipliers ({o['floquet_method']}: "
-                f"{len(_floquet_jobs(orbit, u, fd, o))} flights) and {o['window_cycles']} "
-                f"cycles flown on it")
+            say(f"orbit located; Floquet flights ({o['floquet_method']}) and the orbit flown")
             # the long recorded flight first: one worker flies it, the other the short ones
             outs = ev.map(spec, [rec_job] + _floquet_jobs(orbit, u, fd, o))
             fl = outs[0]
@@ -420,17 +410,24 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     res = fl.get("result")
     tm["floquet_and_orbit_flight_s"] = time.perf_counter() - wall0 - sum(tm.values())
     # the force and moment budget of one period of the orbit, by source (budget.py)
-    if sol["converged"]:
-        say("the force budget of one period and its tethered counterpart")
+    say("the force budget of one period and its tethered counterpart")
     budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
-    if budget is not None:
-        budget.update(tethered_counterpart(frequency_hz, s, budget, vehicle, over))
-        s["budget"] = budget
+    if budget is not None:   # with the wings held at the orbit's mean state
+        s["budget"] = {**budget, **tethered_counterpart(frequency_hz, s, budget, vehicle, over)}
     tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
+
+
+def _teller(progress: bool, frequency_hz: float, wall0: float):
+    """A progress line of the shooting trim with its elapsed time (nothing without progress)."""
+    def say(text: str) -> None:
+        if progress:
+            print(f"  shooting {frequency_hz:g} Hz: {text} "
+                  f"({time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
+    return say
 
 
 #: FlightConfig fields a tethered run sets itself (the rest of a trim's overrides carry over)
