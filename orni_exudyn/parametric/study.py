@@ -58,7 +58,8 @@ from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.io.plots import plot_study
 from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, point_path, save_point, write_point,
-                                          trim_source_hash, chains, load_point, parse_frequencies,
+                                          trim_source_hash, chains, continuation_start, load_point,
+                                          parse_frequencies,
                                           sweep_key)
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool, watch_parent
 from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
@@ -308,18 +309,7 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
     # one write (workers share the stream: print's separate newline would interleave)
     sys.stderr.write(f"study: {f:g} Hz ({label}) started in process {os.getpid()}\n")
     sys.stderr.flush()
-    la, d0, st = dict(launch), None, None
-    if method == "shooting" and orbits:
-        st = orbits[-1][1].copy()
-        if len(orbits) >= 2:   # linear predictor in f of the slow states and delta_e
-            (f1, a), (f2, b) = orbits[-2], orbits[-1]
-            w = (f - f2) / (f2 - f1)
-            st.y = b.y + w * (b.y - a.y)
-            st.tail_angle_deg = b.tail_angle_deg + w * (b.tail_angle_deg - a.tail_angle_deg)
-    elif seed is not None:
-        la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
-                   "initial_pitch_deg": seed["mean_pitch_deg"]})
-        d0 = seed["tail_angle_deg"]
+    la, d0, st = continuation_start(f, launch, orbits, seed, method)
     if method == "shooting":
         s, res, orbit = shooting_trim(f, launch=la, options=options, initial_tail_deg=d0,
                                       initial_state=st, workers=1, config_overrides=over)

@@ -255,11 +255,7 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
     for f in freqs:
         got = load_point(out_dir, f, key) if out_dir else None
         if got is None:
-            la, d0 = dict(launch), None
-            if seed is not None:
-                la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
-                           "initial_pitch_deg": seed["mean_pitch_deg"]})
-                d0 = seed["tail_angle_deg"]
+            la, d0, _ = continuation_start(f, launch, [], seed, "time")
             summary, res = trim(f, launch=la, vehicle=vehicle, options=options,
                                 initial_tail_deg=d0, progress=progress,
                                 config_overrides=config_overrides)
@@ -326,6 +322,29 @@ def run_shooting_chain(freqs: list[float], launch: dict, vehicle: dict, options:
         ev.close()
 
 
+def continuation_start(f: float, launch: dict, orbits: list, seed: dict | None,
+                       method: str) -> tuple[dict, float | None, object]:
+    """How a point of a frequency continuation starts: (launch, initial delta_e, initial
+    state). A shooting point whose branch has orbits starts from the last one, moved by the
+    linear predictor in f of the slow states and delta_e when there are two; otherwise (and for
+    the time-marching trim) a converged neighbour ``seed`` makes the hand launch start at its
+    mean speed and pitch without a launch force, at its delta_e; else the plain launch.
+    The one rule of the sweep and the study."""
+    la, d0, st = dict(launch), None, None
+    if method == "shooting" and orbits:
+        st = orbits[-1][1].copy()
+        if len(orbits) >= 2:
+            (f1, a), (f2, b) = orbits[-2], orbits[-1]
+            w = (f - f2) / (f2 - f1)
+            st.y = b.y + w * (b.y - a.y)
+            st.tail_angle_deg = b.tail_angle_deg + w * (b.tail_angle_deg - a.tail_angle_deg)
+    elif seed is not None:
+        la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
+                   "initial_pitch_deg": seed["mean_pitch_deg"]})
+        d0 = seed["tail_angle_deg"]
+    return la, d0, st
+
+
 def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
                        shooting_trim, config_overrides=None) -> list[dict]:
     fs = sorted(freqs)
@@ -341,19 +360,7 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
         for f in branch:
             got = load_point(out_dir, f, key) if out_dir else None
             if got is None:
-                la, d0, st = dict(launch), None, None
-                if orbits:
-                    st = orbits[-1][1].copy()
-                    if len(orbits) >= 2:   # linear predictor in f of the slow states, delta_e
-                        (f1, a), (f2, bb) = orbits[-2], orbits[-1]
-                        w = (f - f2) / (f2 - f1)
-                        st.y = bb.y + w * (bb.y - a.y)
-                        st.tail_angle_deg = bb.tail_angle_deg + w * (bb.tail_angle_deg
-                                                                     - a.tail_angle_deg)
-                elif seed is not None:
-                    la.update({"launch_force": 0.0, "launch_speed": seed["mean_speed_mps"],
-                               "initial_pitch_deg": seed["mean_pitch_deg"]})
-                    d0 = seed["tail_angle_deg"]
+                la, d0, st = continuation_start(f, launch, orbits, seed, "shooting")
                 summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
                                                     options=options, initial_tail_deg=d0,
                                                     initial_state=st, progress=progress,
