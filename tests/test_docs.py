@@ -35,3 +35,19 @@ def test_the_cited_notes_exist():
     for p in list((ROOT / "orni_exudyn").rglob("*.py")):
         for m in re.finditer(r"docs/notes/(\w+\.md)", p.read_text()):
             assert (ROOT / "docs" / "notes" / m.group(1)).is_file(), (p, m.group(0))
+
+
+def test_the_docs_state_the_pinned_12hz_orbit():
+    """The 12 Hz orbit the README and PAPER_COMPARISON state is the pinned trim of
+    tests/reference_values.py, to the digits printed (a re-pin without the docs fails here)."""
+    import re
+
+    from reference_values import VALUES
+
+    root = Path(__file__).resolve().parents[1]
+    de, U, th = (VALUES[f"trim_12Hz_{k}"]["value"] for k in
+                 ("tail_angle_deg", "mean_speed_mps", "mean_pitch_deg"))
+    readme = (root / "README.md").read_text()
+    assert re.search(rf"δe = {de:.2f}°, {U:.2f} m/s and {th:.2f}° mean pitch", readme)
+    pc = (root / "docs" / "PAPER_COMPARISON.md").read_text()
+    assert f"orbit at δe {de:.2f}°, {U:.2f} m/s, {th:.2f}° mean pitch" in pc
