@@ -295,11 +295,12 @@ class _Window:
 
 def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
               seed: dict | None, orbits: list, guard_pid: int | None = None,
-              label: str = "", source: str | None = None) -> tuple:
+              label: str = "", source: str | None = None, progress: bool = False) -> tuple:
     """Trim one point (a worker's task; module level: picklable). ``orbits``: the last orbits
     of the branch (shooting continuation), ``seed``: its last converged trim (continuation
     through the hand launch); ``source``: the study's source hash (a worker running other
-    code refuses). Returns (summary, _Window or None, OrbitState or None)."""
+    code refuses); ``progress``: the trim's own progress lines on the worker's stderr (inside a
+    point, which takes a minute). Returns (summary, _Window or None, OrbitState or None)."""
     if guard_pid and os.getppid() == guard_pid:   # a LocalCluster worker: end with the study
         watch_parent(guard_pid)
     if source is not None and source != trim_source_hash():
@@ -312,10 +313,11 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
     la, d0, st = continuation_start(f, launch, orbits, seed, method)
     if method == "shooting":
         s, res, orbit = shooting_trim(f, launch=la, options=options, initial_tail_deg=d0,
-                                      initial_state=st, workers=1, config_overrides=over)
+                                      initial_state=st, workers=1, config_overrides=over,
+                                      progress=progress)
     else:
         s, res = trim(f, launch=la, options=options, initial_tail_deg=d0,
-                      config_overrides=over)
+                      config_overrides=over, progress=progress)
         s["method"], orbit = "time", None
     s["continuation_from_hz"] = (orbits[-1][0] if st is not None else
                                  seed["frequency_hz"] if seed is not None else None)
@@ -491,7 +493,7 @@ def _schedule(plan: Plan, nodes: list, grids: list, eng: Engine, progress: bool)
         fu = box["ex"].submit(run_point, nd.f, plan.method, plan.launch, plan.options,
                               grids[nd.g].over, p.seed if p else None,
                               p.orbits if p else [], eng.guard,
-                              _label(grids[nd.g].settings), src)
+                              _label(grids[nd.g].settings), src, progress)
         pending[fu] = i
 
     box, restarts = {"ex": eng.executor}, 0
