@@ -64,10 +64,10 @@ def add(sub) -> dict:
     return {"fly": (fly, {**FLIGHT_OPTIONS, **DESIGN_OPTION_NAMES, "dof": "--dof",
                           "solution_file": "--solution-file", "animate": "--animate"}),
             "tethered": (tethered, {**FLIGHT_OPTIONS, **DESIGN_OPTION_NAMES,
-                                    "frequency": "--frequency", "speed_mps": "--speed",
+                                    "speed_mps": "--speed",
                                     "pitch_deg": "--pitch", "amplitude_deg": "--amplitude"}),
             "fsi-compare": (fsi_compare, {**FLIGHT_OPTIONS, **DESIGN_OPTION_NAMES,
-                                          "frequency": "--frequency", "speed_mps": "--speed",
+                                          "speed_mps": "--speed",
                                           "pitch_deg": "--pitch"}),
             "animate": (animate, {})}
 

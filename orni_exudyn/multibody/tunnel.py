@@ -18,24 +18,25 @@ def _check(name, v, lo, hi):
         raise InputError(f"{v!r} is out of range [{lo}, {hi}]", name)
 
 
-def tethered(frequency: float, speed: float, pitch_deg: float, amplitude_deg: float | None = None,
+def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float,
+             amplitude_deg: float | None = None,
              rigid: bool = False, duration: float | None = None, dt: float = DEFAULT_DT,
              fsi: bool = True, aero: bool = True, progress: bool = False,
              vehicle: dict | None = None, **kw):
     """A tethered run; returns (FlightModel, FlightResult). ``amplitude_deg`` None: the
     vehicle's flapping amplitude; ``vehicle``: vehicle-setting overrides (gravity is off)."""
-    # named as the public API's arguments (orni_exudyn.tethered)
-    _check("frequency_hz", frequency, 0.0, 40.0)
-    _check("speed_mps", speed, 0.1, 30.0)
+    # named as the public API's arguments (orni_exudyn.tethered): errors name them
+    _check("frequency_hz", frequency_hz, 0.0, 40.0)
+    _check("speed_mps", speed_mps, 0.1, 30.0)
     _check("pitch_deg", pitch_deg, -60.0, 60.0)
     veh = {**(vehicle or {}), "gravity": 0.0}
     if amplitude_deg is not None:   # else the vehicle file's flapping amplitude
         _check("amplitude_deg", amplitude_deg, 0.0, 80.0)
         veh["kappa_amplitude_deg"] = amplitude_deg
     if duration is None:
-        duration = 1.0 if frequency == 0 else max(0.5, 0.25 + 14.0 / frequency)
-    cfg = FlightConfig(frequency_hz=frequency, duration=duration, dt=dt, dof="tethered",
-                       tether_pitch_deg=pitch_deg, tether_speed=speed, aero=aero, fsi=fsi,
+        duration = 1.0 if frequency_hz == 0 else max(0.5, 0.25 + 14.0 / frequency_hz)
+    cfg = FlightConfig(frequency_hz=frequency_hz, duration=duration, dt=dt, dof="tethered",
+                       tether_pitch_deg=pitch_deg, tether_speed=speed_mps, aero=aero, fsi=fsi,
                        rigid=rigid, progress=progress and duration >= 1.0,
                        vehicle=veh, **kw)
     m = FlightModel(cfg)
@@ -69,28 +70,28 @@ def _twist_series(m):
     return tr, tw
 
 
-def check_fsi_compare(frequency, pitch_deg) -> None:
+def check_fsi_compare(frequency_hz, pitch_deg) -> None:
     """The FSI comparison's own inputs (before any flight or trim)."""
-    if not (isinstance(frequency, (int, float)) and 0 < frequency <= 40):
-        raise InputError(f"must be in (0, 40] Hz, got {frequency!r}", "frequency")
+    if not (isinstance(frequency_hz, (int, float)) and 0 < frequency_hz <= 40):
+        raise InputError(f"must be in (0, 40] Hz, got {frequency_hz!r}", "frequency_hz")
     _check("pitch_deg", pitch_deg, -60.0, 60.0)
 
 
-def fsi_compare(frequency: float, pitch_deg: float, speed: float,
+def fsi_compare(frequency_hz: float, pitch_deg: float, speed_mps: float,
                 cycles: int = 10, dt: float = DEFAULT_DT, progress: bool = False, **kw):
     """FSI on (air loads applied) vs off (no air loads, same imposed motion), fuselage held.
     ``kw`` goes to :class:`FlightConfig` (e.g. ``main_design``, ``strip_couple``)."""
-    check_fsi_compare(frequency, pitch_deg)
-    duration = 0.25 + (cycles + 4) / frequency
+    check_fsi_compare(frequency_hz, pitch_deg)
+    duration = 0.25 + (cycles + 4) / frequency_hz
     runs = {}
     for fsi in (True, False):
-        m, r = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, fsi=fsi,
+        m, r = tethered(frequency_hz, speed_mps, pitch_deg, duration=duration, dt=dt, fsi=fsi,
                         progress=progress, record_nodal_forces=True, **kw)
         if not r.status["ok"]:
             raise InputError(f"the FSI-{'on' if fsi else 'off'} run stopped: "
                              f"{r.status['reason']}", "fsi-compare")
         runs["on" if fsi else "off"] = (m, r)
-    res = {"frequency_hz": frequency, "pitch_deg": pitch_deg, "speed_mps": speed}
+    res = {"frequency_hz": frequency_hz, "pitch_deg": pitch_deg, "speed_mps": speed_mps}
     m_on, r_on = runs["on"]
     tr, tw_on = _twist_series(m_on)
     w = r_on.window_last_cycles(cycles)
@@ -98,7 +99,7 @@ def fsi_compare(frequency: float, pitch_deg: float, speed: float,
     ref = r_on["kappa_cmd_deg"][w]
     # most-twisting strip: largest first-harmonic twist amplitude with FSI on
     wt = (tr >= t_win[0]) & (tr <= t_win[-1])
-    amps = [amplitude(tr[wt], tw_on[wt, k], frequency) for k in range(tw_on.shape[1])]
+    amps = [amplitude(tr[wt], tw_on[wt, k], frequency_hz) for k in range(tw_on.shape[1])]
     kmax = int(np.argmax(amps))
     res["max_twist_strip"] = kmax + 1
     series = {}
@@ -106,17 +107,19 @@ def fsi_compare(frequency: float, pitch_deg: float, speed: float,
         tr, tw = _twist_series(m)
         ref_tr = np.interp(tr[wt], r.t, r["kappa_cmd_deg"])
         res[f"bending_phase_deg_fsi_{key}"] = phase_deg(t_win, r["tip_P1_left_dz_m"][w], ref,
-                                                        frequency)
-        res[f"twist_phase_deg_fsi_{key}"] = phase_deg(tr[wt], tw[wt, kmax], ref_tr, frequency)
+                                                        frequency_hz)
+        res[f"twist_phase_deg_fsi_{key}"] = phase_deg(tr[wt], tw[wt, kmax], ref_tr,
+                                                       frequency_hz)
         res[f"bending_amplitude_m_fsi_{key}"] = amplitude(t_win, r["tip_P1_left_dz_m"][w],
-                                                          frequency)
-        res[f"twist_amplitude_deg_fsi_{key}"] = amplitude(tr[wt], tw[wt, kmax], frequency)
+                                                          frequency_hz)
+        res[f"twist_amplitude_deg_fsi_{key}"] = amplitude(tr[wt], tw[wt, kmax], frequency_hz)
         # every strip (root -> tip), e.g. the paper's most-twisting strip 19
         res[f"twist_amplitude_deg_per_strip_fsi_{key}"] = [
-            float(amplitude(tr[wt], tw[wt, k], frequency)) for k in range(tw.shape[1])]
+            float(amplitude(tr[wt], tw[wt, k], frequency_hz)) for k in range(tw.shape[1])]
         series[key] = {"t": r.t, "kappa": r["kappa_cmd_deg"], "bend": r["tip_P1_left_dz_m"],
                        "t_tw": tr, "twist": tw[:, kmax]}
-    m_rg, r_rg = tethered(frequency, speed, pitch_deg, duration=duration, dt=dt, rigid=True,
+    m_rg, r_rg = tethered(frequency_hz, speed_mps, pitch_deg, duration=duration, dt=dt,
+                          rigid=True,
                           progress=progress, **kw)
     if not r_rg.status["ok"]:
         raise InputError(f"the rigid-wing run stopped: {r_rg.status['reason']}", "fsi-compare")
