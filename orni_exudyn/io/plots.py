@@ -362,14 +362,15 @@ def plot_sweep_figures(out_dir, points: list[dict], windows: dict) -> list[str]:
 def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
     """Fig. 7: the trimmed flight's states over the whole flight written (left; for a shooting
     trim the 10 cycles flown on the orbit) and its last ``zoom_cycles`` cycles (right): imposed
-    κ, tail angle δe, tail-tip elastic deflection (mm), pitch, forward and vertical speed,
+    κ, the tail's aeroelastic angle (δe plus its elastic incidence; δe commanded dashed),
+    tail-tip elastic deflection (mm), pitch, forward and vertical speed,
     altitude relative to the start of the flight; the trim values in the title."""
     plt = _plt()
     s = trim_summary
     z = res.window_last_cycles(zoom_cycles)
     alt = res["z_m"] - res["z_m"][0]
     panels = [(res["kappa_cmd_deg"], "imposed κ [°]"),
-              (res["tail_angle_cmd_deg"], "tail δe (commanded) [°]"),
+              (res["tail_elastic_angle_deg"], "tail angle: δe + elastic [°]"),
               (1e3 * res["tail_tip_dz_m"], "tail-tip dz [mm]"),
               (res["pitch_deg"], "pitch θ [°]"), (res["vx_mps"], "forward speed [m/s]"),
               (res["vz_mps"], "vertical speed [m/s]"), (alt, "altitude − start [m]")]
@@ -379,7 +380,12 @@ def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
         axes[row, 0].plot(res.t, y, lw=0.6)
         axes[row, 1].plot(res.t[z], y[z], lw=1.0)
         axes[row, 0].set_ylabel(lab, fontsize=9)
-        flat = row == 1 and float(np.ptp(y)) < 0.05   # δe held (deg)
+        if row == 1:   # the commanded δe under the tail's aeroelastic angle (the paper's)
+            cmd = res["tail_angle_cmd_deg"]
+            axes[row, 0].plot(res.t, cmd, "k--", lw=0.8, label="δe commanded")
+            axes[row, 1].plot(res.t[z], cmd[z], "k--", lw=0.8)
+            axes[row, 0].legend(fontsize=7, loc="upper right")
+        flat = row == 1 and float(np.ptp(y)) < 0.05   # a held angle (deg)
         for a in axes[row]:
             a.grid(alpha=0.3)
             a.tick_params(labelsize=8)
