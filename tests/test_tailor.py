@@ -102,3 +102,60 @@ def test_the_seeded_evolution_gives_the_same_rows_on_one_process_and_on_two(tmp_
     key = lambda rows: [(r["design_hash"], r["objective"]) for r in rows]  # noqa: E731
     assert key(a["rows"]) == key(b["rows"])
     assert not math.isnan(a["best"]["objective"])
+
+
+@pytest.mark.parametrize("edit, field", [
+    (('targets = {"modes.first_frequency_hz"', 'targets = {"tethered.mean_wing_thrust_N"'),
+     "objective.targets.tethered.mean_wing_thrust_N"),
+    (('"modes.axis_distance_c" = {max = 0.05}', '"modes.nothing" = {max = 0.05}'),
+     "constraints.modes.nothing"),
+    (("mass_kg = 3.84e-3", "mass_kg = 1.0e-3"), "closure"),   # below the members' own mass
+])
+def test_an_output_no_evaluation_makes_or_an_impossible_closure_is_refused(tmp_path, capsys,
+                                                                           edit, field):
+    p = _plan(tmp_path, PLAN.replace(*edit))
+    assert main(["tailor", str(p), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"'{field}'" in err, err
+
+
+@pytest.mark.slow
+def test_a_target_bending_frequency_is_found_as_bisection_finds_it(tmp_path):
+    """The issue's check: the EA1-2 height (one grouped parameter) for a first bending mode
+    (found by its shape, the mode kinds) of 72 Hz, by the evolution and the polish in <= 30
+    evaluations, within 1 % of the height bisection on the modes finds."""
+    from orni_exudyn.fem.design_settings import with_design_settings
+    from orni_exudyn.multibody.wingmodel import reduce_wing
+
+    def f_bend(h):
+        d = with_design_settings(load_design("main_wing"), {"stiffeners.EA*.thickness": h})
+        s = reduce_wing(d).summary()
+        return s["frequencies_hz"][s["first_bending_mode"] - 1]
+
+    lo, hi = 4.0e-3, 7.0e-3
+    assert f_bend(lo) < 72.0 < f_bend(hi)
+    for _ in range(14):                       # to 2.4e-7 m, far inside 1 %
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f_bend(mid) < 72.0 else (lo, mid)
+    text = f"""[tailor]
+name = "bending"
+base = "main_wing"
+[parameters]
+"stiffeners.EA*.thickness" = [4.0e-3, 7.0e-3]
+[evaluate]
+modes = true
+[objective]
+targets = {{"modes.first_bending_frequency_hz" = {{value = 72.0, tol = 0.5}}}}
+[search]
+method = "de"
+budget = 30
+seed = 1
+polish = true
+"""
+    r = T.run_tailor(T.load_plan(_plan(tmp_path, text)), tmp_path / "out", workers=2)
+    assert r["evaluated"] <= 30
+    h = r["best"]["stiffeners.EA*.thickness"]
+    assert h == pytest.approx(0.5 * (lo + hi), rel=0.01)
+    told = json.loads((tmp_path / "out" / "tailor.json").read_text())
+    assert told["parameters"]["stiffeners.EA*.thickness"] == h
+    assert (tmp_path / "out" / "best.toml").exists() and (tmp_path / "out" / "tailor.png").exists()

@@ -631,3 +631,39 @@ def _plot_study_maps(d: Path, rows: list[dict], keys: list[str]) -> list[str]:
         fig.suptitle(f"study map at {f:g} Hz (blank: no trim)", fontsize=10)
         files.append(_save(fig, d / f"study_map_{f:g}Hz.png"))
     return files
+
+
+def plot_tailor(path, rows: list, parameters: list, name: str) -> Path:
+    """tailor.png: the objective of each evaluation in order (feasible dots, infeasible
+    crosses) and its running best; for two parameters also the designs on the parameter plane
+    coloured by objective."""
+    plt = _plt()
+    two = len(parameters) == 2
+    fig, axs = plt.subplots(1, 2 if two else 1, figsize=(11 if two else 6, 4), squeeze=False)
+    ax = axs[0, 0]
+    J = np.array([r["objective"] for r in rows], float)
+    ok = np.array([r["feasible"] for r in rows], bool)
+    i = np.arange(1, len(rows) + 1)
+    ax.plot(i[ok], J[ok], "o", ms=4, label="feasible")
+    if (~ok).any():
+        ax.plot(i[~ok], np.full((~ok).sum(), np.nan), "x")   # off the scale: listed in the CSV
+    best = np.minimum.accumulate(np.where(ok, J, np.inf))
+    ax.plot(i, np.where(np.isfinite(best), best, np.nan), "k-", lw=1, label="best so far")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("objective")
+    ax.set_title(f"{name}: {ok.sum()} of {len(rows)} feasible", fontsize=9)
+    ax.legend(fontsize=8)
+    if two:
+        (kx, ky) = parameters
+        x = np.array([r[kx] for r in rows])
+        y = np.array([r[ky] for r in rows])
+        sc = axs[0, 1].scatter(x[ok], y[ok], c=J[ok], cmap="viridis", s=25)
+        axs[0, 1].plot(x[~ok], y[~ok], "rx", ms=5, label="infeasible")
+        axs[0, 1].set_xlabel(kx)
+        axs[0, 1].set_ylabel(ky)
+        fig.colorbar(sc, ax=axs[0, 1], label="objective")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

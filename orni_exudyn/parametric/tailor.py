@@ -66,6 +66,7 @@ from orni_exudyn.fem.design import load_design, write_design
 from orni_exudyn.fem.design_schema import read_toml
 from orni_exudyn.fem.design_settings import NUMERICAL, close_mass, with_design_settings
 from orni_exudyn.fem.model import build_fe_model, mass_properties
+from orni_exudyn.io.plots import plot_tailor
 from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.multibody.tunnel import fsi_compare, tethered, tethered_summary
@@ -79,6 +80,11 @@ TABLES = ("tailor", "parameters", "closure", "evaluate", "objective", "constrain
 KINDS = {"modes": (), "tethered": ("frequency_hz", "speed_mps", "pitch_deg"),
          "fsi_compare": ("frequency_hz", "pitch_deg", "speed_mps"), "trim": ("frequency_hz",)}
 METHODS = ("grid", "de")
+#: this module's own source (its outputs are part of a point's key)
+_OWN_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
+#: the outputs of the modes evaluation
+MODES_OUTPUTS = ("modes.mass_kg", "modes.first_frequency_hz", "modes.first_bending_frequency_hz",
+                 "modes.axis_distance_c")
 #: objective of a design that failed or broke a constraint: above any feasible one
 INFEASIBLE = 1e6
 
@@ -101,7 +107,7 @@ class TailorPlan:
     def key(self) -> str:
         """The evaluation's key: what a design's outputs depend on besides the design."""
         return hashlib.sha256(json.dumps({"evaluate": self.evaluate,
-                                          "code": trim_source_hash()},
+                                          "code": trim_source_hash(), "outputs": _OWN_HASH},
                                          sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -191,6 +197,26 @@ def load_plan(path) -> TailorPlan:
             raise DesignError("expected {min = number} and/or {max = number}",
                               f"constraints.{k}", src)
         plan.constraints[k] = (v.get("min"), v.get("max"))
+    named = ([("objective.targets", k) for k in plan.targets]
+             + [(f"objective.{w}", k) for w in ("maximise", "minimise")
+                for k in getattr(plan, w)]
+             + [("constraints", k) for k in plan.constraints])
+    for where, k in named:
+        kind = k.split(".")[0]
+        if kind not in ev:
+            raise DesignError(f"names an output of {kind!r}, which [evaluate] does not run "
+                              f"(outputs are KIND.KEY with KIND one of {', '.join(ev)})",
+                              f"{where}.{k}", src)
+        if kind == "modes" and k not in MODES_OUTPUTS:
+            raise DesignError(f"not an output of modes (they are {', '.join(MODES_OUTPUTS)})",
+                              f"{where}.{k}", src)
+    if clo is not None and len(params) <= 4:   # the closure at every corner of the box
+        for corner in itertools.product(*params.values()):
+            try:
+                make_design(plan, corner)
+            except DesignError as e:
+                raise DesignError(f"cannot be met at the corner {list(corner)} of the "
+                                  f"parameters: {e}", "closure", src) from None
     se = {"method": "grid", "points": 3, "budget": 40, "seed": 1, "polish": False,
           **(raw.get("search") or {})}
     if se["method"] not in METHODS:
@@ -241,8 +267,11 @@ def evaluate_design(path: str, evaluate: dict) -> dict:
             s = reduce_wing(load_design(path)).summary()
             ea, st = (np.array([np.nan if v is None else v for v in s[k]], float)
                       for k in ("elastic_axis_x_over_c", "ea_stiffener_x_over_c"))
+            fb = s.get("first_bending_mode")     # by shape (mode kinds), not by index
             out.update({"modes.mass_kg": s["mass_kg"],
                         "modes.first_frequency_hz": float(s["frequencies_hz"][0]),
+                        **({"modes.first_bending_frequency_hz":
+                            float(s["frequencies_hz"][fb - 1])} if fb else {}),
                         "modes.axis_distance_c": float(np.nanmax(np.abs(ea - st)[2:25]))})
         elif kind == "tethered":
             s = tethered_summary(*tethered(args["frequency_hz"], args["speed_mps"],
@@ -336,6 +365,17 @@ def _write(out: Path, plan: TailorPlan, rows: list) -> list[str]:
     rows = list(uniq.values())
     best = min((r for r in rows if r["feasible"]), key=lambda r: r["objective"], default=None)
     files = [str(write_rows_csv(out / "results.csv", rows, None))]
+    if best is not None:   # the best design as a design file, its residuals and the plan
+        d = load_design(out / "designs" / f"{best['design_hash'][:16]}.toml")
+        files.append(str(write_design(d, out / "best.toml", f"tailor {plan.name}: the best of "
+                                      f"{len(rows)} designs (objective {best['objective']:.6g})")))
+        files.append(str(write_json_atomic(out / "tailor.json", {
+            "plan": plan.source, "best": best, "design_hash": best["design_hash"],
+            "parameters": {k: best[k] for k in plan.parameters},
+            "residuals": {k: (best.get(k, float("nan")) - v) / tol
+                          for k, (v, tol) in plan.targets.items()},
+            "evaluated": len(rows), "versions": versions()})))
+    files.append(str(plot_tailor(out / "tailor.png", rows, list(plan.parameters), plan.name)))
     files.append(str(write_json_atomic(out / "results.json", {
         "plan": {k: getattr(plan, k) for k in ("name", "source", "base", "parameters",
                                                 "evaluate", "closure", "targets", "maximise",
@@ -377,9 +417,11 @@ def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=N
             else:
                 from scipy.optimize import differential_evolution
                 d = len(lo_hi)
-                popsize = max(2, min(15, se["budget"] // (2 * d)))
+                # with a polish the global search has half the budget, the local fit the rest
+                b = se["budget"] // 2 if se["polish"] and plan.targets else se["budget"]
+                popsize = max(2, min(15, b // (2 * d)))
                 n_pop = max(5, popsize * d)          # scipy's smallest population is 5
-                maxiter = max(0, se["budget"] // n_pop - 1)
+                maxiter = max(0, b // n_pop - 1)
                 differential_evolution(lambda x: 0.0, lo_hi, seed=se["seed"], popsize=popsize,
                                        maxiter=maxiter, polish=False, updating="deferred",
                                        workers=lambda f, xs: batch([list(x) for x in xs]),
