@@ -137,7 +137,7 @@ def test_a_target_bending_frequency_is_found_as_bisection_finds_it(tmp_path):
     for _ in range(14):                       # to 2.4e-7 m, far inside 1 %
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if f_bend(mid) < 72.0 else (lo, mid)
-    text = f"""[tailor]
+    text = """[tailor]
 name = "bending"
 base = "main_wing"
 [parameters]
@@ -145,7 +145,7 @@ base = "main_wing"
 [evaluate]
 modes = true
 [objective]
-targets = {{"modes.first_bending_frequency_hz" = {{value = 72.0, tol = 0.5}}}}
+targets = {"modes.first_bending_frequency_hz" = {value = 72.0, tol = 0.5}}
 [search]
 method = "de"
 budget = 30
