@@ -138,7 +138,7 @@ def modes(design, n_modes, plot_dir, use_cache):
                               else rw.design.name)
         label = rw.design.name if stem == rw.design.name else f"{stem} (design '{rw.design.name}')"
         out["figures"] = [str(plot_mesh(rw, d / f"{stem}_mesh.png", label=label)),
-                          str(plot_modes(rw, d / f"{stem}modes.png", label=label))]
+                          str(plot_modes(rw, d / f"{stem}_modes.png", label=label))]
     return out
 
 
