@@ -43,9 +43,9 @@ def test_modes_design_path(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_run_main_job(capsys, tmp_path):
-    """The first command of the README, with the time-marching trim search cut short (its full
-    60 s of flight finds no flapping-locked trim with the default vehicle: exit 2 after
-    writing); the default method, shooting, is what test_trim_shooting.py runs."""
+    """The first command of the README, with the time-marching trim search cut short at 3 s
+    of flight (it needs about 73 s to settle on the default vehicle): exit 2 after writing;
+    the default method, shooting, is what test_trim_shooting.py runs."""
     assert main(["run", "--out", str(tmp_path), "--method", "time", "--max-time", "3"]) == 2
     s = json.loads((tmp_path / "modes_summary.json").read_text())
     assert set(s) == {"main_wing", "tail_wing"}
