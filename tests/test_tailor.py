@@ -5,6 +5,7 @@ design hash) as it goes; a rerun reuses every point; the seeded differential evo
 the same rows on one process and on a pool of two."""
 import json
 import math
+from pathlib import Path
 
 import pytest
 
@@ -159,3 +160,70 @@ polish = true
     told = json.loads((tmp_path / "out" / "tailor.json").read_text())
     assert told["parameters"]["stiffeners.EA*.thickness"] == h
     assert (tmp_path / "out" / "best.toml").exists() and (tmp_path / "out" / "tailor.png").exists()
+
+
+@pytest.mark.slow
+def test_the_process_pool_and_a_dask_local_cluster_give_identical_rows(tmp_path):
+    pytest.importorskip("distributed")
+    text = PLAN.replace('method = "grid"', 'method = "de"').replace("budget = 5", "budget = 10")
+    plan = T.load_plan(_plan(tmp_path, text))
+    a = T.run_tailor(plan, tmp_path / "pool", workers=2, engine="processes")
+    b = T.run_tailor(plan, tmp_path / "dask", workers=2, engine="dask")
+    assert a["evaluated"] == b["evaluated"] == 10
+    strip = lambda rows: json.dumps(rows, sort_keys=True)  # noqa: E731
+    assert strip(a["rows"]) == strip(b["rows"])
+
+
+@pytest.mark.slow
+def test_a_killed_tailoring_run_resumes_without_evaluating_a_design_twice(tmp_path):
+    """kill -9 of the command while it evaluates (its pool workers end with it): the rerun
+    reads every point saved before the kill (their files untouched), evaluates the rest and
+    ends with the uninterrupted run's best design."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from subprocess_env import checkout_env
+
+    text = PLAN.replace('method = "grid"', 'method = "de"').replace("budget = 5", "budget = 10")
+    p = _plan(tmp_path, text)
+    ref = T.run_tailor(T.load_plan(p), tmp_path / "ref", workers=1)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "orni_exudyn.cli", "tailor", str(p), "--out", str(out),
+           "--workers", "2"]
+    proc = subprocess.Popen(cmd, env=checkout_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 600
+    while len(list(out.glob("points/*.json"))) < 3:
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    def children(pid):                  # from /proc: the processes whose parent is pid
+        out_ = []
+        for st in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                fields = st.read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out_.append(int(st.parent.name))
+        return out_
+
+    kids = children(proc.pid)
+    assert kids, "the pool's workers run"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=60)
+    time.sleep(2.0)                     # the workers notice their parent's death
+    alive = [k for k in kids if Path(f"/proc/{k}").exists()
+             and "Z" not in Path(f"/proc/{k}/stat").read_text().rsplit(")", 1)[1].split()[0]]
+    assert not alive, f"processes of the killed run left: {alive}"
+    before = {f.name: f.stat().st_mtime_ns for f in out.glob("points/*.json")}
+    assert 3 <= len(before) < 10
+    r = subprocess.run(cmd, env=checkout_env(), capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "taking over the stale lock" in r.stderr
+    for name, t in before.items():      # not evaluated (nor written) again
+        assert (out / "points" / name).stat().st_mtime_ns == t
+    best = json.loads((out / "tailor.json").read_text())["best"]
+    assert best["design_hash"] == ref["best"]["design_hash"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 from orni_exudyn.cli.common import positive_int
-from orni_exudyn.errors import InputError
 from orni_exudyn.processes import DEFAULT_WORKERS
 
 
@@ -35,6 +34,9 @@ def add(sub) -> dict:
                    "resumes), results.csv and results.json")
     t.add_argument("--workers", type=positive_int, default=DEFAULT_WORKERS,
                    help="processes evaluating designs side by side")
+    t.add_argument("--engine", choices=("auto", "processes", "dask"), default="processes",
+                   help="processes: a local process pool; dask: a LocalCluster, or the cluster "
+                   "of --scheduler (extra [cluster]); auto: dask when installed")
     t.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="evaluate on an existing Dask scheduler (tcp://HOST:PORT; extra "
                    "[cluster])")
@@ -42,7 +44,7 @@ def add(sub) -> dict:
     return {"study": (study, {"plan": "PLAN", "out": "--out", "workers": "--workers",
                               "engine": "--engine", "scheduler": "--scheduler"}),
             "tailor": (tailor, {"plan": "PLAN", "out": "--out", "workers": "--workers",
-                                "scheduler": "--scheduler"})}
+                                "engine": "--engine", "scheduler": "--scheduler"})}
 
 
 def study(args) -> int:
@@ -77,25 +79,8 @@ def tailor(args) -> int:
 
     plan = load_plan(args.plan)
     out = api.out_dir(args.out)
-    client = None
-    if args.scheduler:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise InputError("dask distributed is not installed (pip install "
-                             "'orni-exudyn[cluster]')", "--scheduler") from None
-        try:
-            client = Client(args.scheduler, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as e:
-            raise InputError(f"cannot reach the scheduler {args.scheduler!r}: {e}",
-                             "--scheduler") from None
-    try:
-        r = run_tailor(plan, out, workers=args.workers,
-                       executor=client.get_executor(pure=False) if client else None,
-                       progress=not args.json)
-    finally:
-        if client is not None:
-            client.close()
+    r = run_tailor(plan, out, workers=args.workers, engine=args.engine,
+                   scheduler=args.scheduler, progress=not args.json)
     if args.json:
         print(json.dumps({k: r[k] for k in ("rows", "best", "files", "evaluated")}, indent=1,
                          default=str))

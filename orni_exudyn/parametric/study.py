@@ -397,7 +397,7 @@ def _dask_lost(client, address: str):
     return lost
 
 
-def _engine(engine: str, workers: int, scheduler: str | None) -> Engine:
+def make_engine(engine: str, workers: int, scheduler: str | None) -> Engine:
     """The engine of a study (see :class:`Engine`)."""
     if engine == "auto":
         try:
@@ -573,7 +573,7 @@ def _run_study(plan, out, workers, engine, scheduler, progress, executor) -> dic
     used = "none (every point saved)"
     if loaded < len(nodes):
         eng = (Engine(executor, None, lambda: None, type(executor).__name__)
-               if executor is not None else _engine(engine, workers, scheduler))
+               if executor is not None else make_engine(engine, workers, scheduler))
         used = eng.used
         if progress:
             print(f"study {plan.name}: {len(nodes)} points, {loaded} saved, "

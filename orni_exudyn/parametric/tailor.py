@@ -72,7 +72,8 @@ from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.multibody.tunnel import fsi_compare, tethered, tethered_summary
 from orni_exudyn.multibody.wingmodel import reduce_wing
 from orni_exudyn.parametric.sweep import read_point, trim_source_hash, write_point
-from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
+from orni_exudyn.parametric.study import make_engine
+from orni_exudyn.processes import DEFAULT_WORKERS
 from orni_exudyn.trimming.shooting import shooting_trim
 from orni_exudyn.versions import versions
 
@@ -385,15 +386,21 @@ def _write(out: Path, plan: TailorPlan, rows: list) -> list[str]:
 
 
 def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=None,
-               progress: bool = False) -> dict:
+               progress: bool = False, engine: str = "processes",
+               scheduler: str | None = None) -> dict:
     """Run (or resume) a tailoring plan into ``out``: {"rows", "best", "files", "evaluated"}.
-    ``executor``: any ``concurrent.futures.Executor`` (a Dask client's included) instead of a
-    process pool of ``workers``."""
+    The designs are evaluated on ``engine`` (the study's engines: ``processes``, a pool of
+    ``workers``; ``dask``, a LocalCluster of ``workers`` or the cluster at ``scheduler``;
+    ``auto``), or on ``executor``, any ``concurrent.futures.Executor``; one process with
+    ``workers`` 1 and the process engine."""
     out = Path(out)
+    if scheduler and engine in ("auto", "processes"):
+        engine = "dask"
     with RunLock(out, f"tailor {plan.source}"), written(out):
         ev = Evaluator(plan, out)
-        own = executor is None and workers > 1
-        ex = process_pool(workers) if own else executor
+        own = executor is None and (workers > 1 or engine != "processes" or scheduler)
+        eng = make_engine(engine, workers, scheduler) if own else None
+        ex = eng.executor if own else executor
         rows: list = []
 
         def batch(xs):
@@ -434,7 +441,7 @@ def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=N
                       file=sys.stderr, flush=True)
         finally:
             if own:
-                ex.shutdown(wait=False, cancel_futures=True)
+                eng.close()
         files = _write(out, plan, rows)
         best = json.loads((out / "results.json").read_text())["best"]
         return {"rows": json.loads((out / "results.json").read_text())["rows"], "best": best,
