@@ -250,3 +250,22 @@ def test_trim_monodromy_by_central_differences_is_exact_for_a_quadratic_period_m
             assert fl["modulus_resolution"] < 1e-9
         else:
             assert fl["modulus_resolution"] > 1e-6
+
+
+def _trim_at(f, mu):
+    return {"frequency_hz": f, "mean_speed_mps": 12.0,
+            "floquet_modes": [{"multiplier": [mu.real, mu.imag], "modulus": abs(mu)}]}
+
+
+@pytest.mark.parametrize("below, above, kind", [
+    (0.99 + 0j, 0.5 + 0j, "fold"),                     # a real multiplier near +1
+    (-0.98 + 0j, 0.3 + 0j, "period doubling"),         # near -1
+    (0.6 + 0.78j, 0.6 + 0.78j, "torus"),               # a complex pair near the circle
+    (0.5 + 0j, 0.4 + 0.1j, "not classified"),          # both well inside
+])
+def test_a_gap_is_classified_by_its_neighbours_multipliers(below, above, kind):
+    from orni_exudyn.dynamics.shooting import classify_gap
+
+    c = classify_gap(14.0, _trim_at(13.5, below), _trim_at(14.5, above))
+    assert c["kind"] == kind and c["neighbours"] == [13.5, 14.5] and len(c["evidence"]) == 2
+    assert classify_gap(14.0, None, None)["kind"] == "not classified"

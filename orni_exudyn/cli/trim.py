@@ -108,11 +108,14 @@ def run_trim(f: float, launch: dict, max_time, initial_tail, out, as_json: bool,
 
 def print_sweep(pts: list) -> None:
     for p in pts:
+        c = p.get("classification")
+        why = (f" [{c['kind']}, from the orbits at "
+               f"{' and '.join(f'{g:g}' for g in c['neighbours'])} Hz]" if c else "")
         if "mean_speed_mps" not in p:
-            print(f"  {p['frequency_hz']:6.2f} Hz  NO  {p['reason']}")
+            print(f"  {p['frequency_hz']:6.2f} Hz  NO  {p['reason']}{why}")
             continue
         st = p.get("stable")
-        print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}"
+        print(f"  {p['frequency_hz']:6.2f} Hz  {'ok ' if p['converged'] else 'NO '}{why}"
               f" delta_e {p['tail_angle_deg']:7.2f} deg  U {p['mean_speed_mps']:5.2f} m/s"
               f"  pitch {p['mean_pitch_deg']:6.2f} deg  p2p {p['p2p_pitch_deg']:5.2f} deg"
               f"  climb {p['mean_climb_rate_mps']:+.4f} m/s"

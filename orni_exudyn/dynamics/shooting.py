@@ -307,3 +307,38 @@ def time_to_decay(modes: list[dict], fraction: float = 0.05) -> float:
     if not sig or min(sig) <= 0:
         return math.inf
     return math.log(1.0 / fraction) / min(sig)
+
+
+#: a neighbour's multiplier this close to the unit circle marks where a branch can end
+NEAR_UNIT = 0.97
+
+
+def classify_gap(f_hz: float, below: dict | None, above: dict | None) -> dict:
+    """Why a frequency has no period-1 orbit, read from the leading Floquet multipliers of the
+    nearest orbits found below and above it along the continuation (trim objects with
+    ``floquet_modes``): a real multiplier near +1 on a neighbour suggests a **fold** (the
+    branch turns back: no period-1 orbit on it here), one near -1 a **period doubling** (a
+    period-2 orbit), a complex pair near the unit circle a **torus** (quasi-periodic flight,
+    the paper's weak-convergence trim); otherwise it is not classified (Newton's failure with
+    both neighbours well inside the circle). A suggestion from the neighbours, not a proof
+    (no continuation through the bifurcation is run, no period-2 or quasi-periodic flight is
+    searched); weak where the slowest mode is near +1 on every orbit (the default vehicle's
+    speed subsidence, 0.94-0.997): returns {"kind", "evidence", "neighbours"}."""
+    ev, kinds = [], []
+    for side, t in (("below", below), ("above", above)):
+        if not t or not t.get("floquet_modes"):
+            continue
+        m = t["floquet_modes"][0]
+        re_, im_ = m["multiplier"]
+        mod = m["modulus"]
+        ev.append(f"{t['frequency_hz']:g} Hz ({side}): largest multiplier {re_:+.3f}"
+                  f"{im_:+.3f}i, |mu| {mod:.3f}, U {t.get('mean_speed_mps', float('nan')):.2f} m/s")
+        if mod < NEAR_UNIT:
+            continue
+        if abs(im_) > 1e-9:
+            kinds.append("torus")
+        else:
+            kinds.append("fold" if re_ > 0 else "period doubling")
+    kind = (max(set(kinds), key=kinds.count) if kinds else "not classified")
+    return {"kind": kind, "frequency_hz": float(f_hz), "evidence": ev,
+            "neighbours": [t["frequency_hz"] for t in (below, above) if t]}

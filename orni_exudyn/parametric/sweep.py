@@ -35,6 +35,7 @@ from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
 from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
+from orni_exudyn.dynamics.shooting import classify_gap
 from orni_exudyn.trimming.shooting import Evaluator, shooting_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
 from orni_exudyn.vehicle.vehicle_file import load_vehicle
@@ -407,10 +408,28 @@ def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor
     if out_dir:   # one writer per folder; a failed write stops with one line
         with RunLock(out_dir, f"sweep {', '.join(f'{f:g}' for f in sorted(freqs))} Hz"), \
                 written(out_dir):
-            return _sweep(freqs, workers, executor, out_dir, launch, vehicle, options,
-                          progress, method, over, key)
-    return _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress,
-                  method, over, key)
+            pts = _sweep(freqs, workers, executor, out_dir, launch, vehicle, options,
+                         progress, method, over, key)
+    else:
+        pts = _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress,
+                     method, over, key)
+    return classify_gaps(pts)
+
+
+def classify_gaps(pts: list[dict]) -> list[dict]:
+    """Each point without an orbit gets ``classification`` (dynamics.shooting.classify_gap)
+    from the nearest converged shooting orbits below and above it."""
+    ok = [p for p in pts if p.get("converged") and p.get("floquet_modes")]
+    for p in pts:
+        if p.get("converged") or p.get("method") != "shooting":
+            continue
+        f = p["frequency_hz"]
+        below = max((q for q in ok if q["frequency_hz"] < f), key=lambda q: q["frequency_hz"],
+                    default=None)
+        above = min((q for q in ok if q["frequency_hz"] > f), key=lambda q: q["frequency_hz"],
+                    default=None)
+        p["classification"] = classify_gap(f, below, above)
+    return pts
 
 
 def _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress, method,
