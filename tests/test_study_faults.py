@@ -157,3 +157,43 @@ def test_a_disk_that_fills_stops_the_run_with_one_line_and_keeps_the_finished_po
     calls.clear()
     r = _run(plan, out, monkeypatch, calls)   # the rerun finishes the rest
     assert len(r["rows"]) == 6 and r["loaded"] == 2 and len(calls) == 4
+
+
+@pytest.mark.slow
+def test_the_driver_keeps_a_rows_worth_of_each_finished_point(tmp_path, monkeypatch):
+    """Memory stays flat: a finished point's trim object (here with a 0.6 MB log of its own) is
+    on disk and the driver keeps its row, so six points per grid point peak no higher than
+    three plus the points in flight; keeping them would add six logs (tracemalloc; the test
+    fails with the slimming switched off)."""
+    import tracemalloc
+    from concurrent.futures import ThreadPoolExecutor
+
+    from test_study import _fake_shooting
+
+    n = 20_000
+    one_log = n * (24 + 8)              # bytes: a float object and its list slot
+
+    def fake(calls):
+        inner = _fake_shooting(calls)
+
+        def shooting_trim(f, **kw):
+            s, res, orbit = inner(f, **kw)
+            s["log"] = [float(i) for i in range(n)]
+            return s, res, orbit
+        return shooting_trim
+
+    def peak(freqs, out):
+        text = PLAN.replace("frequencies = [11.0, 12.0, 13.0]", f"frequencies = {freqs}")
+        plan = st.load_plan(_plan(tmp_path, text, f"{out}.toml"))
+        monkeypatch.setattr(st, "shooting_trim", fake([]))
+        tracemalloc.start()
+        with ThreadPoolExecutor(2) as ex:
+            st.run_study(plan, tmp_path / out, workers=2, executor=ex)
+        p = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        return p
+
+    peak("[11.0, 12.0, 13.0]", "warm")  # first imports and caches, not the study's own
+    p3 = peak("[11.0, 12.0, 13.0]", "three")
+    p6 = peak("[10.0, 11.0, 12.0, 13.0, 14.0, 15.0]", "six")
+    assert p6 - p3 < 2 * one_log, (p3, p6, one_log)     # kept: 6 more logs (2 grid points)

@@ -214,6 +214,25 @@ def write_json_atomic(path, obj) -> Path:
     return p
 
 
+def write_json_stream(path, head: dict, key: str, items) -> Path:
+    """A JSON object of ``head`` plus ``key``: the list of ``items`` (an iterable), written one
+    item at a time (so a large list is never held whole), atomically as write_json_atomic."""
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w") as fh:
+            body = json.dumps(head, indent=1, default=_jsonable)[:-1].rstrip()
+            fh.write(body + ("," if head else "") + f'\n "{key}": [')
+            for i, it in enumerate(items):
+                fh.write(("," if i else "") + "\n  " + json.dumps(it, default=_jsonable))
+            fh.write("\n ]\n}")
+        os.replace(tmp, p)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return p
+
+
 def write_rows_csv(path, rows: list[dict], comment: str | None) -> Path:
     """Write dict rows as CSV (union of keys, first-seen order) after a '# comment; versions'
     line, so every study table carries the parameters and versions that made it; ``comment``

@@ -54,7 +54,7 @@ import numpy as np
 
 from orni_exudyn.errors import DesignError, InputError
 from orni_exudyn.fem.design_schema import read_toml
-from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
+from orni_exudyn.io.results import write_json_atomic, write_json_stream, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.io.plots import plot_study
 from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, point_path, save_point, write_point,
@@ -455,9 +455,23 @@ def _resume(nodes: list, grids: list) -> int:
     for nd in nodes:
         got = load_point(grids[nd.g].folder, nd.f, grids[nd.g].key)
         if got is not None:
-            nd.result, n = got, n + 1
+            nd.result, n = slim(got), n + 1
             _settle(nd, nodes, None)
     return n
+
+
+#: what the driver keeps of a finished point (its row, the continuation's seed); the whole
+#: trim object stays in its point file, read back one at a time for results.json
+SLIM_KEYS = set(ROW_KEYS) | {"frequency_hz", "method", "mean_speed_mps", "mean_pitch_deg",
+                             "tail_angle_deg", "wall_time_s"}
+
+
+def slim(s: dict) -> dict:
+    """A finished point's summary reduced to SLIM_KEYS (its multipliers to their moduli), so
+    that the driver's memory does not grow with the points' budgets, logs and records."""
+    out = {k: v for k, v in s.items() if k in SLIM_KEYS}
+    out["floquet_modes"] = [{"modulus": m["modulus"]} for m in s.get("floquet_modes") or []]
+    return out
 
 
 def _settle(nd: Node, nodes: list, orbit) -> None:
@@ -534,7 +548,7 @@ def _schedule(plan: Plan, nodes: list, grids: list, eng: Engine, progress: bool)
                 save_point(gp.folder, nd.f, gp.key, s, win)
             else:
                 save_failed(gp.folder, nd.f, gp.key, s)
-            nd.result = s
+            nd.result = slim(s)      # the driver keeps a row's worth; the point is on disk
             _settle(nd, nodes, orbit)
             done_n += 1
             if progress:
@@ -610,17 +624,20 @@ def write_study(out: Path, plan: Plan, grids: list, points: list, rows: list) ->
                  for k, v in r.items()} for r in rows]
     # a plain CSV, header first; the plan and the versions are in results.json
     files = [str(write_rows_csv(out / "results.csv", csv_rows, None))]
-    objs = [{"frequency_hz": nd.f, "settings": grids[nd.g].settings,
-             "vehicle_hash": grids[nd.g].vehicle_hash,
-             "folder": str(grids[nd.g].folder.relative_to(out)),
-             "trim": {k: v for k, v in nd.result.items() if k not in ("search", "options")}}
-            for nd in points]
+    def objs():    # one point's trim object at a time, from its point file
+        for nd in points:
+            gp = grids[nd.g]
+            t = load_point(gp.folder, nd.f, gp.key) or nd.result
+            yield {"frequency_hz": nd.f, "settings": gp.settings,
+                   "vehicle_hash": gp.vehicle_hash, "folder": str(gp.folder.relative_to(out)),
+                   "trim": {k: v for k, v in t.items() if k not in ("search", "options")}}
+
     plan_d = {"name": plan.name, "source": plan.source, "description": plan.description,
               "frequencies": plan.frequencies, "method": plan.method,
               "vehicle_file": plan.vehicle_file, "grid": plan.grid, "options": plan.options,
               "launch": plan.launch}
-    files.append(str(write_json_atomic(out / "results.json",
-                                       {"study": plan_d, "rows": rows, "points": objs,
-                                        "versions": versions()})))
+    files.append(str(write_json_stream(out / "results.json",
+                                       {"study": plan_d, "rows": rows,
+                                        "versions": versions()}, "points", objs())))
     files += plot_study(out, rows, list(plan.grid))
     return files
