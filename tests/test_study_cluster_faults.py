@@ -5,6 +5,7 @@ or a Dask worker's whole process group) while it computes a point: the study exi
 rows of an undisturbed run. The scheduler is killed after one point has finished: the study
 exits non-zero within 60 s with one line naming it; against a new scheduler the rerun exits 0
 without trimming the saved points again."""
+import json
 import os
 import signal
 import subprocess
@@ -196,3 +197,64 @@ def test_a_lost_scheduler_stops_the_study_and_a_new_one_finishes_it(tmp_path):
         assert len(_rows(out).strip().splitlines()) == 5          # header + 4 rows
     finally:
         cl.close()
+
+
+def _children(pid: int) -> list:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    out = []
+    for st in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = st.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(st.parent.name))
+    return out
+
+
+@pytest.mark.slow
+def test_a_second_study_on_the_same_out_is_refused_while_the_first_finishes(tmp_path,
+                                                                           reference):
+    plan, out = _plan(tmp_path, "[11.0, 12.0]"), tmp_path / "out"
+    first = _study(plan, out, "--engine", "processes")
+    err = _Lines(first.stderr)
+    err.wait_for("started in process", first)
+    second = subprocess.run([sys.executable, "-m", "orni_exudyn.cli", "study", str(plan),
+                             "--out", str(out), "--engine", "processes"], env=checkout_env(),
+                            capture_output=True, text=True, timeout=HANG_S)
+    assert second.returncode == 2
+    lines = second.stderr.strip().splitlines()
+    assert len(lines) == 1 and "in use by another run" in lines[0]
+    assert f"process {first.pid}" in lines[0]
+    first.wait(timeout=HANG_S)
+    assert first.returncode == 0, err.lines[-20:]
+    assert _rows(out) == reference
+
+
+@pytest.mark.slow
+def test_a_sweep_that_loses_a_worker_stops_with_one_line_and_keeps_its_points(tmp_path):
+    """The sweep's chains run in a process pool: a chain's worker killed (SIGKILL) stops the
+    sweep with one line naming --workers (no traceback), the other chain's points saved."""
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "orni_exudyn.cli", "sweep", "--frequencies",
+                          "11,12", "--workers", "2", "--method", "time", "--max-time", "2",
+                          "--out", str(out)], env=checkout_env(), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + HANG_S
+    kids = []
+    while len(kids) < 2:               # the pool's two workers (and its resource tracker)
+        assert p.poll() is None and time.monotonic() < deadline
+        time.sleep(0.1)
+        kids = [k for k in _children(p.pid)
+                if "multiprocessing" in Path(f"/proc/{k}/cmdline").read_text(errors="replace")
+                and "resource_tracker" not in Path(f"/proc/{k}/cmdline").read_text(
+                    errors="replace")]
+    time.sleep(2.0)                    # both chains flying
+    os.kill(kids[0], signal.SIGKILL)
+    so, se = p.communicate(timeout=HANG_S)
+    assert p.returncode == 2, se[-2000:]
+    lines = [ln for ln in se.splitlines() if ln.startswith("orni-exudyn: error")]
+    assert len(lines) == 1 and "--workers" in lines[0] and "worker process was lost" in lines[0]
+    assert "Traceback" not in se
+    for f in out.glob("points/f_*.json"):   # what was saved is complete
+        json.loads(f.read_text())

@@ -56,7 +56,8 @@ def add(sub) -> dict:
     r.add_argument("--method", choices=TRIM_METHODS, default=DEFAULT_METHOD,
                    help="trim method of the 12 Hz flight (see trim --help)")
     trims = {**FLIGHT_OPTIONS, **DESIGN_OPTION_NAMES, "duration": "--max-time",
-             "max_time_s": "--max-time", "method": "--method", "floquet": "--floquet"}
+             "max_time_s": "--max-time", "method": "--method", "floquet": "--floquet",
+             "workers": "--workers"}
     return {"trim": (trim, {**trims, "initial_tail_deg": "--initial-tail"}),
             "sweep": (sweep, trims),
             "run": (run, {**DESIGN_OPTION_NAMES, "duration": "--max-time",

@@ -23,6 +23,7 @@ import math
 import os
 import sys
 from concurrent.futures import Executor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
@@ -301,6 +302,8 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
                             config_overrides)
                 for c in parts]
         results = [fu.result() for fu in futs]
+    except BrokenProcessPool:
+        raise LostWorker() from None
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
     return sorted((p for c in results for p in c), key=lambda p: p["frequency_hz"])
@@ -321,6 +324,15 @@ def run_shooting_chain(freqs: list[float], launch: dict, vehicle: dict, options:
                                   progress, _shooting.shooting_trim, config_overrides)
     finally:
         ev.close()
+
+
+class LostWorker(InputError):
+    """A worker process of the pool died (killed, out of memory): a clean stop, every point
+    finished before it saved (a rerun resumes)."""
+
+    def __init__(self):
+        super().__init__("a worker process was lost (killed, out of memory?); the points "
+                         "finished are saved: rerun to resume", "workers")
 
 
 def continuation_start(f: float, launch: dict, orbits: list, seed: dict | None,
@@ -451,6 +463,8 @@ def _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress
                                     over)
                     for c in parts]
             results = [fu.result() for fu in futs]
+        except BrokenProcessPool:
+            raise LostWorker() from None
         finally:
             if own:
                 executor.shutdown(wait=False, cancel_futures=True)

@@ -56,6 +56,7 @@ import itertools
 import json
 import math
 import sys
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,7 +72,7 @@ from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.multibody.tunnel import fsi_compare, tethered, tethered_summary
 from orni_exudyn.multibody.wingmodel import reduce_wing
-from orni_exudyn.parametric.sweep import read_point, trim_source_hash, write_point
+from orni_exudyn.parametric.sweep import LostWorker, read_point, trim_source_hash, write_point
 from orni_exudyn.parametric.study import make_engine
 from orni_exudyn.processes import DEFAULT_WORKERS
 from orni_exudyn.trimming.shooting import shooting_trim
@@ -435,6 +436,8 @@ def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=N
                                        init="latinhypercube", tol=0.0)
             if se["polish"] and plan.targets:
                 _polish(plan, ev, rows, batch)
+        except BrokenProcessPool:
+            raise LostWorker() from None
         except _BudgetSpent:
             if progress:
                 print(f"tailor: the budget of {plan.search['budget']} designs is spent",
