@@ -45,6 +45,8 @@ def _plan(tmp_path, text=PLAN, name="plan.toml"):
     (('"stiffeners.CS*.thickness" = [0.8e-3, 1.4e-3]', '"reduction.n_modes" = [10, 20]'),
      "parameters.reduction.n_modes"),
     (("[0.8e-3, 1.4e-3]", "[1.4e-3, 0.8e-3]"), "parameters.stiffeners.CS*.thickness"),
+    (('"stiffeners.CS*.thickness"', '"stiffeners.CS*.colour"'),
+     "parameters.stiffeners.CS*.colour"),                       # no design setting
     (("[0.8e-3, 1.4e-3]", "[-1e-3, 1.4e-3]"), "parameters.stiffeners.CS*.thickness"),
     (("modes = true", 'tethered = {frequency_hz = 12.0}'), "evaluate.tethered"),
     (("budget = 5", "budget = 2"), "search.budget"),
