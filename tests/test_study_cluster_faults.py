@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
-from subprocess_env import checkout_env
+from subprocess_env import checkout_env, child_pids
 
 #: a hang guard only (a loaded machine may be slow; the 60 s of the scheduler case is the
 #: issue's bound on stopping, measured from the kill)
@@ -199,19 +199,6 @@ def test_a_lost_scheduler_stops_the_study_and_a_new_one_finishes_it(tmp_path):
         cl.close()
 
 
-def _children(pid: int) -> list:
-    """The processes whose parent is ``pid`` (from /proc)."""
-    out = []
-    for st in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = st.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            out.append(int(st.parent.name))
-    return out
-
-
 @pytest.mark.slow
 def test_a_second_study_on_the_same_out_is_refused_while_the_first_finishes(tmp_path,
                                                                            reference):
@@ -245,7 +232,7 @@ def test_a_sweep_that_loses_a_worker_stops_with_one_line_and_keeps_its_points(tm
     while len(kids) < 2:               # the pool's two workers (and its resource tracker)
         assert p.poll() is None and time.monotonic() < deadline
         time.sleep(0.1)
-        kids = [k for k in _children(p.pid)
+        kids = [k for k in child_pids(p.pid)
                 if "multiprocessing" in Path(f"/proc/{k}/cmdline").read_text(errors="replace")
                 and "resource_tracker" not in Path(f"/proc/{k}/cmdline").read_text(
                     errors="replace")]

@@ -187,7 +187,7 @@ def test_a_killed_tailoring_run_resumes_without_evaluating_a_design_twice(tmp_pa
     import sys
     import time
 
-    from subprocess_env import checkout_env
+    from subprocess_env import checkout_env, child_pids
 
     text = PLAN.replace('method = "grid"', 'method = "de"').replace("budget = 5", "budget = 10")
     p = _plan(tmp_path, text)
@@ -201,18 +201,7 @@ def test_a_killed_tailoring_run_resumes_without_evaluating_a_design_twice(tmp_pa
     while len(list(out.glob("points/*.json"))) < 3:
         assert proc.poll() is None and time.monotonic() < deadline
         time.sleep(0.05)
-    def children(pid):                  # from /proc: the processes whose parent is pid
-        out_ = []
-        for st in Path("/proc").glob("[0-9]*/stat"):
-            try:
-                fields = st.read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                out_.append(int(st.parent.name))
-        return out_
-
-    kids = children(proc.pid)
+    kids = child_pids(proc.pid)
     assert kids, "the pool's workers run"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=60)

@@ -8,6 +8,15 @@ from orni_exudyn.cli.common import positive_int
 from orni_exudyn.processes import DEFAULT_WORKERS
 
 
+def add_engine_options(sp, default: str) -> None:
+    """--engine and --scheduler of the commands that run many trims or designs."""
+    sp.add_argument("--engine", choices=("auto", "processes", "dask"), default=default,
+                    help="processes: a local process pool; dask: a LocalCluster, or the "
+                    "cluster of --scheduler (extra [cluster]); auto: dask when installed")
+    sp.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                    help="an existing Dask scheduler (tcp://HOST:PORT; extra [cluster])")
+
+
 def add(sub) -> dict:
     """The commands' parsers; returns {command: (handler, {API argument: CLI option})}."""
     st = sub.add_parser("study", help="trims over frequencies x a grid of vehicle settings "
@@ -19,11 +28,7 @@ def add(sub) -> dict:
     st.add_argument("--workers", type=positive_int, default=DEFAULT_WORKERS, help="processes of the local "
                     "pool or cluster; also the chains per grid point (the same workers give "
                     "the same rows on every engine)")
-    st.add_argument("--engine", choices=("auto", "processes", "dask"), default="auto",
-                    help="processes: a local process pool; dask: a LocalCluster, or the "
-                    "cluster of --scheduler (extra [cluster]); auto: dask when installed")
-    st.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                    help="an existing Dask scheduler (tcp://HOST:PORT)")
+    add_engine_options(st, "auto")
     st.add_argument("--json", action="store_true", help="print the rows as JSON")
     t = sub.add_parser("tailor", help="fit or optimise a wing design's structure against "
                        "flight targets (a plan file; docs/USER_GUIDE.md#tailoring-a-wing-tailor)")
@@ -34,12 +39,7 @@ def add(sub) -> dict:
                    "resumes), results.csv and results.json")
     t.add_argument("--workers", type=positive_int, default=DEFAULT_WORKERS,
                    help="processes evaluating designs side by side")
-    t.add_argument("--engine", choices=("auto", "processes", "dask"), default="processes",
-                   help="processes: a local process pool; dask: a LocalCluster, or the cluster "
-                   "of --scheduler (extra [cluster]); auto: dask when installed")
-    t.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="evaluate on an existing Dask scheduler (tcp://HOST:PORT; extra "
-                   "[cluster])")
+    add_engine_options(t, "processes")
     t.add_argument("--json", action="store_true", help="print the rows and the best design")
     return {"study": (study, {"plan": "PLAN", "out": "--out", "workers": "--workers",
                               "engine": "--engine", "scheduler": "--scheduler"}),

@@ -352,15 +352,13 @@ class Evaluator:
                   "violated": ",".join(bad), "error": got["error"] or ""})
         return r
 
-    def __call__(self, x) -> float:
-        return self.row(x)["objective"]
 
 
 class _BudgetSpent(Exception):
     """The plan's evaluation budget is spent: the search stops with what it has."""
 
 
-def _write(out: Path, plan: TailorPlan, rows: list) -> list[str]:
+def _write(out: Path, plan: TailorPlan, rows: list) -> tuple[list[str], list, dict | None]:
     uniq = {}
     for r in rows:                      # one row per design (the polish revisits some)
         uniq.setdefault(r.get("design_hash") or json.dumps(r, default=str), r)
@@ -383,7 +381,7 @@ def _write(out: Path, plan: TailorPlan, rows: list) -> list[str]:
                                                 "evaluate", "closure", "targets", "maximise",
                                                 "minimise", "scale", "constraints", "search")},
         "rows": rows, "best": best, "versions": versions()})))
-    return files
+    return files, rows, best
 
 
 def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=None,
@@ -445,9 +443,8 @@ def run_tailor(plan: TailorPlan, out, workers: int = DEFAULT_WORKERS, executor=N
         finally:
             if own:
                 eng.close()
-        files = _write(out, plan, rows)
-        best = json.loads((out / "results.json").read_text())["best"]
-        return {"rows": json.loads((out / "results.json").read_text())["rows"], "best": best,
+        files, unique, best = _write(out, plan, rows)     # a row per design, as written
+        return {"rows": json.loads(json.dumps(unique, default=str)), "best": best,
                 "files": files, "evaluated": len(rows)}
 
 
