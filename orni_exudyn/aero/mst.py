@@ -98,6 +98,7 @@ the map is smooth (``regime_blend``'s docstring has the measurement).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -364,14 +365,22 @@ def strip_loads(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, 
     return out
 
 
+#: The kinematics and attached-flow terms of a strip, as :func:`attached_flow` returns them:
+#: 1/U, sin phi, hdot cos phi, c theta_dot, alpha (3/4 chord), alpha_dot, reduced frequency k,
+#: alpha0 + theta_bar, alpha' (effective), alpha' + theta_bar, cos theta, sin theta, V_x, V,
+#: rho/2 c dy, rho U V/2 c dy, the circulatory and apparent-mass normal forces N_c, N_a and the
+#: leading-edge suction T_s. A named tuple: read by name here, unpacked as it is by the
+#: compiled kernel.
+AttachedFlow = namedtuple("AttachedFlow", "inv_U sphi hn ctd alpha alpha_dot k sb alpha_eff a_qc "
+                          "cth sth Vx V qcd qUV Nc Na Ts")
+
+
 def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
                   omega, a0, C1, C2, arf, w0f, rho, eta_s, eta_inv2, d_alpha=0.0):
     """The kinematics and attached-flow terms of a strip (§1.1-1.4), for float64 arrays (this
     module) or floats (compiled as it is by ``coupling_kernel_numba``: one source for both).
 
-    Returns (1/U, sin phi, hdot*cos phi, c theta_dot, alpha, alpha_dot, k, alpha0 + theta_bar,
-    alpha', alpha' + theta_bar, cos theta, sin theta, V_x, V, rho/2 c dy, rho U V/2 c dy,
-    N_c, N_a, T_s)."""
+    Returns an :data:`AttachedFlow` (its fields named there)."""
     inv_U = 1.0 / U
     phi = theta - theta_a
     cphi = np.cos(phi)
@@ -405,8 +414,8 @@ def attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar
     a_le = a_qc - 0.75 * ctd * inv_U                     # leading-edge flow angle (§1.5)
     eta = eta_s * np.exp(-(a_le * a_le) * eta_inv2)      # suction fading with it
     Ts = (eta * _TWO_PI) * (ts_ang * ts_ang) * qUV       # leading-edge suction
-    return (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
-            qUV, Nc, Na, Ts)
+    return AttachedFlow(inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth,
+                        Vx, V, qcd, qUV, Nc, Na, Ts)
 
 
 def suction_inv2(p: MSTParams) -> float:
@@ -455,7 +464,7 @@ def _attached_loads(fl, c, dy, U, hdot, theta_dot, theta_ddot, p, a0):
 
 def _separated_loads(fl, Vn, V_res, c, p):
     """(N_c, N_a, N, M_le, P) of the post-stall equations (§1.6); F_x = 0."""
-    hn, ctd, qcd, Na = fl[2], fl[3], fl[14], fl[17]
+    hn, ctd, qcd, Na = fl.hn, fl.ctd, fl.qcd, fl.Na
     Nc_s = p.cd_cf * qcd * V_res * Vn
     Na_s = 0.5 * Na
     N_s = Nc_s + Na_s
@@ -465,7 +474,7 @@ def _separated_loads(fl, Vn, V_res, c, p):
 def _switched_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
     """The loads with the hard regime switch: (N, N_c, N_a, F_x, M_le, P, alpha', V, regime).
     ``att``: (c, dy, U, hdot, theta_dot, theta_ddot) of :func:`_attached_loads`."""
-    regime = np.zeros(np.shape(fl[16] + fl[17]), dtype=np.int8)
+    regime = np.zeros(np.shape(fl.Nc + fl.Na), dtype=np.int8)
     if p.separation:
         ale = np.abs(alpha_le)
         if p.dynamic_stall:
@@ -482,7 +491,7 @@ def _switched_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
         else:
             regime = 2 * (ale > p.alpha_stall).astype(np.int8)
     Fx, N, M_le, P = _attached_loads(fl, *att, p, a0)
-    sphi, Nc, Na, Ts = fl[1], fl[16], fl[17], fl[18]
+    sphi, Nc, Na, Ts = fl.sphi, fl.Nc, fl.Na, fl.Ts
     if p.separation:
         if not p.ds_suction:
             Fx = np.where(regime == DYNAMIC_STALL, Fx - Ts, Fx)
@@ -496,7 +505,7 @@ def _switched_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
             Fx = np.where(sep, 0.0, Fx)
             M_le = np.where(sep, M_s, M_le)
             P = np.where(sep, P_s, P)
-    return N, Nc, Na, Fx, M_le, P, fl[8], fl[13], regime
+    return N, Nc, Na, Fx, M_le, P, fl.alpha_eff, fl.V, regime
 
 
 def _blended_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
@@ -510,7 +519,7 @@ def _blended_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
     ale = np.abs(alpha_le)
     s1 = blend_step(ale - p.alpha_stall, b)
     Fx0, N0, M0, P0 = _attached_loads(fl, *att, p, a0)
-    sphi, Nc0, Na0, Ts0 = fl[1], fl[16], fl[17], fl[18]
+    sphi, Nc0, Na0, Ts0 = fl.sphi, fl.Nc, fl.Na, fl.Ts
     Ncs, Nas, Ns, Ms, Ps = _separated_loads(fl, Vn, V_res, att[0], p)
     fld, d_alpha, drop = fl, 0.0, 0.0
     if p.dynamic_stall:
@@ -528,7 +537,7 @@ def _blended_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
                 fld = attached_flow(*flow, d_alpha)
             Fxa, Na_, Ma_, Pa = _attached_loads(fld, *att, p, a0) if fld is not fl else (
                 Fx0, N0, M0, P0)
-            drop = wd * s1 * fld[18]
+            drop = wd * s1 * fld.Ts
         else:                       # dynamic stall: attached up to lim, post-stall beyond
             s2 = blend_step(ale - lim, b)
             ws, wa = (1.0 - wd) * s1 + wd * s2, 0.0
@@ -539,16 +548,17 @@ def _blended_loads(flow, fl, alpha_le, V_res, Vn, hdot, att, p, a0):
         Fxa, Na_, Ma_, Pa = Fx0, N0, M0, P0
     w0 = 1.0 - ws - wa
     N = w0 * N0 + wa * Na_ + ws * Ns
-    Nc = w0 * Nc0 + wa * fld[16] + ws * Ncs
-    Na = w0 * Na0 + wa * fld[17] + ws * Nas
+    Nc = w0 * Nc0 + wa * fld.Nc + ws * Ncs
+    Na = w0 * Na0 + wa * fld.Na + ws * Nas
     Fx = w0 * Fx0 + wa * Fxa
     M_le = w0 * M0 + wa * Ma_ + ws * Ms
     P = w0 * P0 + wa * Pa + ws * Ps
     if not p.ds_suction:            # the dynamic-stall share beyond alpha_stall: no suction
         Fx = Fx - drop
         P = P - drop * hdot * sphi
-    alpha_eff = np.where(d_alpha != 0.0, (1.0 - wd) * fl[8] + wd * fld[8], fl[8])
-    V = np.where(d_alpha != 0.0, (1.0 - wd) * fl[13] + wd * fld[13], fl[13])
+    alpha_eff = np.where(d_alpha != 0.0, (1.0 - wd) * fl.alpha_eff + wd * fld.alpha_eff,
+                         fl.alpha_eff)
+    V = np.where(d_alpha != 0.0, (1.0 - wd) * fl.V + wd * fld.V, fl.V)
     dyn = (wd > 0.0) & ((s1 > 0.0) | (d_alpha != 0.0))
     regime = np.where(ws > 0.0, np.int8(SEPARATED),
                       np.where(dyn, np.int8(DYNAMIC_STALL), np.int8(ATTACHED))).astype(np.int8)
