@@ -274,6 +274,16 @@ def _trim_designs(vehicle, main_wing, tail_wing, settings) -> dict:
     return dz
 
 
+def _trim_request(method, launch, max_time_s, floquet, vehicle, main_wing, tail_wing, settings,
+                  progress):
+    """The ``trimming.request.TrimRequest`` of a trim or sweep call, every argument checked."""
+    from orni_exudyn.trimming.request import TrimRequest
+
+    options = _trim_options(method, max_time_s, floquet)
+    return TrimRequest(method, launch or {}, {}, options,
+                       _trim_designs(vehicle, main_wing, tail_wing, settings), progress)
+
+
 def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | None = None,
          initial_tail_deg: float | None = None, max_time_s: float | None = None,
          workers: int = DEFAULT_WORKERS, floquet: str | None = None, vehicle=None,
@@ -290,22 +300,10 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     within 0.01 of the fit at 8-16 Hz), 'fit' (8 flights of 16 periods) or 'monodromy'
     (one-period monodromy at the orbit, |mu| up to 0.04 low; docs/MODEL.md). ``out``:
     trim.json, the time series and Fig. 7."""
-    options = _trim_options(method, max_time_s, floquet)
-    dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
+    req = _trim_request(method, launch, max_time_s, floquet, vehicle, main_wing, tail_wing,
+                        settings, progress)
     out = out_dir(out)
-    if method == "shooting":
-        from orni_exudyn.trimming.shooting import shooting_trim
-
-        s, res, _ = shooting_trim(frequency_hz, launch=dict(launch or {}), options=options,
-                                  initial_tail_deg=initial_tail_deg, workers=workers,
-                                  progress=progress, config_overrides=dz or None)
-    else:
-        from orni_exudyn.trimming.time_marching import trim as _trim
-
-        s, res = _trim(frequency_hz, launch=dict(launch or {}), options=options,
-                       initial_tail_deg=initial_tail_deg, progress=progress,
-                       config_overrides=dz or None)
-        s["method"] = "time"
+    s, res, _ = req.run(frequency_hz, initial_tail_deg=initial_tail_deg, workers=workers)
     if out and res is not None:
         from orni_exudyn.io.plots import plot_fig7
         from orni_exudyn.trimming.time_marching import write_trim
@@ -345,15 +343,13 @@ def sweep_with_files(frequencies, *, method: str = DEFAULT_METHOD,
 
     freqs = parse_frequencies(frequencies) if isinstance(frequencies, str) else \
         [float(f) for f in frequencies]
-    options = _trim_options(method, max_time_s, floquet)
-    dz = _trim_designs(vehicle, main_wing, tail_wing, settings)
+    req = _trim_request(method, launch, max_time_s, floquet, vehicle, main_wing, tail_wing,
+                        settings, progress)
     out = out_dir(out)
     files = [] if files is None else files
     pts = []
     try:
-        pts = _sweep(freqs, workers=workers, out_dir=out, launch=dict(launch or {}),
-                     options=options, progress=progress, method=method,
-                     config_overrides=dz or None)
+        pts = _sweep(freqs, workers=workers, out_dir=out, request=req)
     finally:
         if out and pts:
             from orni_exudyn.io.plots import plot_sweep_figures

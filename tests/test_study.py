@@ -17,7 +17,8 @@ from subprocess_env import checkout_env
 
 from orni_exudyn.cli import main
 from orni_exudyn.parametric import study as st
-from orni_exudyn.parametric.sweep import sweep_key
+from orni_exudyn.parametric.sweep import WINDOW_SERIES, sweep_key
+from orni_exudyn.trimming import shooting
 from orni_exudyn.vehicle.vehicle_file import load_vehicle
 
 #: a hang guard only (a loaded machine may be slow; nothing here asserts a speed)
@@ -115,11 +116,11 @@ def test_the_task_graph_continues_along_frequency():
 
 
 class _FakeResult:
-    """What the study's window (``study._Window``) reads from a FlightResult."""
+    """What a point's record (``sweep.PointRecord.of``) reads from a FlightResult."""
 
     def __init__(self, f):
         self.t = np.linspace(0, 1, 11)
-        self.series = {k: np.zeros(11) + f for k in st._Window.NAMES}
+        self.series = {k: np.zeros(11) + f for k in WINDOW_SERIES}
         self.config = {"frequency_hz": f}
         self.extra = {"designs": None, "vehicle": None}
 
@@ -166,7 +167,7 @@ def _fake_shooting(calls, fail=(), interrupt=()):
 
 
 def _run(plan_path, out, monkeypatch, calls, **kw):
-    monkeypatch.setattr(st, "shooting_trim", _fake_shooting(calls, **kw))
+    monkeypatch.setattr(shooting, "shooting_trim", _fake_shooting(calls, **kw))
     with ThreadPoolExecutor(2) as ex:
         return st.run_study(st.load_plan(plan_path), out, workers=2, executor=ex)
 

@@ -16,6 +16,7 @@ from orni_exudyn.cli import main
 from orni_exudyn.errors import InputError
 from orni_exudyn.io import run_lock as rl
 from orni_exudyn.parametric import study as st
+from orni_exudyn.trimming import shooting
 
 from test_study import PLAN, _plan, _run
 
@@ -105,7 +106,7 @@ def test_a_damaged_point_file_is_moved_aside_and_recomputed(tmp_path, monkeypatc
 
 def test_an_out_that_cannot_be_written_is_refused_before_any_flight(tmp_path, capsys,
                                                                     monkeypatch):
-    monkeypatch.setattr(st, "shooting_trim", lambda *a, **k: pytest.fail("computed"))
+    monkeypatch.setattr(shooting, "shooting_trim", lambda *a, **k: pytest.fail("computed"))
     plan = _plan(tmp_path, PLAN)
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
@@ -185,7 +186,7 @@ def test_the_driver_keeps_a_rows_worth_of_each_finished_point(tmp_path, monkeypa
     def peak(freqs, out):
         text = PLAN.replace("frequencies = [11.0, 12.0, 13.0]", f"frequencies = {freqs}")
         plan = st.load_plan(_plan(tmp_path, text, f"{out}.toml"))
-        monkeypatch.setattr(st, "shooting_trim", fake([]))
+        monkeypatch.setattr(shooting, "shooting_trim", fake([]))
         tracemalloc.start()
         with ThreadPoolExecutor(2) as ex:
             st.run_study(plan, tmp_path / out, workers=2, executor=ex)

@@ -7,10 +7,11 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from orni_exudyn.parametric import sweep as sw
+from orni_exudyn.trimming import time_marching
 
 
 class _FakeResult:
-    """What save_point reads from a FlightResult."""
+    """What a point's record (``PointRecord.of``) reads from a FlightResult."""
 
     def __init__(self, f):
         self.t = np.linspace(0, 1, 11)
@@ -42,7 +43,7 @@ def _fake_trim(calls):
 
 def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    monkeypatch.setattr(time_marching, "trim", _fake_trim(calls))
     freqs = [8.0, 9.0, 10.0, 11.0]
     pts = sw.sweep(freqs, workers=1, out_dir=tmp_path, method="time")
     assert [p["frequency_hz"] for p in pts] == freqs and len(calls) == 4
@@ -62,7 +63,7 @@ def test_points_are_saved_and_a_rerun_resumes(tmp_path, monkeypatch):
 
 def test_points_of_other_parameters_are_not_reused(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    monkeypatch.setattr(time_marching, "trim", _fake_trim(calls))
     sw.sweep([10.0], workers=1, out_dir=tmp_path, method="time")
     sw.sweep([10.0], workers=1, out_dir=tmp_path, options={"climb_tol_mps": 0.005},
              method="time")
@@ -75,7 +76,7 @@ def test_points_of_other_parameters_are_not_reused(tmp_path, monkeypatch):
 
 def test_any_executor_runs_the_chains(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    monkeypatch.setattr(time_marching, "trim", _fake_trim(calls))
     with ThreadPoolExecutor(2) as ex:
         pts = sw.sweep([7.0, 8.0, 12.0, 13.0], executor=ex, workers=2, out_dir=tmp_path,
                        method="time")
@@ -93,7 +94,7 @@ def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monke
     from orni_exudyn.cli import main
 
     calls = []
-    monkeypatch.setattr(sw, "trim", _fake_trim(calls))
+    monkeypatch.setattr(time_marching, "trim", _fake_trim(calls))
     rc = main(["sweep", "--frequencies", "8:10:1", "--workers", "1", "--json",
                "--method", "time",
                "--out", str(tmp_path)])

@@ -50,21 +50,20 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from orni_exudyn.errors import DesignError, InputError
 from orni_exudyn.fem.design_schema import read_toml
 from orni_exudyn.io.results import write_json_atomic, write_json_stream, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.io.plots import plot_study
-from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, point_path, save_point, write_point,
-                                          trim_source_hash, chains, continuation_start, load_point,
-                                          parse_frequencies,
-                                          sweep_key)
+from orni_exudyn.parametric.sweep import (SHOOTING_START_HZ, PointRecord, chains,
+                                          continuation_start, load_point, parse_frequencies,
+                                          point_path, save_point, sweep_key, trim_source_hash,
+                                          write_point)
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool, watch_parent
 from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
-from orni_exudyn.trimming.shooting import shooting_options, shooting_trim
-from orni_exudyn.trimming.time_marching import trim, trim_options
+from orni_exudyn.trimming.request import TrimRequest
+from orni_exudyn.trimming.shooting import shooting_options
+from orni_exudyn.trimming.time_marching import trim_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, check_settings
 from orni_exudyn.vehicle.vehicle_file import VEHICLE_FILE_SCHEMA, load_vehicle, parse_settings
 from orni_exudyn.versions import versions
@@ -272,35 +271,14 @@ def task_graph(freqs: list, n_grid: int, method: str, workers: int) -> list[Node
     return nodes
 
 
-class _Window:
-    """What ``sweep.save_point`` reads of a FlightResult, for the last window only (small and
-    picklable: a worker sends it back instead of the whole flight)."""
-
-    NAMES = ("pitch_deg", "pitch_rate_deg_s", "vx_mps", "vz_mps", "tail_tip_dz_m",
-             "tail_elastic_angle_deg")
-
-    def __init__(self, res, n: int):
-        w = res.window_last_cycles(n)
-        self.t = np.asarray(res.t[w])
-        self.series = {k: np.asarray(res[k][w]) for k in self.NAMES}
-        self.config = res.config
-        self.extra = {"designs": res.extra.get("designs"), "vehicle": res.extra.get("vehicle")}
-
-    def window_last_cycles(self, n):
-        return np.ones(len(self.t), bool)
-
-    def __getitem__(self, k):
-        return self.series[k]
-
-
-def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
-              seed: dict | None, orbits: list, guard_pid: int | None = None,
-              label: str = "", source: str | None = None, progress: bool = False) -> tuple:
-    """Trim one point (a worker's task; module level: picklable). ``orbits``: the last orbits
-    of the branch (shooting continuation), ``seed``: its last converged trim (continuation
-    through the hand launch); ``source``: the study's source hash (a worker running other
-    code refuses); ``progress``: the trim's own progress lines on the worker's stderr (inside a
-    point, which takes a minute). Returns (summary, _Window or None, OrbitState or None)."""
+def run_point(f: float, req: TrimRequest, seed: dict | None, orbits: list,
+              guard_pid: int | None = None, label: str = "", source: str | None = None) -> tuple:
+    """Trim one point of a grid point's request (a worker's task; module level: picklable).
+    ``orbits``: the last orbits of the branch (shooting continuation), ``seed``: its last
+    converged trim (continuation through the hand launch); ``source``: the study's source hash
+    (a worker running other code refuses). The request's ``progress``: the trim's own progress
+    lines on the worker's stderr (inside a point, which takes a minute). Returns (summary,
+    sweep.PointRecord or None, OrbitState or None)."""
     if guard_pid and os.getppid() == guard_pid:   # a LocalCluster worker: end with the study
         watch_parent(guard_pid)
     if source is not None and source != trim_source_hash():
@@ -310,18 +288,11 @@ def run_point(f: float, method: str, launch: dict, options: dict, over: dict,
     # one write (workers share the stream: print's separate newline would interleave)
     sys.stderr.write(f"study: {f:g} Hz ({label}) started in process {os.getpid()}\n")
     sys.stderr.flush()
-    la, d0, st = continuation_start(f, launch, orbits, seed, method)
-    if method == "shooting":
-        s, res, orbit = shooting_trim(f, launch=la, options=options, initial_tail_deg=d0,
-                                      initial_state=st, workers=1, config_overrides=over,
-                                      progress=progress)
-    else:
-        s, res = trim(f, launch=la, options=options, initial_tail_deg=d0,
-                      config_overrides=over, progress=progress)
-        s["method"], orbit = "time", None
+    la, d0, st = continuation_start(f, req.launch, orbits, seed, req.method)
+    s, res, orbit = req.run(f, launch=la, initial_tail_deg=d0, initial_state=st)
     s["continuation_from_hz"] = (orbits[-1][0] if st is not None else
                                  seed["frequency_hz"] if seed is not None else None)
-    return s, (_Window(res, s["window_cycles"]) if res is not None else None), orbit
+    return s, (PointRecord.of(s, res) if res is not None else None), orbit
 
 
 def save_failed(out_dir, f, key, summary) -> None:
@@ -336,17 +307,21 @@ class GridPoint:
 
     settings: dict
     folder: Path
-    over: dict
+    request: TrimRequest
     key: str
     vehicle_hash: str
 
 
-def grid_points(plan: Plan, out_dir) -> list[GridPoint]:
+def grid_points(plan: Plan, out_dir, progress: bool = False) -> list[GridPoint]:
+    """Each grid point's folder, :class:`TrimRequest` (``progress``: the trims' own lines)
+    and point key."""
     out = []
     for g in plan.points():
         over = overrides(plan, g)
         veh = load_vehicle(plan.vehicle_file or None, g)
-        out.append(GridPoint(g, Path(out_dir) / "grid" / point_id(g), over,
+        out.append(GridPoint(g, Path(out_dir) / "grid" / point_id(g),
+                             TrimRequest(plan.method, plan.launch, {}, plan.options, over,
+                                         progress),
                              sweep_key(plan.launch, {}, plan.options, plan.method, over),
                              veh.content_hash()))
     return out
@@ -504,10 +479,9 @@ def _schedule(plan: Plan, nodes: list, grids: list, eng: Engine, progress: bool)
         if nd.result is not None or (nd.parent is not None and nodes[nd.parent].result is None):
             return
         p = nodes[nd.parent] if nd.parent is not None else None
-        fu = box["ex"].submit(run_point, nd.f, plan.method, plan.launch, plan.options,
-                              grids[nd.g].over, p.seed if p else None,
+        fu = box["ex"].submit(run_point, nd.f, grids[nd.g].request, p.seed if p else None,
                               p.orbits if p else [], eng.guard,
-                              _label(grids[nd.g].settings), src, progress)
+                              _label(grids[nd.g].settings), src)
         pending[fu] = i
 
     box, restarts = {"ex": eng.executor}, 0
@@ -577,7 +551,7 @@ def run_study(plan: Plan, out_dir, workers: int = DEFAULT_WORKERS, engine: str =
 
 
 def _run_study(plan, out, workers, engine, scheduler, progress, executor) -> dict:
-    grids = grid_points(plan, out)
+    grids = grid_points(plan, out, progress)
     for gp in grids:
         gp.folder.mkdir(parents=True, exist_ok=True)
         write_json_atomic(gp.folder / "settings.json", {"settings": gp.settings,

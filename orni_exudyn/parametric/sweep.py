@@ -23,19 +23,20 @@ import math
 import os
 import sys
 from concurrent.futures import Executor
+from dataclasses import dataclass
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
 
-from orni_exudyn.trimming import DEFAULT_METHOD, TRIM_METHODS
-from orni_exudyn.trimming import shooting as _shooting   # module attribute: late-bound (tests replace it)
+from orni_exudyn.trimming import DEFAULT_METHOD
 from orni_exudyn.fem.design import load_design
 from orni_exudyn.errors import InputError
 from orni_exudyn.io.results import write_json_atomic, write_rows_csv, written
 from orni_exudyn.io.run_lock import RunLock
 from orni_exudyn.processes import DEFAULT_WORKERS, process_pool
-from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim, trim_options
+from orni_exudyn.trimming.request import TrimRequest
+from orni_exudyn.trimming.time_marching import TRIM_FREQ_RANGE, TRIM_LAUNCH_DEFAULTS, trim_options
 from orni_exudyn.dynamics.shooting import classify_gap
 from orni_exudyn.trimming.shooting import Evaluator, shooting_options
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
@@ -222,30 +223,53 @@ def load_point(out_dir, f: float, key: str) -> dict | None:
     return read_point(point_path(out_dir, f), key)
 
 
-def save_point(out_dir, f, key, summary, res) -> None:
+#: the FlightResult series a point keeps of its trim's last window (``points/f_*_window.csv``)
+WINDOW_SERIES = ("pitch_deg", "pitch_rate_deg_s", "vx_mps", "vz_mps", "tail_tip_dz_m",
+                 "tail_elastic_angle_deg")
+
+
+@dataclass(frozen=True)
+class PointRecord:
+    """What a saved point keeps of its trim's flight: the time and :data:`WINDOW_SERIES` over
+    the last ``window_cycles`` cycles, and the flight's parameters, designs and vehicle. Small
+    and picklable: a study's worker sends it back instead of the whole flight."""
+
+    time_s: np.ndarray
+    series: dict
+    window_cycles: int
+    parameters: dict
+    designs: dict | None
+    vehicle: dict | None
+
+    @classmethod
+    def of(cls, summary: dict, res) -> "PointRecord":
+        n = summary["window_cycles"]
+        w = res.window_last_cycles(n)
+        return cls(np.asarray(res.t[w]), {k: np.asarray(res[k][w]) for k in WINDOW_SERIES}, n,
+                   res.config, res.extra.get("designs"), res.extra.get("vehicle"))
+
+
+def save_point(out_dir, f, key, summary, rec: PointRecord) -> None:
+    """The point file of a trim (``points/f_*.json``, checksummed) and its window CSV."""
     d = Path(out_dir) / "points"
     d.mkdir(parents=True, exist_ok=True)
-    n = summary["window_cycles"]
-    w = res.window_last_cycles(n)
-    t = res.t[w]
-    dz = res["tail_tip_dz_m"][w]
+    t, sr = rec.time_s, rec.series
+    dz = sr["tail_tip_dz_m"]
     rows = [{"time_s": a, "pitch_deg": b, "pitch_rate_deg_s": c, "speed_mps": e,
              "climb_rate_mps": g, "tail_tip_dz_m": h, "tail_tip_vz_mps": i,
              "tail_elastic_angle_deg": j}
             for a, b, c, e, g, h, i, j in zip(
-                t, res["pitch_deg"][w], res["pitch_rate_deg_s"][w], res["vx_mps"][w],
-                res["vz_mps"][w], dz, np.gradient(dz, t) if len(t) > 1 else 0 * t,
-                res["tail_elastic_angle_deg"][w])]
-    write_rows_csv(d / f"f_{f:07.3f}_window.csv", rows, f"last {n} cycles of the trim at {f} Hz")
+                t, sr["pitch_deg"], sr["pitch_rate_deg_s"], sr["vx_mps"], sr["vz_mps"], dz,
+                np.gradient(dz, t) if len(t) > 1 else 0 * t, sr["tail_elastic_angle_deg"])]
+    write_rows_csv(d / f"f_{f:07.3f}_window.csv", rows,
+                   f"last {rec.window_cycles} cycles of the trim at {f} Hz")
     write_point(point_path(out_dir, f), {"sweep_key": key, "trim": summary,
-                                          "parameters": res.config,
-                                          "designs": res.extra.get("designs"),
-                                          "vehicle": res.extra.get("vehicle")})
+                                          "parameters": rec.parameters,
+                                          "designs": rec.designs, "vehicle": rec.vehicle})
 
 
-def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, out_dir,
-              key: str, seed: dict | None = None, progress: bool = False,
-              config_overrides: dict | None = None) -> list[dict]:
+def run_chain(freqs: list[float], req: TrimRequest, out_dir, key: str,
+              seed: dict | None = None) -> list[dict]:
     """Trim the frequencies of one chain in order with continuation (module level: picklable
     for process pools and distributed executors)."""
     out = []
@@ -257,15 +281,13 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
     for f in freqs:
         got = load_point(out_dir, f, key) if out_dir else None
         if got is None:
-            la, d0, _ = continuation_start(f, launch, [], seed, "time")
-            summary, res = trim(f, launch=la, vehicle=vehicle, options=options,
-                                initial_tail_deg=d0, progress=progress,
-                                config_overrides=config_overrides)
+            la, d0, _ = continuation_start(f, req.launch, [], seed, "time")
+            summary, res, _ = req.run(f, launch=la, initial_tail_deg=d0)
             summary["continuation_from_hz"] = seed["frequency_hz"] if seed else None
             if out_dir:
-                save_point(out_dir, f, key, summary, res)
+                save_point(out_dir, f, key, summary, PointRecord.of(summary, res))
             got = summary
-            if progress:
+            if req.progress:
                 print(f"  {f:g} Hz: {'converged' if got['converged'] else got['reason']}, "
                       f"delta_e {got['tail_angle_deg']:.2f} deg, wall {got['wall_time_s']:.0f} s",
                       flush=True)
@@ -280,9 +302,8 @@ def run_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict, ou
 SHOOTING_START_HZ = 12.0
 
 
-def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options: dict,
-                       out_dir, key: str, workers: int, progress: bool = False,
-                       config_overrides: dict | None = None) -> list[dict]:
+def run_shooting_sweep(freqs: list[float], req: TrimRequest, out_dir, key: str,
+                       workers: int) -> list[dict]:
     """Shooting trims of the frequencies by continuation, on ``workers`` processes.
 
     One worker: :func:`run_shooting_chain` in this process. More: the frequencies split into
@@ -293,13 +314,11 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
     fs = sorted(freqs)
     parts = chains(fs, workers) if workers > 1 else [fs]
     if len(parts) == 1:
-        return run_shooting_chain(fs, launch, vehicle, options, out_dir, key, workers, progress,
-                                  config_overrides)
+        return run_shooting_chain(fs, req, out_dir, key, workers)
     pool = process_pool(len(parts))   # workers end with this process
     try:
-        futs = [pool.submit(run_shooting_chain, sorted(c), launch, vehicle, options,
-                            str(out_dir) if out_dir else None, key, 1, progress,
-                            config_overrides)
+        futs = [pool.submit(run_shooting_chain, sorted(c), req,
+                            str(out_dir) if out_dir else None, key, 1)
                 for c in parts]
         results = [fu.result() for fu in futs]
     except BrokenProcessPool:
@@ -309,9 +328,8 @@ def run_shooting_sweep(freqs: list[float], launch: dict, vehicle: dict, options:
     return sorted((p for c in results for p in c), key=lambda p: p["frequency_hz"])
 
 
-def run_shooting_chain(freqs: list[float], launch: dict, vehicle: dict, options: dict,
-                       out_dir, key: str, workers: int, progress: bool = False,
-                       config_overrides: dict | None = None) -> list[dict]:
+def run_shooting_chain(freqs: list[float], req: TrimRequest, out_dir, key: str,
+                       workers: int) -> list[dict]:
     """Shooting trims of one chain by continuation: from the frequency nearest
     ``SHOOTING_START_HZ`` down to the lowest, then from it up to the highest, each point from its
     neighbour's orbit with a linear predictor from the last two orbits; the Jacobian flights of
@@ -320,8 +338,7 @@ def run_shooting_chain(freqs: list[float], launch: dict, vehicle: dict, options:
     start from that state). Module level: picklable for process pools."""
     ev = Evaluator(workers)    # one evaluator for the whole chain: workers keep their models
     try:
-        return _shooting_branches(sorted(freqs), launch, vehicle, options, out_dir, key, ev,
-                                  progress, _shooting.shooting_trim, config_overrides)
+        return _shooting_branches(sorted(freqs), req, out_dir, key, ev)
     finally:
         ev.close()
 
@@ -358,8 +375,7 @@ def continuation_start(f: float, launch: dict, orbits: list, seed: dict | None,
     return la, d0, st
 
 
-def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progress,
-                       shooting_trim, config_overrides=None) -> list[dict]:
+def _shooting_branches(freqs, req: TrimRequest, out_dir, key, ev) -> list[dict]:
     fs = sorted(freqs)
     c = min(range(len(fs)), key=lambda i: abs(fs[i] - SHOOTING_START_HZ))
     branches = [fs[c::-1], fs[c + 1:]]
@@ -373,21 +389,18 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
         for f in branch:
             got = load_point(out_dir, f, key) if out_dir else None
             if got is None:
-                la, d0, st = continuation_start(f, launch, orbits, seed, "shooting")
-                summary, res, orbit = shooting_trim(f, launch=la, vehicle=vehicle,
-                                                    options=options, initial_tail_deg=d0,
-                                                    initial_state=st, progress=progress,
-                                                    evaluator=ev,
-                                                    config_overrides=config_overrides)
+                la, d0, st = continuation_start(f, req.launch, orbits, seed, "shooting")
+                summary, res, orbit = req.run(f, launch=la, initial_tail_deg=d0,
+                                              initial_state=st, evaluator=ev)
                 summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
                                                    (seed["frequency_hz"] if seed else None))
                 if out_dir and res is not None:
-                    save_point(out_dir, f, key, summary, res)
+                    save_point(out_dir, f, key, summary, PointRecord.of(summary, res))
                 got = summary
                 orbits = (orbits + [(f, orbit)])[-2:] if orbit is not None else []
                 if f == fs[c]:
                     start_orbits = list(orbits)
-                if progress:
+                if req.progress:
                     print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}"
                           f", delta_e {got['tail_angle_deg']:.2f} deg, stable "
                           f"{got.get('stable')}, wall {got['wall_time_s']:.0f} s", file=sys.stderr,
@@ -401,7 +414,8 @@ def _shooting_branches(freqs, launch, vehicle, options, out_dir, key, ev, progre
 def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor | None = None,
           out_dir=None, launch: dict | None = None, vehicle: dict | None = None,
           options: dict | None = None, progress: bool = False,
-          method: str = DEFAULT_METHOD, config_overrides: dict | None = None) -> list[dict]:
+          method: str = DEFAULT_METHOD, config_overrides: dict | None = None,
+          request: TrimRequest | None = None) -> list[dict]:
     """Trims of every frequency (sorted), as a list of trim objects. With ``out_dir`` the points
     are saved as they finish and a rerun resumes; ``executor`` defaults to a process pool of
     ``workers`` processes (``workers=1`` and no executor: in this process).
@@ -410,21 +424,16 @@ def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor
     frequencies, each in a process of its own (``run_shooting_sweep``); ``executor`` unused.
 
     ``config_overrides``: FlightConfig settings of every flight, e.g. ``main_design`` and
-    ``tail_design`` (a built-in name or a design file); part of the resume key."""
-    launch, vehicle, options = dict(launch or {}), dict(vehicle or {}), dict(options or {})
-    if method not in TRIM_METHODS:
-        raise InputError(f"unknown trim method {method!r} (choose {' or '.join(TRIM_METHODS)})",
-                         "method")
-    over = dict(config_overrides or {})
-    key = sweep_key(launch, vehicle, options, method, over)
+    ``tail_design`` (a built-in name or a design file); part of the resume key. ``request``:
+    the :class:`TrimRequest` itself (the API's), instead of ``launch`` ... ``config_overrides``."""
+    req = request or TrimRequest(method, launch, vehicle, options, config_overrides, progress)
+    key = sweep_key(req.launch, req.vehicle, req.options, req.method, req.designs)
     if out_dir:   # one writer per folder; a failed write stops with one line
         with RunLock(out_dir, f"sweep {', '.join(f'{f:g}' for f in sorted(freqs))} Hz"), \
                 written(out_dir):
-            pts = _sweep(freqs, workers, executor, out_dir, launch, vehicle, options,
-                         progress, method, over, key)
+            pts = _sweep(freqs, workers, executor, out_dir, req, key)
     else:
-        pts = _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress,
-                     method, over, key)
+        pts = _sweep(freqs, workers, executor, out_dir, req, key)
     return classify_gaps(pts)
 
 
@@ -444,23 +453,18 @@ def classify_gaps(pts: list[dict]) -> list[dict]:
     return pts
 
 
-def _sweep(freqs, workers, executor, out_dir, launch, vehicle, options, progress, method,
-           over, key) -> list[dict]:
-    if method == "shooting":
-        return run_shooting_sweep(sorted(freqs), launch, vehicle, options, out_dir, key,
-                                  workers, progress, over)
+def _sweep(freqs, workers, executor, out_dir, req: TrimRequest, key) -> list[dict]:
+    if req.method == "shooting":
+        return run_shooting_sweep(sorted(freqs), req, out_dir, key, workers)
     parts = chains(sorted(freqs), workers)
     if executor is None and workers <= 1:
-        results = [run_chain(c, launch, vehicle, options, out_dir, key, None, progress, over)
-                   for c in parts]
+        results = [run_chain(c, req, out_dir, key) for c in parts]
     else:
         own = executor is None
         if own:
             executor = process_pool(len(parts))   # workers end with this process
         try:
-            futs = [executor.submit(run_chain, c, launch, vehicle, options,
-                                    str(out_dir) if out_dir else None, key, None, progress,
-                                    over)
+            futs = [executor.submit(run_chain, c, req, str(out_dir) if out_dir else None, key)
                     for c in parts]
             results = [fu.result() for fu in futs]
         except BrokenProcessPool:

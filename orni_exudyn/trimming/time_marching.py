@@ -416,7 +416,7 @@ def speed_pitch_statistics(res, n: int) -> dict:
 
 def trim_summary(res, search: TrimSearch, wall: float) -> dict:
     """The trim object (``--json``): issue keys first, then residuals, search log, versions."""
-    out = {"frequency_hz": res.frequency_hz}
+    out = {"frequency_hz": res.frequency_hz, "method": "time"}
     flight_ok = res.status["ok"]
     oc = search.outcome or {"converged": False,
                             "reason": res.status["reason"] or "flight ended before convergence"}
