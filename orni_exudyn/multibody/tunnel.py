@@ -2,7 +2,6 @@
 FSI on/off comparison of the paper's Sec. II.D (Figs. 5-6)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -10,12 +9,22 @@ from orni_exudyn.dynamics.analysis import amplitude, phase_deg
 from orni_exudyn.errors import InputError
 from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 from orni_exudyn.versions import versions
-from orni_exudyn.vehicle.parameters import rot_x, rot_y
+from orni_exudyn.settings import field_settings
+from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS, rot_x, rot_y
 
 
-def _check(name, v, lo, hi):
-    if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
-        raise InputError(f"{v!r} is out of range [{lo}, {hi}]", name)
+#: FlightConfig's fields by the names of the public API's arguments (orni_exudyn.tethered,
+#: orni_exudyn.fsi_compare): the declarations check, the errors name the argument
+API_NAMES = {"frequency_hz": "frequency_hz", "tether_speed": "speed_mps",
+             "tether_pitch_deg": "pitch_deg"}
+
+
+def _config(**fields) -> FlightConfig:
+    """The tethered run's FlightConfig, checked by its declarations."""
+    try:
+        return FlightConfig(**fields).validated()
+    except InputError as e:
+        raise (e.renamed(API_NAMES[e.field]) if e.field in API_NAMES else e) from None
 
 
 def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float,
@@ -25,20 +34,17 @@ def tethered(frequency_hz: float, speed_mps: float, pitch_deg: float,
              vehicle: dict | None = None, **kw):
     """A tethered run; returns (FlightModel, FlightResult). ``amplitude_deg`` None: the
     vehicle's flapping amplitude; ``vehicle``: vehicle-setting overrides (gravity is off)."""
-    # named as the public API's arguments (orni_exudyn.tethered): errors name them
-    _check("frequency_hz", frequency_hz, 0.0, 40.0)
-    _check("speed_mps", speed_mps, 0.1, 30.0)
-    _check("pitch_deg", pitch_deg, -60.0, 60.0)
+    F = field_settings(FlightConfig)
+    f = F["frequency_hz"].coerce(frequency_hz, "frequency_hz")   # the duration needs it
     veh = {**(vehicle or {}), "gravity": 0.0}
     if amplitude_deg is not None:   # else the vehicle file's flapping amplitude
-        _check("amplitude_deg", amplitude_deg, 0.0, 80.0)
-        veh["kappa_amplitude_deg"] = amplitude_deg
+        veh["kappa_amplitude_deg"] = VEHICLE_SETTINGS["kappa_amplitude_deg"].coerce(
+            amplitude_deg, "amplitude_deg")
     if duration is None:
-        duration = 1.0 if frequency_hz == 0 else max(0.5, 0.25 + 14.0 / frequency_hz)
-    cfg = FlightConfig(frequency_hz=frequency_hz, duration=duration, dt=dt, dof="tethered",
-                       tether_pitch_deg=pitch_deg, tether_speed=speed_mps, aero=aero, fsi=fsi,
-                       rigid=rigid, progress=progress and duration >= 1.0,
-                       vehicle=veh, **kw)
+        duration = 1.0 if f == 0 else max(0.5, 0.25 + 14.0 / f)
+    cfg = _config(frequency_hz=frequency_hz, duration=duration, dt=dt, dof="tethered",
+                  tether_pitch_deg=pitch_deg, tether_speed=speed_mps, aero=aero, fsi=fsi,
+                  rigid=rigid, progress=progress and duration >= 1.0, vehicle=veh, **kw)
     m = FlightModel(cfg)
     return m, m.run()
 
@@ -72,9 +78,11 @@ def _twist_series(m):
 
 def check_fsi_compare(frequency_hz, pitch_deg) -> None:
     """The FSI comparison's own inputs (before any flight or trim)."""
-    if not (isinstance(frequency_hz, (int, float)) and 0 < frequency_hz <= 40):
-        raise InputError(f"must be in (0, 40] Hz, got {frequency_hz!r}", "frequency_hz")
-    _check("pitch_deg", pitch_deg, -60.0, 60.0)
+    F = field_settings(FlightConfig)
+    if F["frequency_hz"].coerce(frequency_hz, "frequency_hz") == 0:
+        raise InputError("must be > 0 Hz (the phases of Figs. 5-6 are per flapping cycle)",
+                         "frequency_hz")
+    F["tether_pitch_deg"].coerce(pitch_deg, "pitch_deg")
 
 
 def fsi_compare(frequency_hz: float, pitch_deg: float, speed_mps: float,

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from orni_exudyn.errors import DesignError, InputError
-from orni_exudyn.settings import S, check_fields, declared
+from orni_exudyn.settings import S, check_fields, declared, field_settings
 from orni_exudyn.vehicle.parameters import LAUNCH_SETTINGS, VEHICLE_SETTINGS, check_settings
 from orni_exudyn.vehicle.vehicle_file import load_vehicle
 from orni_exudyn.aero import numba_available
@@ -26,6 +26,10 @@ MAX_STEPS = 1e7
 FSI_ORBIT_FREQUENCY = 12.0
 #: the body pitch (deg) of the FSI on/off comparison: the paper's mean 12 Hz trim attitude
 FSI_PITCH_DEG = 3.21
+
+
+#: the slowest inflow of a tethered run [m/s] (the strip theory divides by the speed)
+TETHER_MIN_SPEED = 0.1
 
 
 @dataclass
@@ -52,7 +56,10 @@ class FlightConfig:
     aero: bool = declared(S(True, "-", "air loads computed (false: vacuum)"))
     tether_pitch_deg: float = declared(S(0.0, "deg", "tethered: body pitch, nose up", lo=-60,
                                          hi=60))
-    tether_speed: float = declared(S(0.0, "m/s", "tethered: inflow speed", lo=0, hi=30))
+    tether_speed: float = declared(S(0.0, "m/s", "tethered: inflow speed", lo=0, hi=30,
+                                     rule=f"0 <= value <= 30, with air loads "
+                                          f"{TETHER_MIN_SPEED:g} <= value (the strip theory "
+                                          f"divides by the speed)"))
     floor_altitude: float = declared(S(0.0, "m", "the flight stops below this CG altitude",
                                        lo=-1e4, hi=1e4))
     progress: bool = declared(S(False, "-", "print progress lines on stderr"))
@@ -109,6 +116,10 @@ class FlightConfig:
 
     def validated(self) -> "FlightConfig":
         check_fields(self)
+        if self.dof == "tethered" and self.aero and self.tether_speed < TETHER_MIN_SPEED:
+            raise InputError(f"{self.tether_speed!r} m/s is out of range (allowed: "
+                             f"{field_settings(FlightConfig)['tether_speed'].allowed()})",
+                             "tether_speed")
         if self.dt > self.duration:
             raise InputError("the time step is longer than the duration", "dt")
         if self.duration / self.dt > MAX_STEPS:
