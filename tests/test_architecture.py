@@ -237,3 +237,22 @@ def test_no_function_or_class_is_longer_than_its_steps():
                 if n > MAX_UNIT_LINES:
                     long.append(f"{m}.{node.name}: {n} lines")
     assert not long, f"units over {MAX_UNIT_LINES} lines: {long}"
+
+
+def test_no_module_imports_another_modules_private_names():
+    """A leading underscore means "this module's own": no package module, test, study or
+    benchmark imports one from another module (the dunder names and the package's
+    ``_version`` module aside)."""
+    root = PKG.parent
+    bad = []
+    for folder in ("orni_exudyn", "tests", "studies", "benchmarks"):
+        for p in (root / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(p.read_text())):
+                if not isinstance(node, ast.ImportFrom) or node.level or not (
+                        node.module or "").startswith("orni_exudyn"):
+                    continue
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__"):
+                        bad.append(f"{p.relative_to(root)}:{node.lineno} imports {a.name} "
+                                   f"from {node.module}")
+    assert not bad, "\n".join(bad)

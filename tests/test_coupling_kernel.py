@@ -185,7 +185,7 @@ def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
     matrices, velocities and angular velocities of the fuselage and the three wing frames, for
     both rigid-node kinds, after 0.05 s of flight (|ep| differs from 1 by ~1e-12 there: the
     diagonal form matters, rotations.py)."""
-    from orni_exudyn.multibody.coupling import _StateReader
+    from orni_exudyn.multibody.coupling import StateReader
 
     m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.05, rigid_nodes=nodes,
                                  half_vehicle=False))   # every wing frame a node of its own
@@ -193,7 +193,7 @@ def test_rigid_node_kinematics_equal_exudyn_node_outputs(nodes):
     mbs = m.mbs
     nodes_ = [m.nFus] + [m.wings[k].body["nRigidBody"] for k in ("left", "right", "tail")]
     for compiled in [False] + ([True] if numba_available() else []):
-        p, A, v, om, _, _ = _StateReader(m, compiled=compiled).read()
+        p, A, v, om, _, _ = StateReader(m, compiled=compiled).read()
         for j, n in enumerate(nodes_):
             g = lambda o: np.asarray(mbs.GetNodeOutput(n, o))  # noqa: E731
             assert np.abs(p[j] - g(OVT.Position)).max() < 1e-15

@@ -9,11 +9,11 @@ import pytest
 
 import orni_exudyn as o
 from orni_exudyn import api
-from orni_exudyn.cli import _parser
+from orni_exudyn.cli import build_parser
 
 
 def _subparser(name: str) -> argparse.ArgumentParser:
-    p = _parser()
+    p = build_parser()
     sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
     return sub.choices[name]
 

@@ -218,9 +218,10 @@ def test_period_map_rebuilds_the_integrator_state_and_restarts_like_a_continuous
 
 def test_trim_monodromy_by_central_differences_is_exact_for_a_quadratic_period_map():
     """The trim's one-period monodromy (floquet_method 'monodromy') from the 8 flights of
-    _floquet_jobs: central differences cancel a quadratic term exactly, so M is recovered to
+    floquet_jobs: central differences cancel a quadratic term exactly, so M is recovered to
     rounding; the one-sided monodromies (its resolution) differ by the quadratic term."""
-    from orni_exudyn.trimming.shooting import (_floquet, _floquet_jobs, shooting_options)
+    from orni_exudyn.trimming.shooting import (floquet_from_flights, floquet_jobs,
+                                               shooting_options)
 
     rng = np.random.default_rng(11)
     M = np.diag([0.97, 0.7, 0.3, 0.05]) + 0.05 * rng.standard_normal((4, 4))
@@ -237,12 +238,12 @@ def test_trim_monodromy_by_central_differences_is_exact_for_a_quadratic_period_m
     o = shooting_options({"floquet_method": "monodromy"})
     T = 1.0 / 12.0
     for quad in (0.0, 1.0):
-        jobs = _floquet_jobs(None, u, fd, o)
+        jobs = floquet_jobs(None, u, fd, o)
         assert len(jobs) == 8 and all(j[2] == 1 for j in jobs)
         outs = [{"ok": True, "y_periods": np.array([j[1][:4], P(j[1][:4], quad)])}
                 for j in jobs]
         base = {"y_periods": np.array([y_orbit, P(y_orbit, quad)])}
-        fl = _floquet(outs, u, o, T, base)
+        fl = floquet_from_flights(outs, u, o, T, base)
         assert np.allclose(fl["M"], M, atol=1e-9)
         mu = sorted(np.abs(np.linalg.eigvals(M)), reverse=True)
         assert np.allclose([m["modulus"] for m in fl["modes"]], mu, atol=1e-9)

@@ -29,7 +29,7 @@ __all__ = ["main", "FLOQUET_METHODS"]
 MODULES = (wings, flight, trim, study)
 
 
-def _parser() -> argparse.ArgumentParser:
+def build_parser() -> argparse.ArgumentParser:
     """The parser of every command; its ``commands`` attribute: {command: (handler, options)}."""
     p = Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn",
                formatter_class=Help)
@@ -63,7 +63,7 @@ def _main(argv=None) -> int:
     from orni_exudyn import api
 
     args = None
-    parser = _parser()
+    parser = build_parser()
     try:
         args = parser.parse_args(argv)
         check_output_paths(args)

@@ -10,14 +10,14 @@ from pathlib import Path
 
 from orni_exudyn.fem.design_schema import (CALIBRATION_SCHEMA, INTERFACE_SCHEMA, MATERIAL_SCHEMA,  # noqa: F401
                             MAX_MESH_NODES, PLANFORM_FAMILIES, REQUIRED, SCHEMA,
-                            SECTION_SHAPES, STIFFENER_SCHEMA, TOP_KEYS, Design, _check_table,
-                            _resolve_field, _to_raw, read_toml, validate)
+                            SECTION_SHAPES, STIFFENER_SCHEMA, TOP_KEYS, Design, check_section,
+                            resolve_field, to_raw, read_toml, validate)
 from orni_exudyn.errors import DesignError
 from orni_exudyn.fem.exchange import is_fe_export, load_fe_export
 
 __all__ = ["CALIBRATION_SCHEMA", "INTERFACE_SCHEMA", "MATERIAL_SCHEMA", "MAX_MESH_NODES",
            "PLANFORM_FAMILIES", "REQUIRED", "SCHEMA", "SECTION_SHAPES", "STIFFENER_SCHEMA",
-           "TOP_KEYS", "Design", "DesignError", "_check_table", "_resolve_field", "_to_raw",
+           "TOP_KEYS", "Design", "DesignError", "check_section", "resolve_field", "to_raw",
            "validate", "design_dir", "builtin_designs", "load_design"]
 
 
@@ -77,7 +77,7 @@ def design_toml(design: Design, header: str = "") -> str:
     if design.fe:
         raise DesignError("an FE export is its files (orni-exudyn export writes them)", "design",
                           design.source)
-    d = _to_raw(design.to_dict())
+    d = to_raw(design.to_dict())
     lines = [f"# {ln}" for ln in header.splitlines()] + [""] if header else []
 
     def table(name, values):

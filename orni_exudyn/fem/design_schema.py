@@ -135,7 +135,7 @@ def read_toml(path, source: str | None = None, field: str | None = "design") -> 
         raise DesignError(f"malformed TOML: {e}", None, source or str(path)) from None
 
 
-def _check_table(table: dict, schema: dict, path: str, source: str) -> dict:
+def check_section(table: dict, schema: dict, path: str, source: str) -> dict:
     """The table's values checked against ``schema`` (key -> Setting), defaults filled in;
     DesignError naming ``path.key`` with the allowed range."""
     if not isinstance(table, dict):
@@ -219,10 +219,10 @@ class Design:
         d = self.to_dict()
         for sec, vals in sections.items():
             d[sec].update(vals)
-        return validate(_to_raw(d), self.source)
+        return validate(to_raw(d), self.source)
 
 
-def _to_raw(d: dict) -> dict:
+def to_raw(d: dict) -> dict:
     raw = {k: d[k] for k in ("design", "planform", "skin", "mesh", "reduction", "aero")}
     raw["materials"] = d["materials"]
     raw["stiffeners"] = [{k: v for k, v in s.items() if v is not None} for s in d["stiffeners"]]
@@ -244,7 +244,7 @@ def _validate_sections(raw: dict, source: str) -> dict[str, dict]:
     for key in ("design", "planform", "materials", "skin", "mesh", "reduction", "interfaces"):
         if key not in raw:
             raise DesignError("missing required section", key, source)
-    return {name: _check_table(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
+    return {name: check_section(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
 
 
 def _validate_materials(raw_materials, source: str) -> dict[str, dict]:
@@ -253,7 +253,7 @@ def _validate_materials(raw_materials, source: str) -> dict[str, dict]:
     if not isinstance(raw_materials, dict) or not raw_materials:
         raise DesignError("needs at least one material table", "materials", source)
     for mname, mt in raw_materials.items():
-        materials[mname] = _check_table(mt, MATERIAL_SCHEMA, f"materials.{mname}", source)
+        materials[mname] = check_section(mt, MATERIAL_SCHEMA, f"materials.{mname}", source)
     return materials
 
 
@@ -283,7 +283,7 @@ def _named_tables(raw: list, schema: dict, section: str, what: str, source: str,
     by ``check(table, field_prefix)``."""
     out, names = [], set()
     for i, t in enumerate(raw):
-        s = _check_table(t, schema, f"{section}[{i}]", source)
+        s = check_section(t, schema, f"{section}[{i}]", source)
         p = f"{section}.{s['name']}"
         if s["name"] in names:
             raise DesignError(f"duplicate {what} name", p + ".name", source)
@@ -381,7 +381,7 @@ def validate(raw: dict, source: str = "<design>") -> Design:
     stiffeners = _validate_stiffeners(raw.get("stiffeners", []), materials, source)
     interfaces = _validate_interfaces(raw["interfaces"], source)
     _validate_references(sec, stiffeners, interfaces, source)
-    calibrations = [_check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", source)
+    calibrations = [check_section(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", source)
                     for i, c in enumerate(raw.get("calibrations", []))]
 
     d = Design(source=source, design=sec["design"], planform=sec["planform"],
@@ -394,11 +394,11 @@ def validate(raw: dict, source: str = "<design>") -> Design:
         raise DesignError("must not be empty", "design.name", source)
     _validate_geometry(d, pf, source)
     for c in calibrations:
-        _resolve_field(d, c["field"], source)
+        resolve_field(d, c["field"], source)
     return d
 
 
-def _resolve_field(d: Design, dotted: str, source: str):
+def resolve_field(d: Design, dotted: str, source: str):
     """Return the value at a dotted path like 'skin.nonstructural_mass' or
     'stiffeners.STIF1.width'; raise DesignError if it does not exist."""
     parts = dotted.split(".")

@@ -26,7 +26,7 @@ import math
 
 from orni_exudyn.errors import DesignError
 from orni_exudyn.fem.design_schema import (INTERFACE_SCHEMA, MATERIAL_SCHEMA, SCHEMA,
-                                           STIFFENER_SCHEMA, Design, _to_raw, validate)
+                                           STIFFENER_SCHEMA, Design, to_raw, validate)
 
 #: keys that set the model's resolution, not the wing (no search variable)
 NUMERICAL = ("mesh.size", "reduction.n_modes", "reduction.inertial_shapes",
@@ -78,7 +78,7 @@ def with_design_settings(design: Design, settings: dict, name: str | None = None
     if design.fe:
         raise DesignError("an FE export's structure is fixed by its files", "design",
                           design.source)
-    raw = _to_raw(copy.deepcopy(design.to_dict()))
+    raw = to_raw(copy.deepcopy(design.to_dict()))
     source = design.source or design.name
     for key, value in settings.items():
         for table, fld in _targets(raw, key, source):

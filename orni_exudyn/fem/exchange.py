@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from orni_exudyn.fem.design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, _check_table,
+from orni_exudyn.fem.design_schema import (CALIBRATION_SCHEMA, REQUIRED, SCHEMA, Design, check_section,
                              read_toml)
 from orni_exudyn.errors import DesignError
 from orni_exudyn.settings import S
@@ -176,7 +176,7 @@ def load_fe_export(path):
     for key in ("design", "planform", "reduction", "fe", "sets"):
         if key not in raw:
             raise DesignError("missing required section", key, src)
-    sec = {n: _check_table(raw.get(n, {}), SCHEMA[n], n, src)
+    sec = {n: check_section(raw.get(n, {}), SCHEMA[n], n, src)
            for n in ("design", "planform", "reduction", "aero")}
     fe = _check_fe_table(raw["fe"], src)
     if not sec["design"]["name"].strip():
@@ -231,7 +231,7 @@ def load_fe_export(path):
         eq = _read_dof_map(files["dof_map"], index, src)
     calibrations = []
     for i, c in enumerate(raw.get("calibrations", [])):
-        calibrations.append(_check_table(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", src))
+        calibrations.append(check_section(c, CALIBRATION_SCHEMA, f"calibrations[{i}]", src))
     # stiffener polylines of the beam parts (nodes by y): plots and the EA diagnostics
     stiffeners = []
     for j, name in enumerate(parts):
@@ -251,7 +251,7 @@ def load_fe_export(path):
 
 
 def _check_fe_table(table, src) -> dict:
-    out = _check_table(table, FE_SCHEMA, "fe", src)
+    out = check_section(table, FE_SCHEMA, "fe", src)
     out["dof_order"] = [DOF_LABELS[_DOF_ALIASES[str(x).upper()]] for x in out["dof_order"]]
     return out
 

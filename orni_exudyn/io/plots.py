@@ -289,7 +289,7 @@ def plot_fig10(out_dir, points, windows: dict) -> str | None:
         title="Fig. 10: aeroelastic response of the tail-wing tip (last 10 cycles)")
 
 
-def _mark_unconverged(ax, points, key):
+def mark_unconverged(ax, points, key):
     """Not converged but flown to the end (hollow grey, its last window) and failed points
     without a value (red x on the axis: no trim in range, diverged, no orbit)."""
     bad = [p for p in points if not p.get("converged") and p.get(key) is not None
@@ -319,7 +319,7 @@ def plot_fig11(out_dir, points, windows: dict | None = None) -> str | None:
                                     ("p2p_tail_angle_deg", "p2p aeroelastic tail angle [deg]",
                                      "s-"))):
         a.plot([p["frequency_hz"] for p in ok], [p[k] for p in ok], st, label="trim")
-        _mark_unconverged(a, points, k)
+        mark_unconverged(a, points, k)
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
     ax[0].legend(fontsize=10)
@@ -340,7 +340,7 @@ def plot_fig12(out_dir, points, windows: dict | None = None) -> str | None:
                                      ("mean_pitch_deg", "mean pitch θ [deg]"),
                                      ("p2p_pitch_deg", "p2p pitch θ [deg]"))):
         a.plot([p["frequency_hz"] for p in ok], [p[k] for p in ok], "o-", label="trim")
-        _mark_unconverged(a, points, k)
+        mark_unconverged(a, points, k)
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
     ax[0, 0].legend(fontsize=10)

@@ -80,7 +80,7 @@ def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
     return [1.5 * a - 0.5 * b for a, b in zip(raw, prev)]
 
 
-class _StateReader:
+class StateReader:
     """The kernel's state from one bulk read of Exudyn's coordinates (``GetODE2Coordinates``
     and ``_t``; Euler-parameter or rotation-vector rigid nodes, ``rotations.py``)."""
 
@@ -353,7 +353,7 @@ class AeroCoupling:
     def kernel_state(self, model, t: float) -> KernelState:
         """The kernel's input at the current (start-of-step) configuration; t the state time."""
         if self._reader is None:
-            self._reader = _StateReader(model, compiled=self.kernel_name == "numba")
+            self._reader = StateReader(model, compiled=self.kernel_name == "numba")
         R = self._reader
         p, A, v, om, u, ut = R.read()
         de = model.tail_angle(t)

@@ -399,9 +399,9 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         if sol["converged"]:
             say(f"orbit located; Floquet flights ({o['floquet_method']}) and the orbit flown")
             # the long recorded flight first: one worker flies it, the other the short ones
-            outs = ev.map(spec, [rec_job] + _floquet_jobs(orbit, u, fd, o))
+            outs = ev.map(spec, [rec_job] + floquet_jobs(orbit, u, fd, o))
             fl = outs[0]
-            floq = _floquet(outs[1:], u, o, T, fl)
+            floq = floquet_from_flights(outs[1:], u, o, T, fl)
         else:
             fl = ev.map(spec, [rec_job])[0]
     finally:
@@ -472,7 +472,7 @@ def _floquet_flights(o) -> int:
     return 5 if o["floquet_method"] == "subspace" else 8
 
 
-def _floquet_jobs(orbit, u, fd, o) -> list:
+def floquet_jobs(orbit, u, fd, o) -> list:
     """The 8 flights of one period ('monodromy') or ``floquet_periods`` periods ('fit') with
     each slow state perturbed by +-h (h = floquet_scale x the finite-difference step), or
     ('subspace') 5 flights of ``floquet_subspace_periods``: one from the orbit and one per slow
@@ -487,8 +487,8 @@ def _floquet_jobs(orbit, u, fd, o) -> list:
     return [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
 
 
-def _floquet(outs, u, o, T, base=None) -> dict:
-    """Slow monodromy by central differences from the flights of :func:`_floquet_jobs`
+def floquet_from_flights(outs, u, o, T, base=None) -> dict:
+    """Slow monodromy by central differences from the flights of :func:`floquet_jobs`
     (central differences remove the first-order nonlinearity; module docstring)."""
     bad = [x["reason"] for x in outs if not x["ok"]]
     if bad:
