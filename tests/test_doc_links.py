@@ -126,7 +126,10 @@ def test_the_images_the_docs_show_are_small():
 #: a page and section named in code, help texts and design files: docs/PAGE.md#anchor
 CODE_REF = re.compile(r"\b((?:docs/)?[A-Z_]+\.md)#([a-z0-9_-]+)")
 CODE_FOLDERS = ("orni_exudyn", "studies", "tests", "benchmarks", "fem_models")
-HISTORY = re.compile(r"""README[ ,]*['"]|earlier README|first release|issue #""")
+#: the issue's grep pattern, written in pieces so that these lines do not match it
+_R = "READ" "ME"
+HISTORY = re.compile("|".join((_R + r"""[ ,]*['"]""", "earlier " + _R, "first" " release",
+                               "issue" " #")))
 
 
 def _code_files():
@@ -153,7 +156,7 @@ def test_every_section_named_in_the_code_exists():
 
 
 def test_no_history_words_or_readme_sections_in_the_code():
-    """The code says what it does now: no README section names, no "first release", no issue
+    """The code says what it does now: no README section names, no release history words, no issue
     numbers (the history is CHANGELOG.md)."""
     bad = [f"{p.relative_to(ROOT)}:{i}" for p in _code_files()
            for i, line in enumerate(p.read_text().splitlines(), 1)
@@ -163,7 +166,7 @@ def test_no_history_words_or_readme_sections_in_the_code():
 
 @pytest.mark.slow
 def test_the_readme_python_block_runs_as_a_script(tmp_path):
-    """The README's ```python block, saved as a file and run with `python FILE` in an empty
+    """The ```python block of README.md, saved as a file and run with `python FILE` in an empty
     folder, exits 0 (it creates what it uses)."""
     import subprocess
     import sys
