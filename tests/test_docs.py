@@ -37,17 +37,48 @@ def test_the_cited_notes_exist():
             assert (ROOT / "docs" / "notes" / m.group(1)).is_file(), (p, m.group(0))
 
 
-def test_the_docs_state_the_pinned_12hz_orbit():
-    """The 12 Hz orbit the README and PAPER_COMPARISON state is the pinned trim of
-    tests/reference_values.py, to the digits printed (a re-pin without the docs fails here)."""
-    import re
+def _docs_numbers():
+    import importlib.util
 
+    path = Path(__file__).resolve().parents[1] / "studies" / "docs_numbers.py"
+    spec = importlib.util.spec_from_file_location("docs_numbers", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_docs_numbers_are_the_generators_and_the_12hz_orbit_is_the_pinned_trim():
+    """Every quoted number of the user pages is a marker of studies/docs_numbers.py naming a
+    number it knows; the 12 Hz orbit's markers print the pinned trim of
+    tests/reference_values.py to their digits (a re-pin without regenerating the docs fails
+    here); README, USER_GUIDE and PAPER_COMPARISON each state the orbit's delta_e, speed and
+    pitch."""
     from reference_values import VALUES
 
+    dn = _docs_numbers()
     root = Path(__file__).resolve().parents[1]
-    de, U, th = (VALUES[f"trim_12Hz_{k}"]["value"] for k in
-                 ("tail_angle_deg", "mean_speed_mps", "mean_pitch_deg"))
-    readme = (root / "README.md").read_text()
-    assert re.search(rf"δe = {de:.2f}°, {U:.2f} m/s and {th:.2f}° mean pitch", readme)
-    pc = (root / "docs" / "PAPER_COMPARISON.md").read_text()
-    assert f"orbit at δe {de:.2f}°, {U:.2f} m/s, {th:.2f}° mean pitch" in pc
+    seen = {}
+    for page in dn.PAGES:
+        text = (root / page).read_text()
+        assert "<!--n:" not in dn.MARK.sub("", text), f"{page}: a marker not closed"
+        for key, shown in dn.markers(text):
+            assert dn.known(key), f"{page}: unknown number {key}"
+            seen.setdefault(page, set()).add(key)
+            pin = dn.NUMBERS.get(key, (None, None, None, None))[3]
+            if pin is not None:
+                run, path, fmt, _ = dn.NUMBERS[key]
+                want = dn.lookup({run: {path: VALUES[pin]["value"]}}, key)
+                assert shown == want, f"{page}: {key} shows {shown}, the pin {want}"
+    for page in ("README.md", "docs/USER_GUIDE.md", "docs/PAPER_COMPARISON.md"):
+        assert {"trim12.delta_e", "trim12.speed", "trim12.pitch"} <= seen.get(page, set()), page
+
+
+def test_the_generator_rewrites_only_what_changed():
+    dn = _docs_numbers()
+    text = "a <!--n:trim12.speed-->12.29<!--/n--> b <!--n:trim12.mu-->0.996<!--/n-->"
+    new, changes = dn.rewrite(text, {"trim12": {"mean_speed_mps": 12.3456,
+                                                "max_floquet_modulus": 0.9964}})
+    assert new == "a <!--n:trim12.speed-->12.35<!--/n--> b <!--n:trim12.mu-->0.996<!--/n-->"
+    assert changes == [("trim12.speed", "12.29", "12.35")]
+    # a number the runs do not give keeps its text
+    assert dn.rewrite(text, {})[0] == text
