@@ -388,10 +388,10 @@ TRIM_FREQ_RANGE = (4.0, 16.0)
 
 def default_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) for a cold start (no neighbouring trim): 16.2 deg at 12 Hz,
-    1.25 deg/Hz (the orbits of the design with the axis on the leading edge). Not the default vehicle's orbit (2.65 deg at
-    12 Hz) but a start that converges: during the 1 s warm-up from the hand launch a large
-    tail angle holds the nose up, while from 2.67 deg the warm-up pitches down and the 12 Hz
-    Newton iteration diverges (measured 2026-12-19: 25 iterations to -37 deg, against 13
+    1.25 deg/Hz. Not the default vehicle's orbit (8.28 deg at 12 Hz) but a start that
+    converges: during the 1 s warm-up from the hand launch a large tail angle holds the nose
+    up, while from the orbit's own 8.3 deg the warm-up pitches down and the 12 Hz Newton
+    iteration diverges (measured 2026-12-22: 40 iterations to -44 deg of pitch, against 14
     iterations to the orbit from 16.2 deg). A guess, not a calibration: the trim corrects it
     (a sweep starts its other points from their neighbours' orbits)."""
     return float(np.clip(16.2 + 1.25 * (frequency_hz - 12.0), -40.0, 44.0))
