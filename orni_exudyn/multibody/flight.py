@@ -186,7 +186,8 @@ class FlightModel:
                 hook(self, t)
             if self.finish_reason is not None:
                 return False
-            if self.cfg.progress and t >= self._next_progress:
+            if self.cfg.progress and (t >= self._next_progress
+                                      or time.perf_counter() >= self._next_progress_wall):
                 _print_progress(self, t)
             return True
         except KeyboardInterrupt:  # Ctrl-C: stop after this step and keep what was computed
@@ -225,6 +226,7 @@ class FlightModel:
         ss = self.simulation_settings()
         self._t_wall0 = time.perf_counter()
         self._next_progress = 0.0
+        self._next_progress_wall = math.inf   # set by the first line
         ok = self.solve(ss)
         wall = time.perf_counter() - self._t_wall0
         if not ok and self.stop_reason is None and self.finish_reason is None:
@@ -399,6 +401,10 @@ def tip_node(rw: ReducedWing, key: str) -> int:
     return int(le[np.argmax(np.abs(X[le, 1]))])
 
 
+#: a progress line at least this often [s of wall time] (besides every tenth of the flight)
+PROGRESS_WALL_S = 4.0
+
+
 def _print_progress(model, t: float) -> None:
     """One progress line on stderr (FlightConfig.progress), then the next one's time."""
     cfg = model.cfg
@@ -408,7 +414,9 @@ def _print_progress(model, t: float) -> None:
     print(f"  {cfg.frequency_hz:g} Hz: t = {t:7.3f} / {cfg.duration:g} s "
           f"({100 * t / cfg.duration:5.1f} %), wall {el:6.1f} s{extra}",
           file=sys.stderr, flush=True)
-    model._next_progress += max(cfg.duration / 10, 0.5)
+    if t >= model._next_progress:
+        model._next_progress += max(cfg.duration / 10, 0.5)
+    model._next_progress_wall = time.perf_counter() + PROGRESS_WALL_S
 
 
 def add_checkpoint_hook(model, out_dir, every_s: float = 0.5) -> None:

@@ -76,6 +76,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from concurrent.futures import as_completed
 
 import numpy as np
 
@@ -222,11 +223,19 @@ class Evaluator:
             for _ in range(self.workers):
                 self.pool.submit(_build_model, spec)
 
-    def map(self, spec, jobs: list) -> list[dict]:
-        """jobs: (state, u, periods) each."""
+    def map(self, spec, jobs: list, done=None) -> list[dict]:
+        """jobs: (state, u, periods) each; ``done(k, n)`` after each finished flight (progress
+        lines), in the order they finish."""
+        tell = done or (lambda k, n: None)
         if self.pool is None or len(jobs) == 1:
-            return [_run_task_local(spec, *j) for j in jobs]
+            out = []
+            for j in jobs:
+                out.append(_run_task_local(spec, *j))
+                tell(len(out), len(jobs))
+            return out
         futs = [self.pool.submit(_run_task_local, spec, *j) for j in jobs]
+        for k, _ in enumerate(as_completed(futs), 1):
+            tell(k, len(jobs))
         return [fu.result() for fu in futs]
 
     def close(self):
@@ -305,6 +314,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         _MAPS.pop(spec, None)
     pm = _period_map(spec)
     T = pm.T
+    if initial_state is None:
+        say(f"the model built; the warm-up flight of {o['warmup_s']:g} s")
     if initial_state is not None:
         d0 = initial_state.tail_angle_deg if initial_tail_deg is None else initial_tail_deg
         ride = initial_state.copy()
@@ -338,7 +349,9 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     box, log = {"ride": ride}, []
 
     def evaluate(us):
-        outs = ev.map(spec, [(box["ride"], u, 1) for u in us])
+        outs = ev.map(spec, [(box["ride"], u, 1) for u in us],
+                      done=(lambda k, n: say(f"Newton: {k} of {n} one-period flights done"))
+                      if len(us) > 1 else None)
         res = []
         for u, out in zip(us, outs):
             if not out["ok"]:
@@ -376,6 +389,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                   flush=True)
 
     tm["start_s"] = time.perf_counter() - wall0
+    say(f"{warm} done; Newton on the one-period map")
     try:
         try:
             sol = solve_shooting(evaluate, u0, fd, tol, max_step, u_scale=max_step,
@@ -399,7 +413,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         if sol["converged"]:
             say(f"orbit located; Floquet flights ({o['floquet_method']}) and the orbit flown")
             # the long recorded flight first: one worker flies it, the other the short ones
-            outs = ev.map(spec, [rec_job] + floquet_jobs(orbit, u, fd, o))
+            outs = ev.map(spec, [rec_job] + floquet_jobs(orbit, u, fd, o),
+                          done=lambda k, n: say(f"Floquet and orbit flights: {k} of {n} done"))
             fl = outs[0]
             floq = floquet_from_flights(outs[1:], u, o, T, fl)
         else:
