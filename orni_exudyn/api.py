@@ -18,6 +18,7 @@ imports its layer when it is called.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from orni_exudyn.errors import InputError
@@ -305,6 +306,9 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     out = out_dir(out)
     s, res, _ = req.run(frequency_hz, initial_tail_deg=initial_tail_deg, workers=workers)
     if out and res is not None:
+        if progress:
+            print(f"  trim {frequency_hz:g} Hz: writing trim.json, the time series and Fig. 7",
+                  file=sys.stderr, flush=True)
         from orni_exudyn.io.plots import plot_fig7
         from orni_exudyn.trimming.time_marching import write_trim
 

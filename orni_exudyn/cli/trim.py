@@ -162,6 +162,8 @@ def run(args) -> int:
     api.designs(**designs)   # checked before the modes are computed
     veh = api.load_vehicle(designs.get("vehicle"), designs.get("settings"))
     for name in ("main_wing", "tail_wing"):
+        print(f"  run: the {name.replace('_', ' ')}'s modes and figures", file=sys.stderr,
+              flush=True)
         s = modes(designs.get(name, getattr(veh, name)), None, args.out, True)
         print_modes_text(s)
         res[name] = s

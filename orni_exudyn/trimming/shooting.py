@@ -429,7 +429,9 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     if budget is not None:   # with the wings held at the orbit's mean state
+        say("the budget's period flown; its tethered counterpart")
         s["budget"] = {**budget, **tethered_counterpart(frequency_hz, s, budget, vehicle, over)}
+    say("done")
     tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
