@@ -164,19 +164,34 @@ def test_no_history_words_or_readme_sections_in_the_code():
     assert not bad, bad
 
 
+def _python_blocks():
+    """(page, number, code) of every ```python block of README.md and docs/USER_GUIDE.md."""
+    out = []
+    for page in ("README.md", "docs/USER_GUIDE.md"):
+        for k, m in enumerate(re.finditer(r"```python\n(.*?)```", (ROOT / page).read_text(),
+                                          re.S), 1):
+            out.append((page, k, m.group(1)))
+    return out
+
+
+def test_the_pages_have_their_python_blocks():
+    assert [(p, k) for p, k, _ in _python_blocks()] == [
+        ("README.md", 1), ("docs/USER_GUIDE.md", 1), ("docs/USER_GUIDE.md", 2)]
+
+
 @pytest.mark.slow
-def test_the_readme_python_block_runs_as_a_script(tmp_path):
-    """The ```python block of README.md, saved as a file and run with `python FILE` in an empty
-    folder, exits 0 (it creates what it uses)."""
+@pytest.mark.parametrize("page,k,code", _python_blocks(), ids=lambda v: str(v)[:24])
+def test_every_python_block_runs_as_a_script(tmp_path, page, k, code):
+    """Each ```python block of README.md and docs/USER_GUIDE.md, saved as a file and run with
+    `python FILE` in an empty folder, exits 0 (it creates what it uses)."""
     import subprocess
     import sys
 
     from subprocess_env import checkout_env
 
-    text = (ROOT / "README.md").read_text()
-    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
-    (tmp_path / "snippet.py").write_text(block)
+    (tmp_path / "snippet.py").write_text(code)
     p = subprocess.run([sys.executable, "snippet.py"], cwd=tmp_path, capture_output=True,
                        text=True, env=checkout_env(), timeout=900)
-    assert p.returncode == 0, p.stderr[-2000:]
-    assert (tmp_path / "my_wing.toml").is_file() and (tmp_path / "my_sweep").is_dir()
+    assert p.returncode == 0, f"{page} block {k}: {p.stderr[-2000:]}"
+    if page == "README.md":
+        assert (tmp_path / "my_wing.toml").is_file() and (tmp_path / "my_sweep").is_dir()
