@@ -333,19 +333,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     p_start = np.array([0.0, 0.0, float(launch["initial_altitude"])])
     ride.p_CG__G = p_start.copy()
     u0 = np.concatenate([ride.y, [math.radians(d0)]])
-    d2r = math.radians
-    fd = np.array([o["fd_speed_mps"], o["fd_speed_mps"], d2r(o["fd_pitch_rate_deg_s"]),
-                   d2r(o["fd_pitch_deg"]), d2r(o["fd_tail_deg"])])
-    tol = np.array([o["tol_speed_mps"], o["tol_speed_mps"], d2r(o["tol_pitch_rate_deg_s"]),
-                    d2r(o["tol_pitch_deg"]), o["tol_climb_mps"]])
-    dist_tol = np.array([o["tol_distance_speed_mps"], o["tol_distance_speed_mps"],
-                         d2r(o["tol_distance_pitch_rate_deg_s"]),
-                         d2r(o["tol_distance_pitch_deg"]), d2r(o["tol_distance_tail_deg"])])
-    max_step = np.array([o["max_step_speed_mps"], o["max_step_speed_mps"],
-                         d2r(o["max_step_pitch_rate_deg_s"]), d2r(o["max_step_pitch_deg"]),
-                         d2r(o["max_step_tail_deg"])])
-    lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
-    upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
+    fd, tol, dist_tol, max_step, lower, upper = _newton_vectors(o)
     box, log = {"ride": ride}, []
 
     def evaluate(us):
@@ -436,6 +424,26 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
+
+
+def _newton_vectors(o: dict) -> tuple:
+    """The shooting Newton's vectors over (u, w, q, theta, delta_e) from the options: the
+    finite-difference steps, the residual and distance tolerances, the step limits and the
+    bounds."""
+    d2r = math.radians
+    fd = np.array([o["fd_speed_mps"], o["fd_speed_mps"], d2r(o["fd_pitch_rate_deg_s"]),
+                   d2r(o["fd_pitch_deg"]), d2r(o["fd_tail_deg"])])
+    tol = np.array([o["tol_speed_mps"], o["tol_speed_mps"], d2r(o["tol_pitch_rate_deg_s"]),
+                    d2r(o["tol_pitch_deg"]), o["tol_climb_mps"]])
+    dist_tol = np.array([o["tol_distance_speed_mps"], o["tol_distance_speed_mps"],
+                         d2r(o["tol_distance_pitch_rate_deg_s"]),
+                         d2r(o["tol_distance_pitch_deg"]), d2r(o["tol_distance_tail_deg"])])
+    max_step = np.array([o["max_step_speed_mps"], o["max_step_speed_mps"],
+                         d2r(o["max_step_pitch_rate_deg_s"]), d2r(o["max_step_pitch_deg"]),
+                         d2r(o["max_step_tail_deg"])])
+    lower = np.array([0.5, -20.0, -1e3, -math.pi / 3, d2r(o["tail_min_deg"])])
+    upper = np.array([30.0, 20.0, 1e3, math.pi / 3, d2r(o["tail_max_deg"])])
+    return fd, tol, dist_tol, max_step, lower, upper
 
 
 def _teller(progress: bool, frequency_hz: float, wall0: float):
