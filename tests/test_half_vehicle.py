@@ -62,7 +62,8 @@ def test_the_half_vehicle_has_one_main_wing_body_with_doubled_mass_and_stiffness
 
 def test_other_degrees_of_freedom_fly_both_wings(wings):
     for dof in ("6dof", "tethered"):
-        m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, dof=dof), *wings)
+        m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, dof=dof,
+                                     tether_speed=5.0), *wings)
         assert not m.half and sorted(m.wings) == ["left", "right", "tail"]
 
 
