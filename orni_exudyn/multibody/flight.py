@@ -189,6 +189,7 @@ class FlightModel:
             if self.cfg.progress and (t >= self._next_progress
                                       or time.perf_counter() >= self._next_progress_wall):
                 _print_progress(self, t)
+            set_joint_offsets(self, t)   # the prescribed motion at the step's end
             return True
         except KeyboardInterrupt:  # Ctrl-C: stop after this step and keep what was computed
             return self._stop(f"interrupted by the user at t = {t - self.cfg.dt:.4f} s",
@@ -220,6 +221,7 @@ class FlightModel:
 
     def solve(self, ss) -> bool:
         """``SolveDynamic`` with these settings, quiet and interruptible (``solve_quietly``)."""
+        set_joint_offsets(self, ss.timeIntegration.startTime)
         return solve_quietly(self, ss)
 
     def run(self) -> "FlightResult":
@@ -296,15 +298,36 @@ def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
                                                localPosition=list(r_BW[key])))
         mW = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body["nRigidBody"]))
         # the offset at position level; Exudyn 1.13.6 does not implement the joint's
-        # offsetUserFunction_t ("NOT IMPLEMENTED YET" in its docstring), so none is given
-        if key == "tail":
-            uf = lambda mbs_, t, i, p: [0, 0, 0, 0, model.tail_angle(t), 0]  # noqa: E731
-        else:
-            s = wb.side
-            uf = (lambda s: lambda mbs_, t, i, p: [0, 0, 0, s * model.flap.kappa(t), 0, 0])(s)
+        # offsetUserFunction_t ("NOT IMPLEMENTED YET" in its docstring), so none is given.
+        # The offset function returns its parameters, which set_joint_offsets writes for the
+        # step's end time before each step's Newton iteration (one write per joint and step
+        # instead of kappa(t) in Python at every constraint evaluation)
         wb.joint = mbs.AddObject(eii.ObjectJointGeneric(
-            markerNumbers=[mF, mW], constrainedAxes=[1] * 6, offsetUserFunction=uf))
+            markerNumbers=[mF, mW], constrainedAxes=[1] * 6,
+            offsetUserFunctionParameters=joint_offset(model, wb, 0.0),
+            offsetUserFunction=_offset_parameters))
         model.wings[key] = wb
+
+
+def _offset_parameters(mbs, t, i, p):
+    """The prescribed joints' offset function: the offsets written by set_joint_offsets."""
+    return p
+
+
+def joint_offset(model, wb, t: float) -> list:
+    """The prescribed offset of a wing's joint at time t: the flap angle side*kappa(t) of a
+    main wing about x, the tail angle delta_e(t) about y."""
+    if wb.name == "tail":
+        return [0.0, 0.0, 0.0, 0.0, model.tail_angle(t), 0.0]
+    return [0.0, 0.0, 0.0, wb.side * model.flap.kappa(t), 0.0, 0.0]
+
+
+def set_joint_offsets(model, t: float) -> None:
+    """Write every prescribed joint's offset at time t (the coming step's end, or a solve's
+    start time, where the solver evaluates the constraints)."""
+    for wb in model.wings.values():
+        model.mbs.SetObjectParameter(wb.joint, "offsetUserFunctionParameters",
+                                     joint_offset(model, wb, t))
 
 
 def _fuselage_dof(model, mbs, oGround, A0, p0) -> None:
