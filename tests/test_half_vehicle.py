@@ -60,11 +60,29 @@ def test_the_half_vehicle_has_one_main_wing_body_with_doubled_mass_and_stiffness
     assert np.array_equal(half.r_fus_com__B, two.r_fus_com__B)
 
 
-def test_other_degrees_of_freedom_fly_both_wings(wings):
-    for dof in ("6dof", "tethered"):
-        m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, dof=dof,
-                                     tether_speed=5.0), *wings)
-        assert not m.half and sorted(m.wings) == ["left", "right", "tail"]
+def test_six_degrees_of_freedom_fly_both_wings_and_a_tethered_run_the_half_vehicle(wings):
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, dof="6dof"), *wings)
+    assert not m.half and sorted(m.wings) == ["left", "right", "tail"]
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, dof="tethered",
+                                 tether_speed=5.0), *wings)
+    assert m.half and sorted(m.wings) == ["left", "tail"]
+
+
+def test_a_tethered_half_vehicle_makes_the_loads_of_the_pair(wings):
+    """Tethered at 12 Hz, 12.3 m/s, 3.25 deg for 0.1 s (1.2 cycles, through the ramp): the
+    half vehicle's air loads, power and tip deflection are those of the two wing bodies to
+    1e-8 of their scale (measured 1e-10 over 14 cycles: Newton's 1e-8 relative tolerance
+    on a mirror-symmetric state, summed over two bodies or one doubled)."""
+    runs = {}
+    for half in (False, True):
+        cfg = FlightConfig(frequency_hz=12.0, duration=0.1, dof="tethered", tether_speed=12.3,
+                           tether_pitch_deg=3.25, half_vehicle=half,
+                           vehicle={"gravity": 0.0})
+        runs[half] = FlightModel(cfg, *wings).run()
+    for k in ("aero_lift_N", "aero_thrust_N", "aero_moment_cg_Nm", "flapping_power_W",
+              "tip_P1_left_dz_m"):
+        a, b = runs[False][k], runs[True][k]
+        assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(a)), k
 
 
 def test_the_half_vehicle_flies_as_the_two_wing_model(flights):

@@ -49,10 +49,11 @@ class FlightConfig:
                                "over the vehicle file's", kind="dict"))
     launch: dict = declared(S({}, "-", "hand-launch overrides (vehicle.LAUNCH_SETTINGS)",
                               kind="dict"))
-    half_vehicle: bool = declared(S(True, "-", "longitudinal flight: one main-wing body carries "
-                                    "the mirror-symmetric pair (mass, stiffness, damping and air "
-                                    "loads doubled; the records count both wings); false: both "
-                                    "wings as bodies. 6dof and tethered always fly both"))
+    half_vehicle: bool = declared(S(True, "-", "longitudinal and tethered flights (mirror-"
+                                    "symmetric): one main-wing body carries the pair (mass, "
+                                    "stiffness, damping and air loads doubled; the records count "
+                                    "both wings); false: both wings as bodies. 6dof always flies "
+                                    "both"))
     aero: bool = declared(S(True, "-", "air loads computed (false: vacuum)"))
     tether_pitch_deg: float = declared(S(0.0, "deg", "tethered: body pitch, nose up", lo=-60,
                                          hi=60))
