@@ -4,7 +4,10 @@
 
 Trims the same frequency from several hand-launch force vectors (magnitude, direction,
 duration, initial speed and pitch, first guess of delta_e) and tabulates the trims found
-(trim_uniqueness.csv). About 1.5 min per launch.
+(trim_uniqueness.csv). The first guesses lie about 2 deg either side of the 12 Hz orbit's
+8.3 deg: the in-flight search flies on from its guess, and from 25 deg (the guess of an earlier
+vehicle) the steep launch had not settled after 120 s (measured 2026-12-22). About 2.5 min per
+launch.
 """
 import argparse
 from pathlib import Path
@@ -15,9 +18,9 @@ import orni_exudyn as o
 LAUNCHES = [
     ("default", {}, None),
     ("strong, steep", {"launch_force": 1.2, "launch_angle_deg": 35.0, "launch_time": 0.15,
-                       "launch_speed": 3.0, "initial_pitch_deg": 10.0}, 25.0),
+                       "launch_speed": 3.0, "initial_pitch_deg": 10.0}, 10.5),
     ("weak, level, fast", {"launch_force": 0.2, "launch_angle_deg": 0.0, "launch_time": 0.3,
-                           "launch_speed": 6.0, "initial_pitch_deg": -5.0}, 40.0),
+                           "launch_speed": 6.0, "initial_pitch_deg": -5.0}, 6.0),
 ]
 
 
