@@ -106,3 +106,25 @@ def test_a_launch_longer_than_a_hand_launch_is_refused(capsys):
     assert main(["fly", "--frequency", "12", "--launch-time", "1e9"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--launch-time" in err
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["trim", "--frequncy", "12"], "'--frequncy' (did you mean --frequency?)"),
+    (["fly", "--frequency", "12", "--tail-angel=3"], "'--tail-angel' (did you mean --tail-angle?)"),
+    (["sweep", "--frequencies", "8", "--bogus"], "'--bogus'"),
+])
+def test_an_unknown_option_is_named_before_anything_else(argv, word, capsys):
+    """A misspelt option is named (with the nearest known one), not reported as a missing
+    required option; one line, exit 2, nothing computed."""
+    from orni_exudyn.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"unknown option {word}" in err
+
+
+def test_an_abbreviated_option_still_works():
+    from orni_exudyn.cli import build_parser
+
+    a = build_parser().parse_args(["trim", "--freq", "12"])
+    assert a.frequency == 12.0

@@ -19,7 +19,7 @@ import sys
 
 from orni_exudyn._version import __version__
 from orni_exudyn.cli import flight, study, trim, wings
-from orni_exudyn.cli.common import (FLOQUET_METHODS, Help, Parser, check_output_paths,  # noqa: F401
+from orni_exudyn.cli.common import (FLOQUET_METHODS, Parser, check_output_paths,  # noqa: F401
                                   quiet_stdout)
 from orni_exudyn.errors import InputError, OrniError
 
@@ -31,16 +31,10 @@ MODULES = (wings, flight, trim, study)
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every command; its ``commands`` attribute: {command: (handler, options)}."""
-    p = Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn",
-               formatter_class=Help)
+    p = Parser(prog="orni-exudyn", description="Flexible-wing ornithopter simulator on Exudyn")
+    p.names_unknown = False   # the command's parser names them
     p.add_argument("--version", action="version", version=f"orni-exudyn {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
-    add = sub.add_parser
-
-    def add_with_defaults(name, **kw):   # every --help shows the defaults
-        return add(name, formatter_class=Help, **kw)
-
-    sub.add_parser = add_with_defaults
     p.commands = {}
     for mod in MODULES:
         p.commands.update(mod.add(sub))

@@ -3,6 +3,7 @@ comes from the declarations, the design and launch options, the exit status."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import os
 import re
 import sys
@@ -11,12 +12,40 @@ from orni_exudyn.errors import InputError
 
 
 class Parser(argparse.ArgumentParser):
+    """argparse's parser with one-line errors, every --help showing the defaults, negative
+    numbers in scientific notation as values, and an unknown option named before anything
+    else (argparse reports a missing required option first: "--frequncy 12" said that
+    --frequency is required)."""
+
+    #: a command's parser names an unknown option; the top-level parser (which sees the
+    #: command's options too) does not
+    names_unknown = True
+
     def __init__(self, *a, **kw):
+        kw.setdefault("formatter_class", Help)
+        self.option_names: set = set()   # before argparse adds --help
         super().__init__(*a, **kw)
         # a value like -1e9 or -.5e-3 is a negative number, not an option (argparse's own
         # pattern knows -1 and -1.5 only: "--launch-force -1e9" said "expected one argument")
         self._negative_number_matcher = re.compile(
             r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def add_argument(self, *names, **kw):
+        self.option_names.update(n for n in names if n.startswith("--"))
+        return super().add_argument(*names, **kw)
+
+    def parse_known_args(self, args=None, namespace=None):
+        if self.names_unknown:
+            for tok in (sys.argv[1:] if args is None else args):
+                if tok == "--":
+                    break
+                name = tok.split("=", 1)[0]
+                if name.startswith("--") and not any(o.startswith(name)
+                                                     for o in self.option_names):
+                    near = difflib.get_close_matches(name, sorted(self.option_names), 1, 0.75)
+                    raise InputError(f"unknown option {name!r}"
+                                     + (f" (did you mean {near[0]}?)" if near else ""))
+        return super().parse_known_args(args, namespace)
 
     def error(self, message):  # one line, exit 2 (argparse default prints usage too)
         raise InputError(message)
