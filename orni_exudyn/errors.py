@@ -19,6 +19,9 @@ class DesignError(OrniError):
     def __init__(self, message: str, field: str | None = None, source: str | None = None):
         self.field = field
         self.source = source
+        self.message = message
+        #: every (field, message) of a file's errors reported at once (fem.design_schema)
+        self.pairs = [(field, message)]
         where = ""
         if source:
             where += f"{source}: "

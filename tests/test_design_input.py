@@ -168,3 +168,21 @@ def test_written_design_file_loads_to_the_same_content(name, tmp_path):
     e = load_design(str(p))
     assert e.reduction["n_modes"] == 7
     assert e.content_hash() == d.with_overrides(reduction={"n_modes": 7}).content_hash()
+
+
+def test_every_error_of_a_design_file_is_reported_at_once(tmp_path):
+    """An unknown key in [mesh] and a text where [reduction] wants a count: one error naming
+    both sections' fields."""
+    import re
+
+    from orni_exudyn.errors import DesignError
+    from orni_exudyn.fem.design import design_dir, load_design
+
+    s = (design_dir() / "main_wing.toml").read_text().replace("[mesh]", "[mesh]\nbogus_key = 1", 1)
+    s = re.sub(r"(\[reduction\]\n(?:.*\n)*?n_modes = )\d+", r'\1"many"', s, count=1)
+    p = tmp_path / "bad.toml"
+    p.write_text(s)
+    with pytest.raises(DesignError) as e:
+        load_design(str(p))
+    assert [f for f, _ in e.value.pairs] == ["mesh.bogus_key", "reduction.n_modes"]
+    assert "(and 1 more" in str(e.value) and "\n" not in str(e.value)

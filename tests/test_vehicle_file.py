@@ -176,3 +176,17 @@ def test_vehicle_new_writes_the_default_and_refuses_to_overwrite(tmp_path, capsy
 def test_the_readme_settings_table_is_generated_from_the_schema():
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert settings_table_markdown() in readme
+
+
+def test_every_error_of_a_vehicle_file_is_reported_at_once(tmp_path):
+    """A misspelt key and a wrong type: one error naming both (the first as its field)."""
+    from orni_exudyn.errors import DesignError
+    from orni_exudyn.vehicle.vehicle_file import load_vehicle
+
+    p = tmp_path / "bad.vehicle.toml"
+    p.write_text('[tail]\ntail_angel_deg = 3\n[fuselage]\nmass = "heavy"\n')
+    with pytest.raises(DesignError) as e:
+        load_vehicle(p)
+    assert e.value.field == "tail.tail_angel_deg" and "(and 1 more" in str(e.value)
+    assert [f for f, _ in e.value.pairs] == ["tail.tail_angel_deg", "fuselage.mass"]
+    assert "\n" not in str(e.value)

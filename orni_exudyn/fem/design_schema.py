@@ -135,30 +135,44 @@ def read_toml(path, source: str | None = None, field: str | None = "design") -> 
         raise DesignError(f"malformed TOML: {e}", None, source or str(path)) from None
 
 
+def raise_all(errors: list, source: str) -> None:
+    """One DesignError for every (field, message) of ``errors`` (none: nothing): the first's
+    field, the others listed in its message (a file's errors reported at once)."""
+    if not errors:
+        return
+    (f0, m0), rest = errors[0], errors[1:]
+    more = "".join(f"; field '{f}': {m}" for f, m in rest)
+    e = DesignError(m0 + (f" (and {len(rest)} more{more})" if rest else ""), f0, source)
+    e.pairs = list(errors)
+    raise e
+
+
 def check_section(table: dict, schema: dict, path: str, source: str) -> dict:
     """The table's values checked against ``schema`` (key -> Setting), defaults filled in;
-    DesignError naming ``path.key`` with the allowed range."""
+    DesignError naming ``path.key`` with the allowed range (every bad key of the table)."""
     if not isinstance(table, dict):
         raise DesignError("must be a table", path, source)
-    out = {}
+    out, bad = {}, []
     for key in table:
         if key not in schema:
-            raise DesignError(f"unknown key (allowed: {', '.join(schema)})",
-                              f"{path}.{key}", source)
+            bad.append((f"{path}.{key}", f"unknown key (allowed: {', '.join(schema)})"))
     for key, st in schema.items():
         fpath = f"{path}.{key}"
         if key not in table:
             if st.default is REQUIRED:
-                raise DesignError(f"missing required value ({st.description})", fpath, source)
+                bad.append((fpath, f"missing required value ({st.description})"))
+                continue
             out[key] = copy.deepcopy(st.default)
             continue
         v = table[key]
         if st.kind in ("float", "int") and (isinstance(v, bool) or not isinstance(v, (int, float))):
-            raise DesignError(f"expected {st.kind}, got {type(v).__name__} {v!r}", fpath, source)
+            bad.append((fpath, f"expected {st.kind}, got {type(v).__name__} {v!r}"))
+            continue
         try:
             out[key] = st.coerce(v, fpath)
         except SettingError as e:
-            raise DesignError(e.message, fpath, source) from None
+            bad.append((fpath, e.message))
+    raise_all(bad, source)
     return out
 
 
@@ -244,7 +258,14 @@ def _validate_sections(raw: dict, source: str) -> dict[str, dict]:
     for key in ("design", "planform", "materials", "skin", "mesh", "reduction", "interfaces"):
         if key not in raw:
             raise DesignError("missing required section", key, source)
-    return {name: check_section(raw.get(name, {}), SCHEMA[name], name, source) for name in SCHEMA}
+    out, bad = {}, []
+    for name in SCHEMA:   # every section checked before one error names them all
+        try:
+            out[name] = check_section(raw.get(name, {}), SCHEMA[name], name, source)
+        except DesignError as e:
+            bad += e.pairs
+    raise_all(bad, source)
+    return out
 
 
 def _validate_materials(raw_materials, source: str) -> dict[str, dict]:

@@ -42,7 +42,7 @@ from orni_exudyn.aero.tail import TailParams
 from orni_exudyn.settings import S, field_settings
 from orni_exudyn.vehicle.parameters import VEHICLE_SETTINGS
 from orni_exudyn.fem.design import design_dir
-from orni_exudyn.fem.design_schema import read_toml
+from orni_exudyn.fem.design_schema import raise_all, read_toml
 from orni_exudyn.fem.design import load_design
 from orni_exudyn.settings import markdown_table
 
@@ -251,24 +251,28 @@ def apply_settings(raw: dict, settings: dict) -> dict:
 
 def validate_vehicle(raw: dict, source: str, base: Path) -> Vehicle:
     sections = sorted({k.split(".")[0] for k in VEHICLE_FILE_SCHEMA})
-    vals = {}
+    vals, bad = {}, []   # every error of the file, reported at once
     for sec, table in raw.items():
         if sec not in sections:
-            raise DesignError(f"unknown section (allowed: {', '.join(sections)})", sec, source)
+            bad.append((sec, f"unknown section (allowed: {', '.join(sections)})"))
+            continue
         if not isinstance(table, dict):
-            raise DesignError("must be a table", sec, source)
+            bad.append((sec, "must be a table"))
+            continue
         for k, v in table.items():
             key = f"{sec}.{k}"
             if key not in VEHICLE_FILE_SCHEMA:
                 allowed = [q.split(".")[1] for q in VEHICLE_FILE_SCHEMA if q.startswith(sec + ".")]
-                raise DesignError(f"unknown key (allowed: {', '.join(allowed)})", key, source)
+                bad.append((key, f"unknown key (allowed: {', '.join(allowed)})"))
+                continue
             st = VEHICLE_FILE_SCHEMA[key][0]
             try:
                 vals[key] = st.coerce(v, key)
             except InputError as e:
-                raise DesignError(e.message, key, source) from None
-    if not vals.get("vehicle.name", "").strip():
-        raise DesignError("missing required value (vehicle name)", "vehicle.name", source)
+                bad.append((key, e.message))
+    if not bad and not vals.get("vehicle.name", "").strip():
+        bad.append(("vehicle.name", "missing required value (vehicle name)"))
+    raise_all(bad, source)
     get = lambda k: vals.get(k, VEHICLE_FILE_SCHEMA[k][0].default)  # noqa: E731
     settings, aero, tail = {}, {}, {}
     for key, (_st, target) in VEHICLE_FILE_SCHEMA.items():
