@@ -108,19 +108,28 @@ def plot_modes(reduced, path: Path, n: int = 6, label: str | None = None) -> Pat
     return path
 
 
+#: cycles a tethered run's figure draws (its last ones, the cycle means dashed)
+TETHERED_FIGURE_CYCLES = 4
+
+
 def plot_flight(result, path: Path) -> Path:
     """Fig. 7-style time histories: imposed wing motion, tail-tip response, pitch, forward
-    speed, vertical speed, altitude; a tethered run (attitude and speed held) instead the air
-    loads, the drive power and the wing-tip and tail-tip deflections."""
+    speed, vertical speed, altitude; a tethered run (attitude and speed held) instead its last
+    cycles: the air loads (lift, x-force, pitching moment about the CG, each with its cycle
+    mean), the drive power and the wing-tip deflection."""
     plt = _plt()
     t = result.t
-    if result.config.get("dof") == "tethered":
+    tethered = result.config.get("dof") == "tethered"
+    w, windowed = slice(None), False
+    if tethered:
         panels = [("kappa_cmd_deg", "imposed κ [deg]"), ("aero_lift_N", "air-load lift [N]"),
                   ("aero_thrust_N", "air-load x-force [N]"),
+                  ("aero_moment_cg_Nm", "pitching moment at CG [N m]"),
                   ("flapping_power_W", "drive power [W]"),
-                  ("tip_P1_left_dz_m", "wing-tip P1 elastic dz [m]"),
-                  ("tail_tip_dz_m", "tail-tip elastic dz [m]")]
+                  ("tip_P1_left_dz_m", "wing-tip P1 elastic dz [m]")]
         panels = [pn for pn in panels if pn[0] in result.series]
+        if result.frequency_hz > 0 and len(result.cycle_starts) > TETHERED_FIGURE_CYCLES:
+            w, windowed = result.window_last_cycles(TETHERED_FIGURE_CYCLES), True
     else:
         panels = [("kappa_cmd_deg", "imposed κ [deg]"),
                   ("tail_tip_dz_m", "tail-tip elastic dz [m]"), ("pitch_deg", "pitch θ [deg]"),
@@ -128,10 +137,16 @@ def plot_flight(result, path: Path) -> Path:
                   ("z_m", "altitude [m]")]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 11), sharex=True)
     for ax, (k, lab) in zip(axes, panels):
-        ax.plot(t, result[k], lw=0.8)
+        y = result[k][w]
+        ax.plot(t[w], y, lw=0.8)
+        if tethered and k != "kappa_cmd_deg":
+            m = float(np.mean(y))
+            ax.axhline(m, ls="--", lw=0.8, color="k", label=f"mean {m:.4g}")
+            ax.legend(fontsize=8, loc="upper right")
         ax.set_ylabel(lab, fontsize=9)
         ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time [s]")
+    axes[-1].set_xlabel("time [s]" + (f" (the last {TETHERED_FIGURE_CYCLES} cycles)"
+                                      if windowed else ""))
     st = result.status
     de = float(result["tail_angle_cmd_deg"][-1])     # the commanded delta_e at the end
     held = (f", held at {result.config.get('tether_speed', 0):g} m/s and "
