@@ -142,3 +142,36 @@ def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predicto
             assert abs(de - 1.3 * f) < 1e-12
     assert [p["frequency_hz"] for p in pts] == [10.0, 11.0, 12.0, 13.0, 14.0]
     assert sw.sweep_key({}, {}, {}, "shooting") != sw.sweep_key({}, {}, {}, "time")
+
+
+def test_a_point_that_fails_between_two_orbits_is_retried_from_their_interpolation(
+        monkeypatch):
+    """11 Hz fails from its branch's side (extrapolated from 12 Hz); after the chain it is
+    started once more from the interpolation of the 10 and 12 Hz orbits (exact for a linear
+    branch) and found; a point with an orbit on one side only is not retried."""
+    import numpy as np
+
+    import orni_exudyn.trimming.shooting as ts
+    from orni_exudyn.multibody.orbit import OrbitState
+
+    calls = []
+
+    def fake(f, launch=None, vehicle=None, options=None, initial_tail_deg=None,
+             initial_state=None, progress=False, evaluator=None, **kw):
+        calls.append((f, None if initial_state is None else initial_state.y.copy()))
+        if f == 9.0 or (f == 11.0 and sum(c[0] == 11.0 for c in calls) == 1):
+            return ({"frequency_hz": f, "converged": False, "reason": "Newton diverged",
+                     "tail_angle_deg": float("nan"), "wall_time_s": 0.0}, None, None)
+        y = np.array([5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
+        st = OrbitState(np.zeros(3), y, {}, tail_angle_deg=1.3 * f)
+        return ({"frequency_hz": f, "converged": True, "tail_angle_deg": 1.3 * f,
+                 "mean_speed_mps": 5.0, "mean_pitch_deg": 10.0, "wall_time_s": 0.0,
+                 "stable": True, "reason": "periodic orbit found"}, None, st)
+
+    monkeypatch.setattr(ts, "shooting_trim", fake)
+    pts = sw.sweep([9.0, 10.0, 11.0, 12.0], workers=1, method="shooting")
+    assert [c[0] for c in calls] == [12.0, 11.0, 10.0, 9.0, 11.0]     # 9 Hz: no orbit below
+    assert np.allclose(calls[-1][1], [5.0 + 1.1, -0.5, 0.0, 0.11])
+    p11 = pts[2]
+    assert p11["converged"] and p11["retried_between_hz"] == [10.0, 12.0]
+    assert not pts[0]["converged"] and "retried_between_hz" not in pts[0]

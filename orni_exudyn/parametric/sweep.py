@@ -376,11 +376,32 @@ def continuation_start(f: float, launch: dict, orbits: list, seed: dict | None,
 
 
 def _shooting_branches(freqs, req: TrimRequest, out_dir, key, ev) -> list[dict]:
+    """The chain's points by continuation down, then up from the point nearest
+    SHOOTING_START_HZ; then each point that failed between two orbits of the chain once more,
+    from the interpolation of its neighbours' orbits (:func:`retry_between`)."""
     fs = sorted(freqs)
     c = min(range(len(fs)), key=lambda i: abs(fs[i] - SHOOTING_START_HZ))
     branches = [fs[c::-1], fs[c + 1:]]
     done: dict = {}
+    orbit_of: dict = {}   # f -> OrbitState of each orbit found in this chain
     start_orbits: list = []
+
+    def trim_point(f, orbits, seed, source):
+        la, d0, st = continuation_start(f, req.launch, orbits, seed, "shooting")
+        summary, res, orbit = req.run(f, launch=la, initial_tail_deg=d0, initial_state=st,
+                                      evaluator=ev)
+        summary["continuation_from_hz"] = source
+        if out_dir and res is not None:
+            save_point(out_dir, f, key, summary, PointRecord.of(summary, res))
+        if orbit is not None:
+            orbit_of[f] = orbit
+        if req.progress:
+            print(f"  {f:g} Hz: {'orbit found' if summary['converged'] else summary['reason']}"
+                  f", delta_e {summary['tail_angle_deg']:.2f} deg, stable "
+                  f"{summary.get('stable')}, wall {summary['wall_time_s']:.0f} s",
+                  file=sys.stderr, flush=True)
+        return summary, orbit
+
     for b_i, branch in enumerate(branches):
         orbits = list(start_orbits) if b_i else []
         seed = done.get(fs[c]) if b_i else None
@@ -389,26 +410,36 @@ def _shooting_branches(freqs, req: TrimRequest, out_dir, key, ev) -> list[dict]:
         for f in branch:
             got = load_point(out_dir, f, key) if out_dir else None
             if got is None:
-                la, d0, st = continuation_start(f, req.launch, orbits, seed, "shooting")
-                summary, res, orbit = req.run(f, launch=la, initial_tail_deg=d0,
-                                              initial_state=st, evaluator=ev)
-                summary["continuation_from_hz"] = (orbits[-1][0] if orbits else
-                                                   (seed["frequency_hz"] if seed else None))
-                if out_dir and res is not None:
-                    save_point(out_dir, f, key, summary, PointRecord.of(summary, res))
-                got = summary
+                got, orbit = trim_point(f, orbits, seed, orbits[-1][0] if orbits else
+                                        (seed["frequency_hz"] if seed else None))
                 orbits = (orbits + [(f, orbit)])[-2:] if orbit is not None else []
                 if f == fs[c]:
                     start_orbits = list(orbits)
-                if req.progress:
-                    print(f"  {f:g} Hz: {'orbit found' if got['converged'] else got['reason']}"
-                          f", delta_e {got['tail_angle_deg']:.2f} deg, stable "
-                          f"{got.get('stable')}, wall {got['wall_time_s']:.0f} s", file=sys.stderr,
-                          flush=True)
             done[f] = got
             if got["converged"]:
                 seed = got
+    for f, (lo, hi) in retry_between(fs, done, orbit_of).items():
+        got, _ = trim_point(f, [(lo, orbit_of[lo]), (hi, orbit_of[hi])], None, lo)
+        got["retried_between_hz"] = [lo, hi]
+        if not got["converged"]:   # the first failure's record, with the retry's reason
+            got = {**done[f], "retry": {"between_hz": [lo, hi], "reason": got["reason"]}}
+        done[f] = got
     return [done[f] for f in fs]
+
+
+def retry_between(fs: list, done: dict, orbit_of: dict) -> dict:
+    """f -> (lower, upper): the failed points with an orbit of the chain on either side, and
+    those neighbours. Along the continuation such a point was started from one side only,
+    extrapolated; an orbit bracketed by two is started from their interpolation."""
+    out = {}
+    for f in fs:
+        if done[f].get("converged"):
+            continue
+        lo = max((g for g in orbit_of if g < f), default=None)
+        hi = min((g for g in orbit_of if g > f), default=None)
+        if lo is not None and hi is not None:
+            out[f] = (lo, hi)
+    return out
 
 
 def sweep(freqs: list[float], workers: int = DEFAULT_WORKERS, executor: Executor | None = None,
