@@ -179,3 +179,15 @@ def test_cli_bad_frequencies_give_one_line_and_status_2(argv, field):
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and "Traceback" not in p.stderr
+
+
+def test_shooting_chains_split_by_summed_period():
+    """A shooting point flies a set number of periods, so its cost goes as 1/f: the 6.5-16 Hz
+    sweep on two workers splits where the summed periods balance (6.5-10 | 10.5-16, 0.989
+    against 0.922 s per period flown), not by count (6.5-11 | 11.5-16, 1.17 against 0.74)."""
+    f = parse_frequencies("6.5:16:0.5")
+    lo, hi = chains(f, 2, by_period=True)
+    assert lo == f[:8][::-1] and hi == f[8:]
+    a, b = (sum(1.0 / x for x in c) for c in (lo, hi))
+    assert abs(a - b) < max(1.0 / x for x in f)      # within one point's period
+    assert chains([12.0], 4, by_period=True) == [[12.0]]

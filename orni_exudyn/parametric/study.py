@@ -254,7 +254,7 @@ def task_graph(freqs: list, n_grid: int, method: str, workers: int) -> list[Node
     k = max(1, min(len(freqs), -(-int(workers) // max(n_grid, 1))))
     nodes = []
     for g in range(n_grid):
-        for c in chains(sorted(freqs), k):   # a time chain: in the sweep's order
+        for c in chains(sorted(freqs), k, by_period=method == "shooting"):   # time: in order
             branches = [c]
             if method == "shooting":
                 c = sorted(c)

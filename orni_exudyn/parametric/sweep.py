@@ -97,13 +97,24 @@ def parse_frequencies(spec: str) -> list[float]:
     return sorted(freqs)
 
 
-def chains(freqs: list[float], workers: int) -> list[list[float]]:
-    """Split sorted frequencies into at most `workers` contiguous, nearly equal chains, each
-    ordered to start next to the middle of the range and run outwards (chains below the median
-    descend, the others ascend): the cold start of a chain is then at a mid-range frequency,
-    where the trims settle fastest, and the continuation carries it to the ends."""
+def chains(freqs: list[float], workers: int, by_period: bool = False) -> list[list[float]]:
+    """Split sorted frequencies into at most `workers` contiguous chains, each ordered to start
+    next to the middle of the range and run outwards (chains below the median descend, the
+    others ascend): the cold start of a chain is then at a mid-range frequency, where the trims
+    settle fastest, and the continuation carries it to the ends. Chains of nearly equal
+    length, or with ``by_period`` of nearly equal summed flapping period (a shooting point
+    flies a set number of periods: its cost goes as 1/f; 6.5-16 Hz on 2 workers splits
+    6.5-10 | 10.5-16 instead of 6.5-11 | 11.5-16)."""
     k = max(1, min(int(workers), len(freqs)))
-    blocks = [[float(x) for x in c] for c in np.array_split(np.asarray(freqs), k) if len(c)]
+    f = np.asarray(freqs, float)
+    if by_period and k > 1:
+        cum = np.cumsum(1.0 / f)
+        cuts = [int(np.argmin(np.abs(cum - cum[-1] * j / k))) + 1 for j in range(1, k)]
+        cuts = sorted(set(min(max(c, 1), len(f) - 1) for c in cuts))
+        parts = np.split(f, cuts)
+    else:
+        parts = np.array_split(f, k)
+    blocks = [[float(x) for x in c] for c in parts if len(c)]
     med = float(np.median(freqs))
     return [b[::-1] if b[-1] < med else b for b in blocks]
 
@@ -312,7 +323,7 @@ def run_shooting_sweep(freqs: list[float], req: TrimRequest, out_dir, key: str,
     updates), which would leave the other worker idle if the workers shared one trim's
     Jacobian flights; side by side chains keep every worker busy."""
     fs = sorted(freqs)
-    parts = chains(fs, workers) if workers > 1 else [fs]
+    parts = chains(fs, workers, by_period=True) if workers > 1 else [fs]
     if len(parts) == 1:
         return run_shooting_chain(fs, req, out_dir, key, workers)
     pool = process_pool(len(parts))   # workers end with this process
