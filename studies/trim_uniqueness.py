@@ -6,8 +6,10 @@ Trims the same frequency from several hand-launch force vectors (magnitude, dire
 duration, initial speed and pitch, first guess of delta_e) and tabulates the trims found
 (trim_uniqueness.csv). The first guesses lie about 2 deg either side of the 12 Hz orbit's
 8.3 deg: the in-flight search flies on from its guess, and from 25 deg (the guess of an earlier
-vehicle) the steep launch had not settled after 120 s (measured 2026-12-22). About 2.5 min per
-launch.
+vehicle) the steep launch had not settled after 120 s, and from 10.5 and 6 deg neither the steep
+nor the fast launch had within 120 s (7.5 and 7.8 deg, still climbing 0.95 and 0.33 m/s; measured
+2026-12-22): each secant step waits for the slow speed mode, hence ``--max-time`` 300 s. Up to
+8 min per launch.
 """
 import argparse
 from pathlib import Path
@@ -28,10 +30,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--out", default="results/studies/uniqueness")
+    ap.add_argument("--max-time", type=float, default=300.0,
+                    help="simulated-time limit of each search (s): the slow speed mode "
+                         "(|mu| 0.996 per period at 12 Hz) makes each secant step wait")
     a = ap.parse_args()
     rows = []
     for name, launch, d0 in LAUNCHES:
-        s = o.trim(a.frequency, method="time", launch=launch, initial_tail_deg=d0)
+        s = o.trim(a.frequency, method="time", launch=launch, initial_tail_deg=d0,
+                   max_time_s=a.max_time)
         row = {"launch": name, **{f"launch_{k}": v for k, v in s["launch"].items()},
                "first_guess_tail_deg": d0}
         row.update({k: s[k] for k in ("converged", "tail_angle_deg", "mean_speed_mps",
