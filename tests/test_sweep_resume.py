@@ -111,6 +111,20 @@ def test_cli_sweep_writes_finished_points_and_names_the_failures(tmp_path, monke
     assert rows[0].startswith("# ") and len(rows) == 2 + 3
 
 
+def _linear_branch_orbit(f):
+    """A fake shooting trim's return on a branch linear in f: slow states y = (5 + 0.1 f,
+    -0.5, 0, 0.01 f), delta_e 1.3 f."""
+    import numpy as np
+
+    from orni_exudyn.multibody.orbit import OrbitState
+
+    y = np.array([5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
+    st = OrbitState(np.zeros(3), y, {}, tail_angle_deg=1.3 * f)
+    return ({"frequency_hz": f, "converged": True, "tail_angle_deg": 1.3 * f,
+             "mean_speed_mps": 5.0, "mean_pitch_deg": 10.0, "wall_time_s": 0.0,
+             "stable": True, "reason": "periodic orbit found"}, None, st)
+
+
 def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predictor(monkeypatch):
     """Order 12, 11, 10, then 13, 14; each point after the first starts from its neighbour's
     orbit, extrapolated linearly in f from the last two (exact for a linear branch); the
@@ -118,7 +132,6 @@ def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predicto
     import numpy as np
 
     import orni_exudyn.trimming.shooting as ts
-    from orni_exudyn.multibody.orbit import OrbitState
 
     calls = []
 
@@ -126,11 +139,7 @@ def test_shooting_sweep_continues_from_12_hz_down_then_up_with_a_linear_predicto
              initial_state=None, progress=False, evaluator=None, **kw):
         calls.append((f, None if initial_state is None else
                       (initial_state.y.copy(), initial_state.tail_angle_deg)))
-        y = np.array([5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
-        st = OrbitState(np.zeros(3), y, {}, tail_angle_deg=1.3 * f)
-        return ({"frequency_hz": f, "converged": True, "tail_angle_deg": 1.3 * f,
-                 "mean_speed_mps": 5.0, "mean_pitch_deg": 10.0, "wall_time_s": 0.0,
-                 "stable": True, "reason": "periodic orbit found"}, None, st)
+        return _linear_branch_orbit(f)
 
     monkeypatch.setattr(ts, "shooting_trim", fake)
     pts = sw.sweep([10.0, 11.0, 12.0, 13.0, 14.0], workers=1, method="shooting")
@@ -152,7 +161,6 @@ def test_a_point_that_fails_between_two_orbits_is_retried_from_their_interpolati
     import numpy as np
 
     import orni_exudyn.trimming.shooting as ts
-    from orni_exudyn.multibody.orbit import OrbitState
 
     calls = []
 
@@ -162,11 +170,7 @@ def test_a_point_that_fails_between_two_orbits_is_retried_from_their_interpolati
         if f == 9.0 or (f == 11.0 and sum(c[0] == 11.0 for c in calls) == 1):
             return ({"frequency_hz": f, "converged": False, "reason": "Newton diverged",
                      "tail_angle_deg": float("nan"), "wall_time_s": 0.0}, None, None)
-        y = np.array([5.0 + 0.1 * f, -0.5, 0.0, 0.01 * f])
-        st = OrbitState(np.zeros(3), y, {}, tail_angle_deg=1.3 * f)
-        return ({"frequency_hz": f, "converged": True, "tail_angle_deg": 1.3 * f,
-                 "mean_speed_mps": 5.0, "mean_pitch_deg": 10.0, "wall_time_s": 0.0,
-                 "stable": True, "reason": "periodic orbit found"}, None, st)
+        return _linear_branch_orbit(f)
 
     monkeypatch.setattr(ts, "shooting_trim", fake)
     pts = sw.sweep([9.0, 10.0, 11.0, 12.0], workers=1, method="shooting")
