@@ -58,9 +58,9 @@ class FlightConfig:
     tether_pitch_deg: float = declared(S(0.0, "deg", "tethered: body pitch, nose up", lo=-60,
                                          hi=60))
     tether_speed: float = declared(S(0.0, "m/s", "tethered: inflow speed", lo=0, hi=30,
-                                     rule=f"0 <= value <= 30, with air loads "
-                                          f"{TETHER_MIN_SPEED:g} <= value (the strip theory "
-                                          f"divides by the speed)"))
+                                     rule=f"with air loads {TETHER_MIN_SPEED:g} <= value <= "
+                                          f"30 (the strip theory divides by the speed), "
+                                          f"without 0 <= value <= 30"))
     floor_altitude: float = declared(S(0.0, "m", "the flight stops below this CG altitude",
                                        lo=-1e4, hi=1e4))
     progress: bool = declared(S(False, "-", "print progress lines on stderr"))
