@@ -120,6 +120,26 @@ def test_an_iterate_within_tolerance_is_held_while_the_ride_along_states_settle(
     assert all(h["evaluations"] == 1 for h in held[1:])
 
 
+def test_newton_stops_when_the_residual_stalls_above_its_tolerance():
+    """A residual with a floor at 3 times the tolerance (noise of a map that is not smooth at
+    that scale): with stall_iterations 5 Newton stops after 5 iterations without a 10 %
+    improvement of its best, reason "stalled"; without it, it runs to max_iterations. A
+    linear map converges alike with and without the stall test."""
+    def floor(us):   # |r| >= 3e-6 wherever u is: a kink at u = 1 lifted by 3e-6
+        return [(np.abs(np.asarray(u) - 1.0) + 3e-6, None) for u in us]
+    kw = dict(fd_step=[1e-3] * 2, tol=[1e-6] * 2, max_step=[10.0] * 2, max_iterations=30)
+    sol = solve_shooting(floor, [0.0, 0.0], stall_iterations=5, **kw)
+    assert not sol["converged"] and sol["reason"].startswith("stalled")
+    assert sol["iterations"] < 15
+    assert solve_shooting(floor, [0.0, 0.0], **kw)["iterations"] == 30
+    A = np.array([[2.0, 0.3], [-0.4, 1.5]])
+    lin = lambda us: [(A @ (np.asarray(u) - [1.0, 2.0]), None) for u in us]  # noqa: E731
+    a = solve_shooting(lin, [0.0, 0.0], stall_iterations=5, **kw)
+    b = solve_shooting(lin, [0.0, 0.0], **kw)
+    assert a["converged"] and a["iterations"] == b["iterations"]
+    assert np.array_equal(a["u"], b["u"])
+
+
 def test_broyden_update_satisfies_the_secant_equation_with_the_smallest_scaled_change():
     rng = np.random.default_rng(5)
     J, du, dr = rng.standard_normal((3, 3)), rng.standard_normal(3), rng.standard_normal(3)

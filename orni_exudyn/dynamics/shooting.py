@@ -111,7 +111,7 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
                    chord_ratio: float = 0.25, accept_norm: float = 2.0, on_accept=None,
                    accept=None, log=None, broyden: bool = False,
                    broyden_error: float = 0.5, hold_in_tolerance: bool = False,
-                   distance_tol=None) -> dict:
+                   distance_tol=None, stall_iterations: int = 0) -> dict:
     """Damped Newton on R(u) = 0 with finite-difference Jacobians (see module docstring).
 
     ``evaluate(list_of_u) -> list_of (r or None, aux)``: residuals of each point (None when the
@@ -122,6 +122,8 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
     require the Newton step -J^-1 R, the distance to the orbit, within it. The residual alone
     does not locate the orbit along a slow direction: a residual r leaves a distance of about
     r / (1 - mu) for a multiplier mu near 1 (0.3 m/s for 5e-3 m/s at mu 0.986).
+    ``stall_iterations`` (0: off): stop when the scaled residual, still above 1, has not
+    fallen 10 % below its best for that many accepted iterations (reason "stalled ...").
 
     Returns ``converged``, ``u``, ``r``, ``residual_norm`` (scaled max norm), ``jacobian`` (at
     the last full evaluation), ``iterations`` (Newton iterations), ``evaluations``,
@@ -140,6 +142,7 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
     halvings = 0
     use_chord = good_model = False
     dist_prev = np.inf
+    best_norm, best_it = np.inf, 0
     it = 0
     reason = f"not converged in {max_iterations} Newton iterations"
     while it < max_iterations:
@@ -221,6 +224,12 @@ def solve_shooting(evaluate, u0, fd_step, tol, max_step, u_scale=None, lower=Non
             return {"converged": True, "u": u_acc, "r": r_acc, "residual_norm": norm,
                     "distance_norm": dist, "jacobian": J, "iterations": it,
                     "evaluations": n_eval, "history": hist, "reason": reason, "aux": aux_acc}
+        if norm < 0.9 * best_norm:
+            best_norm, best_it = norm, it
+        elif stall_iterations and norm > 1.0 and it - best_it >= stall_iterations:
+            reason = (f"stalled: the scaled residual {best_norm:.3g} at best, not 10 % lower "
+                      f"in {stall_iterations} Newton iterations")
+            break
         if hold_in_tolerance and located:
             du = np.zeros(n)      # only the ride-along states are left: Picard, u held
         du_last = du

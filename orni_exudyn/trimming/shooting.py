@@ -104,6 +104,10 @@ SHOOTING_SETTINGS = {
                         "located: 14.5 Hz from the cold start needs 23 without the distance "
                         "criterion, more with it)",
                         lo=1, hi=200),
+    "stall_iterations": S(10, "1", "Newton stops (stalled) when the scaled residual, above "
+                          "its tolerance, has not fallen 10 % below its best in this many "
+                          "iterations (0: never; the default's 14 Hz point hovers at 3-7 "
+                          "times the tolerance for 35 iterations)", lo=0, hi=200),
     "tol_speed_mps": S(5e-3, "m/s", "periodicity of vx and vz over one period", **_POS),
     "tol_pitch_rate_deg_s": S(2.0, "deg/s", "periodicity of the pitch rate", **_POS),
     "tol_pitch_deg": S(0.05, "deg", "periodicity of the pitch", **_POS),
@@ -162,7 +166,8 @@ SHOOTING_LAUNCH_DEFAULTS = {"initial_altitude": 500.0}
 
 def shooting_options(values: dict | None = None) -> dict:
     o = check_settings(values or {}, SHOOTING_SETTINGS)
-    for k in ("max_iterations", "floquet_periods", "floquet_skip_periods", "window_cycles"):
+    for k in ("max_iterations", "stall_iterations", "floquet_periods", "floquet_skip_periods",
+              "window_cycles"):
         o[k] = int(o[k])
     if o["tail_min_deg"] >= o["tail_max_deg"]:
         raise InputError("tail_min_deg must be below tail_max_deg", "tail_min_deg")
@@ -382,6 +387,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
         try:
             sol = solve_shooting(evaluate, u0, fd, tol, max_step, u_scale=max_step,
                                  lower=lower, upper=upper, max_iterations=o["max_iterations"],
+                                 stall_iterations=o["stall_iterations"],
                                  on_accept=on_accept, accept=accept, log=logger,
                                  broyden=o["jacobian_update"] == "broyden",
                                  hold_in_tolerance=o["jacobian_update"] == "broyden",
