@@ -420,12 +420,18 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     tm["floquet_and_orbit_flight_s"] = time.perf_counter() - wall0 - sum(tm.values())
     # the force and moment budget of one period of the orbit, by source (budget.py)
     say("the force budget of one period and its tethered counterpart")
-    budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
+    held = None
+    if sol["converged"] and ev.pool is not None:   # the held run on a worker meanwhile
+        held = ev.pool.submit(held_run, frequency_hz, counterpart_condition(s), vehicle, over)
+    budget = fly_budget(pm, orbit, u) if sol["converged"] else None
     if budget is not None:   # with the wings held at the orbit's mean state
         say("the budget's period flown; its tethered counterpart")
-        s["budget"] = {**budget, **tethered_counterpart(frequency_hz, s, budget, vehicle, over)}
+        h = held.result() if held is not None else held_run(
+            frequency_hz, counterpart_condition(s), vehicle, over)
+        s["budget"] = {**budget, **tethered_counterpart(budget, h)}
     say("done")
+    s["wall_time_s"] = time.perf_counter() - wall0   # the tethered counterpart included
     tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
@@ -466,30 +472,41 @@ _TETHER_SETS = ("dof", "duration", "tether_speed", "tether_pitch_deg", "vehicle"
                 "launch", "half_vehicle")
 
 
-def tethered_counterpart(frequency_hz: float, s: dict, budget: dict, vehicle: dict,
-                         over: dict) -> dict:
-    """The orbit's main-wing loads held at the orbit's mean state: a tethered run at its mean
-    speed, mean pitch and tail angle (gravity off), its wings' cycle-mean x- and z-force and the
-    whole vehicle's air loads beside the orbit's wing terms; ``body_motion_share`` is the
-    orbit's wing force minus the tethered one (R_X, R_Z: what the body's own pitch and heave
-    oscillation adds to the wings' force)."""
-    t0 = time.perf_counter()
-    cond = {"speed_mps": s["mean_speed_mps"], "pitch_deg": s["mean_pitch_deg"],
+def counterpart_condition(s: dict) -> dict:
+    """The orbit's mean state a tethered counterpart is held at: mean speed, mean pitch and
+    tail angle of the trim object ``s``."""
+    return {"speed_mps": s["mean_speed_mps"], "pitch_deg": s["mean_pitch_deg"],
             "tail_angle_deg": s["tail_angle_deg"]}
+
+
+def held_run(frequency_hz: float, cond: dict, vehicle: dict, over: dict) -> dict:
+    """The tethered run at ``cond`` (gravity off; the trim's designs and settings): its wings'
+    and the whole vehicle's cycle-mean air loads, or the reason it stopped. Module level: a
+    pool worker runs it while the trim flies its budget period."""
+    t0 = time.perf_counter()
     veh = {**(vehicle or {}), "tail_angle_deg": cond["tail_angle_deg"]}
     kw = {k: v for k, v in over.items() if k not in _TETHER_SETS}
     m, r = tethered(frequency_hz, cond["speed_mps"], cond["pitch_deg"], vehicle=veh, **kw)
     if not r.status["ok"]:
-        return {"tethered": {"error": f"the tethered run stopped: {r.status['reason']}"}}
+        return {"error": f"the tethered run stopped: {r.status['reason']}"}
     t = tethered_summary(m, r)
+    return {"condition": cond,
+            "wings": {"x_N": t["mean_wing_thrust_N"], "z_N": t["mean_wing_lift_N"]},
+            "all_air_loads": {"x_N": t["mean_thrust_N"], "z_N": t["mean_lift_N"],
+                              "m_Nm": t["mean_pitching_moment_cg_Nm"]},
+            "wall_time_s": time.perf_counter() - t0}
+
+
+def tethered_counterpart(budget: dict, held: dict) -> dict:
+    """The orbit's main-wing loads beside the same wings held at the orbit's mean state
+    (:func:`held_run`): ``body_motion_share`` is the orbit's wing force minus the held one (R_X,
+    R_Z: what the body's own pitch and heave oscillation adds to the wings' force)."""
+    if "error" in held:
+        return {"tethered": held}
     wings = [v for k, v in budget["sources"].items() if k.startswith(("left_wing", "right_wing"))]
     orbit = {c: sum(v[c] for v in wings) for c in ("x_N", "z_N")}
-    teth = {"x_N": t["mean_wing_thrust_N"], "z_N": t["mean_wing_lift_N"]}
-    return {"tethered": {"condition": cond, "wings": teth,
-                         "all_air_loads": {"x_N": t["mean_thrust_N"], "z_N": t["mean_lift_N"],
-                                           "m_Nm": t["mean_pitching_moment_cg_Nm"]},
-                         "wall_time_s": time.perf_counter() - t0},
-            "wings_on_orbit": orbit,
+    teth = held["wings"]
+    return {"tethered": held, "wings_on_orbit": orbit,
             "body_motion_share": {c: orbit[c] - teth[c] for c in orbit}}
 
 
