@@ -191,3 +191,19 @@ def test_shooting_chains_split_by_summed_period():
     a, b = (sum(1.0 / x for x in c) for c in (lo, hi))
     assert abs(a - b) < max(1.0 / x for x in f)      # within one point's period
     assert chains([12.0], 4, by_period=True) == [[12.0]]
+
+
+def test_a_contradicted_evaluation_leaves_the_bracket():
+    """The steep launch's search (2026-12-22): a negative residual at 7.52 deg, then +0.95 m/s
+    at 7.51 deg. The older one was taken off the attractor: it leaves the bracket, and the
+    next step follows the climb (more delta_e, the slope guess's sign) instead of regula falsi
+    pinned at 7.51 deg."""
+    from orni_exudyn.trimming.time_marching import current_evidence
+
+    h = [(6.43, 1.34), (7.52, -0.128), (7.42, 0.571), (7.51, 0.954)]
+    assert current_evidence(h) == [(6.43, 1.34), (7.42, 0.571), (7.51, 0.954)]
+    d, note = secant_step(h, trim_options({}))
+    assert note == "secant" and d == pytest.approx(7.51 + 0.954 / 0.5)
+    # evidence apart by more than CONTRADICTION_DEG stays: a bracket as before
+    h2 = [(6.0, 1.0), (8.0, -1.0)]
+    assert current_evidence(h2) == h2 and secant_step(h2, trim_options({}))[1] == "regula falsi"

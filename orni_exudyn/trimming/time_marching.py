@@ -145,6 +145,25 @@ def check_trim(cyc: dict, opts: dict) -> dict:
     return out
 
 
+#: two evaluations this close in delta_e [deg] with residuals of opposite sign: the older one
+#: was taken off the attractor the flight is on now (a transient, or another limit cycle)
+CONTRADICTION_DEG = 0.05
+
+
+def current_evidence(history: list) -> list:
+    """The (delta_e, residual) pairs a bracket may use: every evaluation but those contradicted
+    by a later one at nearly the same delta_e (within CONTRADICTION_DEG, the residual of the
+    other sign). Measured 2026-12-22: from a steep launch the search kept a negative residual
+    at 7.52 deg while the flight at 7.51 deg climbed at +0.95 m/s, and regula falsi stayed at
+    7.51 deg for 60 s of flight."""
+    out = []
+    for i, (d, r) in enumerate(history):
+        if not any(abs(d2 - d) <= CONTRADICTION_DEG and r2 * r < 0
+                   for d2, r2 in history[i + 1:]):
+            out.append((d, r))
+    return out
+
+
 def secant_step(history: list, opts: dict) -> tuple[float, str]:
     """Next delta_e (deg) from the evaluated (delta_e, residual) pairs (latest last).
 
@@ -154,8 +173,9 @@ def secant_step(history: list, opts: dict) -> tuple[float, str]:
     bound the residual already failed at (no trim in range)."""
     lo_b, hi_b, hmax = opts["tail_min_deg"], opts["tail_max_deg"], opts["max_step_deg"]
     d1, r1 = history[-1]
-    pos = [(d, r) for d, r in history if r > 0]
-    neg = [(d, r) for d, r in history if r < 0]
+    live = current_evidence(history)
+    pos = [(d, r) for d, r in live if r > 0]
+    neg = [(d, r) for d, r in live if r < 0]
     note = "secant"
     if pos and neg:
         # the bracketing pair nearest to the root: smallest |r| of each sign
