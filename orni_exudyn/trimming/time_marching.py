@@ -167,7 +167,8 @@ def current_evidence(history: list) -> list:
 def secant_step(history: list, opts: dict) -> tuple[float, str]:
     """Next delta_e (deg) from the evaluated (delta_e, residual) pairs (latest last).
 
-    Regula falsi (Illinois) when a sign change is known, else a secant through the last two
+    Regula falsi (Illinois) when a sign change is known (the latest evaluation of each sign,
+    :func:`current_evidence`), else a secant through the last two
     points (or the slope guess for the first), limited to ``max_step_deg`` and clipped to the
     allowed range. Returns (delta_e, note); note is 'bound' when the step was clipped to a
     bound the residual already failed at (no trim in range)."""
@@ -178,9 +179,10 @@ def secant_step(history: list, opts: dict) -> tuple[float, str]:
     neg = [(d, r) for d, r in live if r < 0]
     note = "secant"
     if pos and neg:
-        # the bracketing pair nearest to the root: smallest |r| of each sign
-        dp, rp = min(pos, key=lambda p: abs(p[1]))
-        dn, rn = min(neg, key=lambda p: abs(p[1]))
+        # the bracket: the latest evaluation of each sign (each new one replaces the end of its
+        # sign; the smallest |r| of each sign instead kept an end the flight had left)
+        dp, rp = pos[-1]
+        dn, rn = neg[-1]
         # Illinois: halve the residual of the end that was kept twice
         if len(history) >= 2 and (history[-2][1] > 0) == (r1 > 0):
             if r1 > 0:
