@@ -393,6 +393,8 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
                                  hold_in_tolerance=o["jacobian_update"] == "broyden",
                                  distance_tol=dist_tol)
         except ShootingFailure as e:
+            if own:
+                ev.close()
             return _failed(frequency_hz, str(e), o, launch, wall0, log), None, None
         u = sol["u"]
         tm["newton_s"] = time.perf_counter() - wall0 - tm["start_s"]
@@ -413,23 +415,31 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
             floq = floquet_from_flights(outs[1:], u, o, T, fl)
         else:
             fl = ev.map(spec, [rec_job])[0]
-    finally:
+    except BaseException:
         if own:
             ev.close()
+        raise
+    if own and not sol["converged"]:
+        ev.close()   # converged: the pool flies the budget's held run, then closes
     res = fl.get("result")
     tm["floquet_and_orbit_flight_s"] = time.perf_counter() - wall0 - sum(tm.values())
     # the force and moment budget of one period of the orbit, by source (budget.py)
     say("the force budget of one period and its tethered counterpart")
     s = _summary(frequency_hz, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0)
     held = None
-    if sol["converged"] and ev.pool is not None:   # the held run on a worker meanwhile
-        held = ev.pool.submit(held_run, frequency_hz, counterpart_condition(s), vehicle, over)
-    budget = fly_budget(pm, orbit, u) if sol["converged"] else None
-    if budget is not None:   # with the wings held at the orbit's mean state
-        say("the budget's period flown; its tethered counterpart")
-        h = held.result() if held is not None else held_run(
-            frequency_hz, counterpart_condition(s), vehicle, over)
-        s["budget"] = {**budget, **tethered_counterpart(budget, h)}
+    try:
+        if sol["converged"] and ev.pool is not None:   # the held run on a worker meanwhile
+            held = ev.pool.submit(held_run, frequency_hz, counterpart_condition(s), vehicle,
+                                  over)
+        budget = fly_budget(pm, orbit, u) if sol["converged"] else None
+        if budget is not None:   # with the wings held at the orbit's mean state
+            say("the budget's period flown; its tethered counterpart")
+            h = held.result() if held is not None else held_run(
+                frequency_hz, counterpart_condition(s), vehicle, over)
+            s["budget"] = {**budget, **tethered_counterpart(budget, h)}
+    finally:
+        if own and sol["converged"]:
+            ev.close()
     say("done")
     s["wall_time_s"] = time.perf_counter() - wall0   # the tethered counterpart included
     tm["budget_s"] = s["wall_time_s"] - sum(tm.values())
