@@ -365,22 +365,7 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     def accept(out):
         return out["elastic_change"] <= o["tol_elastic"]
 
-    def logger(rec):
-        rec = dict(rec)
-        if "u" in rec:
-            u = rec["u"]
-            rec["tail_angle_deg"] = math.degrees(u[4])
-            rec["pitch_deg"] = math.degrees(u[3])
-        log.append(rec)
-        if progress:
-            print(f"  shooting {frequency_hz:g} Hz it {rec['iteration']}: |R|/tol = "
-                  f"{rec.get('residual_norm', float('nan')):.3g}, distance/tol = "
-                  f"{rec.get('distance_norm', float('nan')):.3g}, delta_e "
-                  f"{rec['tail_angle_deg']:.3f} deg, {rec['evaluations']} flights"
-                  f"{' (rejected)' if rec.get('rejected') else ''}"
-                  f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", file=sys.stderr,
-                  flush=True)
-
+    logger = _newton_logger(log, progress, frequency_hz)
     tm["start_s"] = time.perf_counter() - wall0
     say(f"{warm} done; Newton on the one-period map")
     try:
@@ -446,6 +431,27 @@ def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict
     s["wall_time_parts_s"] = tm
     s["versions"] = versions()
     return s, res, (orbit if sol["converged"] else None)
+
+
+def _newton_logger(log: list, progress: bool, frequency_hz: float):
+    """The Newton iteration's record keeper: each record into ``log`` with its tail angle and
+    pitch in degrees, and its progress line (with ``progress``)."""
+    def logger(rec):
+        rec = dict(rec)
+        if "u" in rec:
+            u = rec["u"]
+            rec["tail_angle_deg"] = math.degrees(u[4])
+            rec["pitch_deg"] = math.degrees(u[3])
+        log.append(rec)
+        if progress:
+            print(f"  shooting {frequency_hz:g} Hz it {rec['iteration']}: |R|/tol = "
+                  f"{rec.get('residual_norm', float('nan')):.3g}, distance/tol = "
+                  f"{rec.get('distance_norm', float('nan')):.3g}, delta_e "
+                  f"{rec['tail_angle_deg']:.3f} deg, {rec['evaluations']} flights"
+                  f"{' (rejected)' if rec.get('rejected') else ''}"
+                  f"{' FAILED: ' + rec['failed'] if 'failed' in rec else ''}", file=sys.stderr,
+                  flush=True)
+    return logger
 
 
 def _newton_vectors(o: dict) -> tuple:
