@@ -4,18 +4,71 @@ the scheme setting."""
 import numpy as np
 import pytest
 
-from orni_exudyn.multibody.coupling import backward_acceleration, extrapolate_midpoint
+from orni_exudyn.multibody.coupling import backward_acceleration, extrapolate_to_step_end
 from orni_exudyn.errors import InputError
 
 
-def test_midpoint_extrapolation_is_exact_for_loads_linear_in_time():
+def test_step_end_extrapolation_is_exact_for_loads_linear_in_time():
     dt, a, b = 5e-4, np.array([0.3, -1.0, 2.0]), np.array([40.0, 7.0, -3.0])
     L = lambda t: a + b * t  # noqa: E731
     t = 0.1
-    out = extrapolate_midpoint([L(t)], [L(t - dt)], 2)[0]
-    assert np.allclose(out, L(t + 0.5 * dt), rtol=0, atol=1e-14)
-    assert np.array_equal(extrapolate_midpoint([L(t)], [L(t - dt)], 1)[0], L(t))   # scheme 1
-    assert np.array_equal(extrapolate_midpoint([L(t)], None, 2)[0], L(t))          # first step
+    out = extrapolate_to_step_end([L(t)], [L(t - dt)], 2)[0]
+    assert np.allclose(out, L(t + dt), rtol=0, atol=1e-13)
+    assert np.array_equal(extrapolate_to_step_end([L(t)], [L(t - dt)], 1)[0], L(t))   # scheme 1
+    assert np.array_equal(extrapolate_to_step_end([L(t)], None, 2)[0], L(t))          # first step
+
+
+def _oscillator_error(dt: float, lag_steps: float) -> float:
+    """x(T) of x'' + w0^2 x = sin(wf t), x(0) = x'(0) = 0, integrated by Exudyn's
+    generalized-alpha (spectral radius 0.8, as FlightConfig) with the load set in the preStep
+    function, as the coupling sets it, to sin(wf (t_end - lag_steps dt)); minus the exact x(T)."""
+    import exudyn as exu
+    from exudyn.itemInterface import (CoordinateSpringDamper, LoadCoordinate, Mass1D,
+                                      MarkerNodeCoordinate, Node1D, NodePointGround)
+
+    w0, wf, T = 2 * np.pi * 5.0, 2 * np.pi * 3.0, 0.93
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    n = mbs.AddNode(Node1D(referenceCoordinates=[0.0]))
+    mbs.AddObject(Mass1D(nodeNumber=n, mass=1.0))
+    m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
+    g = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()),
+                                           coordinate=0))
+    mbs.AddObject(CoordinateSpringDamper(markerNumbers=[g, m], stiffness=w0 ** 2))
+    load = mbs.AddLoad(LoadCoordinate(markerNumber=m, load=0.0))
+
+    def pre(mbs, t):   # t: the END of the coming step, as in coupling.AeroCoupling.step
+        mbs.SetLoadParameter(load, "load", float(np.sin(wf * (t - lag_steps * dt))))
+        return True
+
+    mbs.SetPreStepUserFunction(pre)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.numberOfSteps, ti.endTime, ti.verboseMode = int(round(T / dt)), T, 0
+    ti.generalizedAlpha.spectralRadius = 0.8
+    ti.generalizedAlpha.computeInitialAccelerations = True
+    ti.newton.relativeTolerance, ti.newton.absoluteTolerance = 1e-12, 1e-14
+    ss.solution.file.write = False
+    exu.SolveDynamic(mbs, ss)
+    x = mbs.GetNodeOutput(n, exu.OutputVariableType.Coordinates)
+    exact = (np.sin(wf * T) - wf / w0 * np.sin(w0 * T)) / (w0 ** 2 - wf ** 2)
+    return float(np.ravel(x)[0] - exact)
+
+
+@pytest.mark.parametrize("lag_steps, order", [(0.0, 2), (0.5, 1), (1.0, 1)])
+def test_exudyn_generalized_alpha_wants_the_load_at_the_step_end(lag_steps, order):
+    """Why scheme 2 extrapolates to the step END: a load held over the step is second-order
+    accurate in Exudyn's generalized-alpha only if it is the load at the step's end; the
+    midpoint's or the start's load leave an O(dt) error. Measured 2026-12-22 (Exudyn 1.13.6):
+    error ratios on halving dt 4.02, 4.01 (end), 2.23, 2.12 (midpoint), 2.13, 2.06 (start).
+    The bounds separate the two orders (4 and 2) with a margin for the next-order terms."""
+    e = [abs(_oscillator_error(dt, lag_steps)) for dt in (2e-3, 1e-3, 5e-4)]
+    ratios = (e[0] / e[1], e[1] / e[2])
+    if order == 2:
+        assert all(3.6 < r < 4.4 for r in ratios), (e, ratios)
+    else:
+        assert all(1.8 < r < 2.5 for r in ratios), (e, ratios)
 
 
 def test_bdf2_acceleration_is_exact_for_quadratic_rates_and_first_order_lags():

@@ -19,7 +19,7 @@ start of a step (frames in AXES.md, global z up):
    asked for), and the fuselage parasite drag.
 
 The loads are returned as one flat vector (:class:`LoadLayout`), so that the load predictor of
-the loose coupling (``coupling.extrapolate_midpoint``) is one vector operation. The first
+the loose coupling (``coupling.extrapolate_to_step_end``) is one vector operation. The first
 release's hook (global node reconstruction, one body at a time) is kept in
 ``tests/test_coupling_kernel.py`` as the independent reference: both give the same loads to
 1e-9 on recorded states.

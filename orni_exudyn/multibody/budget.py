@@ -30,7 +30,7 @@ mass centre moves about it with the flapping), nose up positive, m = -M_y (as
   ``bridge.ffrf_interface_data``, the second-order terms from M_tt), M(q) q_dot.
 
 The loads are those applied during each step (the loose coupling's prediction,
-``coupling.extrapolate_midpoint``), held over the step: their mean over the steps of the
+``coupling.extrapolate_to_step_end``), held over the step: their mean over the steps of the
 period. The moments of forces whose points move (the wing and tail frame origins, the mass
 centres) and the term v_B x P are the trapezoid means of a step's start and end states
 (``RULES``; the end states alone, where the generalized-alpha integrator evaluates its
@@ -61,7 +61,7 @@ import numpy as np
 from orni_exudyn.aero.coupling_kernel import coupling_step
 from orni_exudyn.aero.mst import ATTACHED, DYNAMIC_STALL, SEPARATED, MSTParams, strip_loads
 from orni_exudyn.aero.strips import cross_rows
-from orni_exudyn.multibody.coupling import extrapolate_midpoint
+from orni_exudyn.multibody.coupling import extrapolate_to_step_end
 from orni_exudyn.dynamics.rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
 
 #: the strip-theory terms of a main wing, in output order
@@ -205,7 +205,7 @@ def load_vector_error(src: dict, L, lay) -> float:
 
 
 def extrapolate_sources(raw: dict, prev: dict | None, order: int) -> dict:
-    """The applied (predicted) loads of every source, as ``coupling.extrapolate_midpoint``
+    """The applied (predicted) loads of every source, as ``coupling.extrapolate_to_step_end``
     predicts the whole load vector (it is linear)."""
     out = {}
     for k, (b, F, T) in raw.items():
@@ -213,7 +213,7 @@ def extrapolate_sources(raw: dict, prev: dict | None, order: int) -> dict:
             p = None
         else:
             p = [prev[k][1], prev[k][2]]
-        F2, T2 = extrapolate_midpoint([F, T], p, order)
+        F2, T2 = extrapolate_to_step_end([F, T], p, order)
         out[k] = (b, F2, T2)
     return out
 

@@ -15,13 +15,15 @@ is that of the start) the hook
    ``ObjectGenericODE2`` on the modal node (docs/notes/exudyn.md §4.4; one write for all modes), and
    the fuselage parasite drag at the CG.
 
-With ``coupling_order`` 1 the loads of state j act during step j+1 (a lag of about dt/2 against
-the step midpoint) and the strip accelerations are first-order backward differences (also
-dt/2 behind): O(dt). With ``coupling_order`` 2 (the default) the loads are extrapolated to the
-step midpoint, 1.5 L_j - 0.5 L_j-1, and the accelerations are second-order backward differences
-(BDF2): at 0.5 ms the cycle means and tip amplitudes are within 0.15-0.72 % of the 0.25 ms
-solution at 6.5, 12 and 16 Hz, tethered and free, where scheme 1 is within 0.69-2.73 %
-(docs/MODEL.md#time-step, ``studies/timestep_convergence.py --coupled``). ``load_path='nodal'``
+Exudyn's generalized-alpha integrator (Arnold and Bruls' form) enforces the equations of
+motion at the END of the step, so a load held during step j+1 is second-order accurate only if
+it is the load at t_j+1 (tests/test_coupling_order.py measures this on an oscillator with a
+known answer: loads at the end converge at order 2, at the midpoint or the start at order 1).
+With ``coupling_order`` 1 the loads of state j act during step j+1 (a lag of dt) and the strip
+accelerations are first-order backward differences (dt/2 behind): O(dt). With
+``coupling_order`` 2 (the default) the loads are extrapolated to the step end, 2 L_j - L_j-1,
+and the accelerations are second-order backward differences (BDF2): O(dt^2)
+(docs/MODEL.md#time-step, ``studies/timestep_orbit.py``). ``load_path='nodal'``
 applies the same loads as one Exudyn force per loaded node instead (slower; used by the test
 that the two paths agree).
 """
@@ -55,8 +57,9 @@ _cross = cross_rows   # row-wise cross product (aero/strips.py)
 #: loose-coupling schemes (FlightConfig.coupling_order)
 COUPLING_ORDERS = {
     1: "loads of the state at the start of a step held during the step; strip accelerations "
-       "by a backward difference of the rates (both lag by about dt/2)",
-    2: "loads extrapolated to the step midpoint, 1.5 L_n - 0.5 L_n-1; strip accelerations by "
+       "by a backward difference of the rates (they lag by dt and dt/2)",
+    2: "loads extrapolated to the step end (where the generalized-alpha integrator enforces "
+       "the equations of motion), 2 L_n - L_n-1; strip accelerations by "
        "the second-order backward difference (3 r_n - 4 r_n-1 + r_n-2) / (2 dt)",
 }
 
@@ -71,13 +74,14 @@ RECORDED = ("lift_N", "thrust_N", "moment_cg_Nm", "tail_lift_N", "tail_drag_N", 
             "wing_thrust_N")
 
 
-def extrapolate_midpoint(raw: list, prev: list | None, order: int) -> list:
+def extrapolate_to_step_end(raw: list, prev: list | None, order: int) -> list:
     """Loads to apply during the step from the loads of the current state ``raw`` and of the
     previous one ``prev`` (lists of arrays): order 1 the current ones, order 2 the linear
-    extrapolation to the step midpoint 1.5 raw - 0.5 prev (the first step: raw)."""
+    extrapolation to the step's end 2 raw - prev (the first step: raw), the time at which
+    Exudyn's generalized-alpha integrator enforces the equations of motion."""
     if order == 1 or prev is None:
         return raw
-    return [1.5 * a - 0.5 * b for a, b in zip(raw, prev)]
+    return [2.0 * a - b for a, b in zip(raw, prev)]
 
 
 class StateReader:
@@ -392,7 +396,7 @@ class AeroCoupling:
                     self.nodal_forces("left", out["F"][:n], out["fp"][:n]).ravel(),
                     self.nodal_forces("right", out["F"][n:], out["fp"][n:]).ravel(),
                     (self.tail_w[:, None] * Ft[None, :]).ravel(), raw[lay.drag]])
-            self._last = extrapolate_midpoint([raw], [self._prev_raw]
+            self._last = extrapolate_to_step_end([raw], [self._prev_raw]
                                               if self._prev_raw is not None else None,
                                               self.order)[0]
             self._prev_raw = raw

@@ -91,9 +91,10 @@ class FlightConfig:
                                     "alone, at the EA"))
     strip_camber: bool = declared(S(True, "-", "each strip's zero-lift angle from its deformed "
                                     "camber (P2-P3-P4); false: the MST's alpha0 for every strip"))
-    coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads at the step midpoint and "
-                                     "BDF2 accelerations (docs/MODEL.md#time-step), 1 = the "
-                                     "release's start-of-step loads", lo=1, hi=2))
+    coupling_order: int = declared(S(2, "-", "loose coupling: 2 = loads extrapolated to the "
+                                     "step end and BDF2 accelerations (docs/MODEL.md#time-step), "
+                                     "1 = the start-of-step loads held over the step",
+                                     lo=1, hi=2))
     newton_tolerance: float = declared(S(1e-8, "-", "Newton's relative tolerance (absolute 100x "
                                          "smaller): 1e-8, the step converged (1e-5 stopped "
                                          "1e-5..5e-4 short of it: a 1 s flight's mean pitch "
