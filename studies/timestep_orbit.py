@@ -5,8 +5,10 @@ switched at a time.
     python studies/timestep_orbit.py [--frequencies 6.5,12,16] [--steps 5e-4,2.5e-4]
         [--switches] [--out DIR]
 
-6.5 Hz starts from delta_e 9.48 deg (its orbit; the default cold start does not converge
-there). ``--switches``: 12 Hz at 0.5 and 0.25 ms with the tail blind to its elastic incidence
+6.5 Hz starts from delta_e 9.53 deg (its orbit in the sweep); from there, as from the default
+cold start, the shooting stalls on a fast nose-down state (21 m/s, 0.7 deg; measured
+2026-12-22 at 0.5 and 0.25 ms), so its rows are not orbits: the sweep's continuation reaches it.
+``--switches``: 12 Hz at 0.5 and 0.25 ms with the tail blind to its elastic incidence
 and with coupling scheme 1. Rows are saved as they finish (``DIR/timestep_orbit.json``, with
 the versions); a rerun skips the rows it has.
 """
@@ -19,7 +21,7 @@ from pathlib import Path
 from orni_exudyn.trimming.shooting import shooting_trim
 from orni_exudyn.versions import source_hash, versions
 
-START_TAIL_DEG = {6.5: 9.48}
+START_TAIL_DEG = {6.5: 9.53}
 SWITCHES = {"tail_blind": {"tail_params": {"elastic_flow": False}},
             "scheme_1": {"coupling_order": 1}}
 
