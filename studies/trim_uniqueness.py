@@ -5,11 +5,10 @@
 Trims the same frequency from several hand-launch force vectors (magnitude, direction,
 duration, initial speed and pitch, first guess of delta_e) and tabulates the trims found
 (trim_uniqueness.csv). The first guesses lie about 2 deg either side of the 12 Hz orbit's
-8.3 deg: the in-flight search flies on from its guess, and from 25 deg (the guess of an earlier
-vehicle) the steep launch had not settled after 120 s, and from 10.5 and 6 deg neither the steep
-nor the fast launch had within 120 s (7.5 and 7.8 deg, still climbing 0.95 and 0.33 m/s; measured
-2026-12-22): each secant step waits for the slow speed mode, hence ``--max-time`` 300 s. Up to
-8 min per launch.
+8.5 deg: the in-flight search flies on from its guess, and each of its "settled" steps waits
+for the slow speed mode (|mu| 0.997 per period at 12 Hz, 28 s), so a search takes 330-350 s of
+flight from the default and a fast level launch (2026-12-22): up to 9 min per launch, with
+the search's declared limit of 400 s (``--max-time``).
 """
 import argparse
 from pathlib import Path
@@ -30,9 +29,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frequency", type=float, default=12.0)
     ap.add_argument("--out", default="results/studies/uniqueness")
-    ap.add_argument("--max-time", type=float, default=300.0,
-                    help="simulated-time limit of each search (s): the slow speed mode "
-                         "(|mu| 0.996 per period at 12 Hz) makes each secant step wait")
+    ap.add_argument("--max-time", type=float, default=None,
+                    help="simulated-time limit of each search (s; default: the search's "
+                         "declared max_time_s): the slow speed mode makes each step wait")
     a = ap.parse_args()
     rows = []
     for name, launch, d0 in LAUNCHES:

@@ -64,7 +64,36 @@ def test_each_violated_criterion_is_named(kw, failed):
 
 def test_too_few_cycles_is_not_converged():
     chk = check_trim(cycle_table(*synthetic(n_cycles=15)), trim_options())
-    assert not chk["converged"] and "20 needed" in chk["reason"]
+    assert not chk["converged"] and "30 needed" in chk["reason"]
+
+
+def test_remaining_drift_of_a_geometric_approach_is_its_limit():
+    """Windows of a mean approaching its limit m_inf by rho per window: the remainder after
+    the third is exactly m_inf - m2; noise (changes of opposite sign) and changes below 1 % of
+    the tolerance give 0; a drift that does not shrink, infinity."""
+    from orni_exudyn.trimming.time_marching import remaining_drift
+
+    m_inf, a, rho = 12.1, -0.5, 0.97          # the 12 Hz slow mode: 0.997 per period, 10 periods
+    m = [m_inf + a * rho ** k for k in range(3)]
+    assert remaining_drift(*m, tol=0.005) == pytest.approx(m_inf - m[2], rel=1e-9)
+    assert remaining_drift(1.0, 1.002, 1.0005, tol=0.005) == 0.0          # opposite signs
+    assert remaining_drift(1.0, 1.0, 1.0 + 1e-6, tol=0.005) == 0.0        # below 1 % of tol
+    assert remaining_drift(1.0, 1.001, 1.002, tol=0.005) == math.inf      # linear drift
+
+
+def test_a_slow_approach_with_small_window_changes_is_not_converged():
+    """Eq. 15 on the change alone passes a flight whose speed still approaches its limit by
+    3 % per window: a change of 4e-3 m/s per window with 0.13 m/s still to come (the 12 Hz
+    orbit's slow mode) -- the drift to come is what fails."""
+    t, x, z, p, cs = synthetic(n_cycles=30)
+    T = 1.0 / F
+    k = t / (10 * T)                                       # windows elapsed
+    v_dev = -0.13 / 0.97 ** 3 * 0.97 ** k                  # speed deviation, 3 % per window
+    x = x + np.cumsum(v_dev) * (t[1] - t[0])
+    chk = check_trim(cycle_table(t, x, z, p, cs), trim_options())
+    assert abs(chk["change_speed"]) <= 0.005, chk          # the change alone would pass
+    assert not chk["converged"] and "change_speed" in chk["reason"], chk
+    assert chk["remaining_speed"] == pytest.approx(0.13, rel=0.1)
 
 
 def test_secant_finds_the_root_of_a_linear_residual_in_two_steps():

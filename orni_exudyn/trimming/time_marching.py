@@ -7,10 +7,12 @@ climb rate is zero:
 
 - Eq. 15 (means converge): the means of forward speed, pitch and climb rate over the last
   ``window_cycles`` flapping cycles and over the ``window_cycles`` before them agree within
-  ``speed_tol_mps``, ``pitch_tol_deg`` and ``climb_tol_mps``;
+  ``speed_tol_mps``, ``pitch_tol_deg`` and ``climb_tol_mps``, and so does the drift still to
+  come, extrapolated from three windows (:func:`remaining_drift`): a slowly decaying mode
+  changes the means little per window while far from its limit;
 - Eq. 16 (bounded): over the last window every sample of pitch stays within
   ``pitch_bound_deg`` of its mean, the forward speed stays positive;
-- level: ``|mean climb rate| <= climb_tol_mps`` over the last window.
+- level: ``|mean climb rate| <= climb_tol_mps`` over the last window, and extrapolated.
 
 The search is a secant (regula falsi once a bracket is known, Illinois-modified) on the
 residual r(delta_e) = mean climb rate, run **in flight**: one continuous simulation in which
@@ -46,10 +48,11 @@ TRIM_SETTINGS = {
     "climb_tol_mps": S(0.01, "m/s", "level-flight tolerance on |mean climb rate| and on its "
                        "window change", lo=0, lo_open=True),
     "speed_tol_mps": S(0.005, "m/s", "Eq. 15: change of mean speed between consecutive "
-                       "windows (the 12 Hz orbit's slow real mode, |mu| 0.985 per period, relaxes "
-                       "in 5.5 s: at 0.02 m/s the search stopped 0.18 m/s off the orbit)",
-                       lo=0, lo_open=True),
-    "pitch_tol_deg": S(0.2, "deg", "Eq. 15: change of mean pitch between consecutive windows",
+                       "windows and the drift still to come (the 12 Hz orbit's slow real mode, "
+                       "|mu| 0.997 per period, relaxes in 28 s: on the change alone the search "
+                       "stopped 0.09 m/s off the orbit)", lo=0, lo_open=True),
+    "pitch_tol_deg": S(0.2, "deg", "Eq. 15: change of mean pitch between consecutive windows "
+                       "and the drift still to come",
                        lo=0, lo_open=True),
     "pitch_bound_deg": S(45.0, "deg", "Eq. 16: C2 bound on |pitch - mean pitch|", lo=0,
                          lo_open=True),
@@ -63,7 +66,9 @@ TRIM_SETTINGS = {
                        "at the 12 Hz orbit's 11.7 m/s, sqrt(2) pi U/g = 5.3 s)", lo=0),
     "eval_time_s": S(5.5, "s", "averaging time of the climb-rate residual (one phugoid "
                      "period, so that the phugoid averages out)", lo=0, lo_open=True),
-    "max_time_s": S(120.0, "s", "simulated time limit of one trim search", lo=0,
+    "max_time_s": S(400.0, "s", "simulated time limit of one trim search (at 12 Hz the "
+                    "search settles on the orbit after 330-350 s of flight from the default "
+                    "and a fast level launch: its slow mode relaxes in 28 s)", lo=0,
                     lo_open=True),
     "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
     "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
@@ -88,24 +93,31 @@ def trim_options(values: dict | None = None) -> dict:
 def cycle_table(t: np.ndarray, x: np.ndarray, z: np.ndarray, pitch_deg: np.ndarray,
                 cycle_starts) -> dict:
     """Per-cycle means of one flight: arrays t0, t1, speed (mean dx/dt), climb (mean dz/dt),
-    pitch (time mean), pitch_min, pitch_max. Cycle k spans [cycle_starts[k], cycle_starts[k+1]]
-    on the nearest samples; the mean speed and climb rate are exact (displacement / time)."""
+    pitch (time mean), pitch_min, pitch_max. Cycle k spans [cycle_starts[k],
+    cycle_starts[k+1]] exactly: x, z and the pitch are interpolated linearly to the cycle
+    boundaries between the samples around them (at 0.5 ms a 12 Hz cycle is 166.67 steps: on
+    the nearest samples the boundaries wander by up to a step with a 3-cycle pattern, which
+    moved 10-cycle window means of the speed by ~1e-4 m/s, as much as the slow mode's change
+    per window near the orbit); the mean speed and climb rate are displacement / time."""
     t = np.asarray(t, float)
-    cs = np.asarray([c for c in cycle_starts if c <= t[-1] + 1e-12], float)
-    idx = np.clip(np.searchsorted(t, cs - 1e-12), 0, len(t) - 1)
+    cs = np.asarray([c for c in cycle_starts if t[0] - 1e-12 <= c <= t[-1] + 1e-12], float)
+    xb, zb, pb = (np.interp(cs, t, np.asarray(v, float)) for v in (x, z, pitch_deg))
     out = {k: [] for k in ("t0", "t1", "speed", "climb", "pitch", "pitch_min", "pitch_max")}
-    for a, b in zip(idx[:-1], idx[1:]):
-        if b <= a:
+    for k in range(len(cs) - 1):
+        c0, c1 = cs[k], cs[k + 1]
+        T = c1 - c0
+        if T <= 0:
             continue
-        T = t[b] - t[a]
-        seg = slice(a, b + 1)
-        out["t0"].append(t[a])
-        out["t1"].append(t[b])
-        out["speed"].append((x[b] - x[a]) / T)
-        out["climb"].append((z[b] - z[a]) / T)
-        out["pitch"].append(np.trapezoid(pitch_deg[seg], t[seg]) / T)
-        out["pitch_min"].append(pitch_deg[seg].min())
-        out["pitch_max"].append(pitch_deg[seg].max())
+        inside = (t > c0) & (t < c1)
+        ts = np.concatenate([[c0], t[inside], [c1]])
+        ps = np.concatenate([[pb[k]], np.asarray(pitch_deg, float)[inside], [pb[k + 1]]])
+        out["t0"].append(c0)
+        out["t1"].append(c1)
+        out["speed"].append((xb[k + 1] - xb[k]) / T)
+        out["climb"].append((zb[k + 1] - zb[k]) / T)
+        out["pitch"].append(np.trapezoid(ps, ts) / T)
+        out["pitch_min"].append(ps.min())
+        out["pitch_max"].append(ps.max())
     return {k: np.asarray(v, float) for k, v in out.items()}
 
 
@@ -114,28 +126,55 @@ def _window_mean(cyc: dict, name: str, lo: int, hi: int) -> float:
     return float(np.sum(cyc[name][lo:hi] * T) / np.sum(T))
 
 
+def remaining_drift(m0: float, m1: float, m2: float, tol: float) -> float:
+    """The drift still to come after three consecutive window means m0, m1, m2 (oldest first)
+    if they approach their limit geometrically, as along a slow real Floquet mode: the changes
+    c1 = m1 - m0, c2 = m2 - m1 give the ratio rho = c2 / c1 per window and the remainder
+    c2 rho / (1 - rho) (signed). A change below 1 % of ``tol`` counts as none (0); changes of
+    opposite sign (noise, an oscillation) give 0, which leaves the change itself to Eq. 15;
+    a drift that does not shrink (rho >= 1) gives +-inf."""
+    c1, c2 = m1 - m0, m2 - m1
+    if abs(c2) <= 0.01 * tol or c1 * c2 <= 0.0:
+        return 0.0
+    rho = c2 / c1
+    if rho >= 1.0:
+        return math.copysign(math.inf, c2)
+    return c2 * rho / (1.0 - rho)
+
+
 def check_trim(cyc: dict, opts: dict) -> dict:
     """Trim criteria (Eqs. 15-16 and level flight) on a cycle table; returns the residuals and
-    ``converged``. Needs at least two windows of ``window_cycles`` cycles."""
+    ``converged``. Needs three windows of ``window_cycles`` cycles: Eq. 15 asks of each of
+    speed, pitch and climb rate that the change between the last two windows and the drift
+    still to come (:func:`remaining_drift`, the distance to the orbit along its slowest mode:
+    at 12 Hz that mode's multiplier is 0.997 per period, so a change of 0.005 m/s per 10-cycle
+    window leaves 0.16 m/s to go) are both within its tolerance; level flight asks it of the
+    climb rate extrapolated by that drift."""
     n = opts["window_cycles"]
     N = len(cyc["t0"])
     out = {"cycles": N, "converged": False}
-    if N < 2 * n:
-        out["reason"] = f"only {N} cycles, {2 * n} needed for two windows"
+    if N < 3 * n:
+        out["reason"] = f"only {N} cycles, {3 * n} needed for three windows"
         return out
-    last, prev = (N - n, N), (N - 2 * n, N - n)
+    last, prev, first = (N - n, N), (N - 2 * n, N - n), (N - 3 * n, N - 2 * n)
     res = {}
     for name, tol in (("speed", opts["speed_tol_mps"]), ("pitch", opts["pitch_tol_deg"]),
                       ("climb", opts["climb_tol_mps"])):
-        m1, m0 = _window_mean(cyc, name, *last), _window_mean(cyc, name, *prev)
-        res[f"mean_{name}"] = m1
-        res[f"change_{name}"] = m1 - m0
-        res[f"ok_change_{name}"] = bool(abs(m1 - m0) <= tol)
+        m2, m1, m0 = (_window_mean(cyc, name, *w) for w in (last, prev, first))
+        rem = remaining_drift(m0, m1, m2, tol)
+        res[f"mean_{name}"] = m2
+        res[f"change_{name}"] = m2 - m1
+        res[f"remaining_{name}"] = rem
+        res[f"ok_change_{name}"] = bool(abs(m2 - m1) <= tol and abs(rem) <= tol)
+    res["extrapolated_climb"] = res["mean_climb"] + (res["remaining_climb"]
+                                                     if math.isfinite(res["remaining_climb"])
+                                                     else 0.0)
     mp = res["mean_pitch"]
     dev = max(np.max(cyc["pitch_max"][last[0]:]) - mp, mp - np.min(cyc["pitch_min"][last[0]:]))
     res["max_pitch_deviation_deg"] = float(dev)
     res["ok_bounded"] = bool(dev <= opts["pitch_bound_deg"] and np.all(cyc["speed"][last[0]:] > 0))
-    res["ok_level"] = bool(abs(res["mean_climb"]) <= opts["climb_tol_mps"])
+    res["ok_level"] = bool(abs(res["mean_climb"]) <= opts["climb_tol_mps"]
+                           and abs(res["extrapolated_climb"]) <= opts["climb_tol_mps"])
     out.update(res)
     out["converged"] = bool(res["ok_level"] and res["ok_bounded"] and res["ok_change_speed"]
                             and res["ok_change_pitch"] and res["ok_change_climb"])
@@ -206,6 +245,21 @@ def secant_step(history: list, opts: dict) -> tuple[float, str]:
     return float(d), note
 
 
+def cycle_boundary(phase, k: int, a: tuple, b: tuple) -> tuple[float, tuple]:
+    """The time tb in [a[0], b[0]] at which ``phase(t)`` reaches the integer k (a cycle
+    boundary between two samples a = (t, *values) and b; bisection, as
+    ``Flapping.cycle_start_times``) and the values interpolated linearly to it."""
+    lo, hi = a[0], b[0]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if phase(mid) < k:
+            lo = mid
+        else:
+            hi = mid
+    w = (hi - a[0]) / (b[0] - a[0])
+    return hi, tuple(va + w * (vb - va) for va, vb in zip(a[1:], b[1:]))
+
+
 # ---------------------------------------------------------------------------- in-flight search
 @dataclass
 class TrimSearch:
@@ -224,7 +278,7 @@ class TrimSearch:
         self._cyc = {k: [] for k in ("t0", "t1", "speed", "climb", "pitch", "pitch_min",
                                      "pitch_max")}
         self._cur = None        # running sums of the cycle in progress
-        self._last = None       # previous sample (t, pitch)
+        self._last = None       # previous sample (t, x, z, pitch)
         self._settled = set()   # delta_e values whose residual was measured settled
 
     def _state(self, model):
@@ -234,25 +288,31 @@ class TrimSearch:
     def __call__(self, model, t: float) -> None:
         ts = t - model.cfg.dt                      # time of the state read this step
         x, z, p = self._state(model)
-        k = math.floor(model.flap.phase(ts) + 1e-9)
-        if self._cur is not None:                  # trapezoidal pitch integral
-            tl, pl = self._last
-            c = self._cur
+        ph = model.flap.phase(ts)
+        k = math.floor(ph + 1e-9)
+        if self._k_cycle is None:                  # the first sample: a cycle starts here
+            self._k_cycle = k
+            self._cur = {"t0": ts, "x0": x, "z0": z, "int": 0.0, "min": p, "max": p}
+            self._last = (ts, x, z, p)
+            return
+        tl, xl, zl, pl = self._last
+        self._last = (ts, x, z, p)
+        c = self._cur
+        if k == self._k_cycle:                     # trapezoidal pitch integral
             c["int"] += 0.5 * (p + pl) * (ts - tl)
             c["min"], c["max"] = min(c["min"], p), max(c["max"], p)
-        self._last = (ts, p)
-        if self._k_cycle is not None and k == self._k_cycle:
             return
-        if self._cur is not None:                  # close the cycle that just ended
-            c, T = self._cur, ts - self._cur["t0"]
-            for key, v in (("t0", c["t0"]), ("t1", ts), ("speed", (x - c["x0"]) / T),
-                           ("climb", (z - c["z0"]) / T), ("pitch", c["int"] / T),
-                           ("pitch_min", c["min"]), ("pitch_max", c["max"])):
-                self._cyc[key].append(v)
+        tb, (xb, zb, pb) = cycle_boundary(model.flap.phase, k, (tl, xl, zl, pl), (ts, x, z, p))
+        c["int"] += 0.5 * (pb + pl) * (tb - tl)
+        T = tb - c["t0"]
+        for key, v in (("t0", c["t0"]), ("t1", tb), ("speed", (xb - c["x0"]) / T),
+                       ("climb", (zb - c["z0"]) / T), ("pitch", c["int"] / T),
+                       ("pitch_min", min(c["min"], pb)), ("pitch_max", max(c["max"], pb))):
+            self._cyc[key].append(v)
         self._k_cycle = k
-        self._cur = {"t0": ts, "x0": x, "z0": z, "int": 0.0, "min": p, "max": p}
-        if len(self._cyc["t0"]):
-            self._on_cycle_end(model, ts)
+        self._cur = {"t0": tb, "x0": xb, "z0": zb, "int": 0.5 * (pb + p) * (ts - tb),
+                     "min": min(pb, p), "max": max(pb, p)}
+        self._on_cycle_end(model, ts)
 
     def cycles(self) -> dict:
         """Cycle table of the flight so far (same layout as :func:`cycle_table`)."""
@@ -294,15 +354,16 @@ class TrimSearch:
             cyc = self.cycles()
             keep = cyc["t0"] >= self._t_change + o["settle_time_s"] - 1e-12
             sub = {k: v[keep] for k, v in cyc.items()}
-            if len(sub["t0"]) >= 2 * n:
+            if len(sub["t0"]) >= 3 * n:
                 chk = check_trim(sub, o)
                 if chk["converged"]:
                     self._finish(model, True, "trim criteria met")
                     return
                 if chk["ok_change_speed"] and chk["ok_change_pitch"] and chk["ok_change_climb"]:
                     # settled on a limit cycle but not level: a secant step from this accurate
-                    # residual (the windows agree, so the phugoid has decayed)
-                    self._evaluate(model, ts, chk["mean_climb"], "settled, not level")
+                    # residual (the windows agree and the drift to come is within the
+                    # tolerances, so the phugoid has decayed), extrapolated by that drift
+                    self._evaluate(model, ts, chk["extrapolated_climb"], "settled, not level")
                     return
             if since >= o["settle_time_s"] + o["eval_time_s"]:
                 r = self._mean_climb_since(ts - o["eval_time_s"])
@@ -410,9 +471,9 @@ TRIM_FREQ_RANGE = (4.0, 16.0)
 
 def default_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) for a cold start (no neighbouring trim): 16.2 deg at 12 Hz,
-    1.25 deg/Hz. Not the default vehicle's orbit (8.28 deg at 12 Hz) but a start that
+    1.25 deg/Hz. Not the default vehicle's orbit (8.45 deg at 12 Hz) but a start that
     converges: during the 1 s warm-up from the hand launch a large tail angle holds the nose
-    up, while from the orbit's own 8.3 deg the warm-up pitches down and the 12 Hz Newton
+    up, while from the orbit's own 8.3-8.5 deg the warm-up pitches down and the 12 Hz Newton
     iteration diverges (measured 2026-12-22: 40 iterations to -44 deg of pitch, against 14
     iterations to the orbit from 16.2 deg). A guess, not a calibration: the trim corrects it
     (a sweep starts its other points from their neighbours' orbits)."""
@@ -421,11 +482,11 @@ def default_initial_tail(frequency_hz: float) -> float:
 
 def time_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) of the in-flight search: the default vehicle's shooting
-    orbits, 8.28 deg at 12 Hz, 9.48 deg at 6.5 Hz, 8.07 deg at 13.5 Hz (docs/PAPER_COMPARISON.md,
-    the full sweep, 2026-12-22; -0.2 deg/Hz). Unlike the shooting's warm-up
-    (``default_initial_tail``) the search flies on from the hand launch at the guess, and a
-    guess 6 deg off makes its first steps across a dive. A guess, not a calibration."""
-    return float(np.clip(8.28 - 0.2 * (frequency_hz - 12.0), -40.0, 44.0))
+    orbits, 8.45 deg at 12 Hz, 9.53 deg at 6.5 Hz (the full sweep, docs/MODEL.md, 2026-12-22;
+    -0.2 deg/Hz). Unlike the shooting's warm-up (``default_initial_tail``) the search flies on
+    from the hand launch at the guess, and a guess 6 deg off makes its first steps across a
+    dive. A guess, not a calibration."""
+    return float(np.clip(8.45 - 0.2 * (frequency_hz - 12.0), -40.0, 44.0))
 
 
 def speed_pitch_statistics(res, n: int) -> dict:
