@@ -10,7 +10,9 @@ The 12 Hz trim is pinned in tests/test_trim_shooting.py (it is the suite's longe
 reference is here too. Values from 2026-12-22: last re-pinned when the loose coupling's scheme 2
 began to extrapolate the loads to the step END, where Exudyn's generalized-alpha enforces the
 equations (was the midpoint: an O(dt) lag; tests/test_coupling_order.py): the trim moved by
-+0.17 deg of delta_e, -0.20 m/s, +0.09 deg of pitch, the tethered tip amplitude by +0.4 %. Before
++0.17 deg of delta_e, -0.20 m/s, +0.09 deg of pitch, the tethered tip amplitude by +0.4 %; the
+trim again by -0.007 deg, +0.006 m/s, -0.006 deg when a restart's strip-rate history became
+the extrapolation of the stored differences (coupling_kernel.prepare_memory). Before
 that (re-made for the main wing's basis with
 static-correction shapes: only the tip amplitude moved beyond its tolerance; the trim for the
 distance criterion and the subspace multipliers, within its tolerances), before that 2026-12-19 (all
@@ -47,19 +49,19 @@ VALUES = {
                "wings, -0.6136 with the half vehicle; -0.71874 at 1e-8 and 1e-10 alike); "
                "+0.7511 with J1 x 0.015 m (the wings' inertia acts 2 cm nearer the CG)"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 8.446491678245, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
+        "value": 8.439492253399, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
                "depends on the start; 0.15 deg is carried over from the previous default's "
                "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
                "this stable one (|mu| 0.996)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 12.091035317717, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
+        "value": 12.09754634015, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.016 m/s). Re-pinned for the blended "
                "regime switch, Broyden's Newton and the one-mode tail (each within the pins: "
                "-0.015 m/s, +0.037 deg of delta_e, +0.041 deg of pitch together)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 3.340668608004, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
+        "value": 3.334527717057, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
                "calibration target of J1 x, so this pin also guards the calibration"},
 }

@@ -225,7 +225,10 @@ def test_period_map_rebuilds_the_integrator_state_and_restarts_like_a_continuous
     # 1e-5 m/s, 2e-6 m/s, 1.1e-3 rad/s, 6e-5 rad (the pitch rate at phase 0 swings by
     # +-4.8 rad/s within the period); with the blended switch (the default since
     # 2026-12-19): 6.6e-6 m/s, 1.04e-4 m/s, 2.2e-4 rad/s, 4.2e-6 rad -- the vertical speed's
-    # restart difference grew 50x with the blend, for a reason not yet found
+    # restart difference grew 50x with the blend; with the strip-rate history rebuilt by
+    # extrapolating the stored differences (2026-12-22 night; the default vehicle at its 12 Hz
+    # delta_e): 2.4e-6 m/s, 6.9e-6 m/s, 1.1e-5 rad/s, 1.1e-6 rad (the stale difference d1
+    # alone had left an O(dt) error in the first step's strip accelerations)
     a = pm.run(s, periods=2)
     b = pm.run(s, periods=2, record=True)
     assert a["ok"] and b["ok"]
@@ -290,3 +293,18 @@ def test_a_gap_is_classified_by_its_neighbours_multipliers(below, above, kind):
     c = classify_gap(14.0, _trim_at(13.5, below), _trim_at(14.5, above))
     assert c["kind"] == kind and c["neighbours"] == [13.5, 14.5] and len(c["evidence"]) == 2
     assert classify_gap(14.0, None, None)["kind"] == "not classified"
+
+
+def test_slow_mode_distance_is_the_drift_over_one_minus_the_slow_multiplier():
+    """A mean that approaches its limit by mu per period changes by (1 - mu) d per period at
+    a distance d: the estimate inverts that with the largest real multiplier in (0, 1);
+    complex or unstable multipliers are not used, and without a drift there is no estimate."""
+    from orni_exudyn.trimming.shooting import slow_mode_distance
+
+    mu, d = 0.9975, -0.05                               # the 12 Hz orbit's slow mode
+    drift = {"speed_mps": -d * (1 - mu) * 9, "cycles": 10}
+    mults = [[mu, 0.0], [0.74, 0.0], [-0.22, 0.02], [-0.22, -0.02]]
+    assert slow_mode_distance(drift, mults) == pytest.approx(-d, rel=1e-12)
+    assert slow_mode_distance(drift, [[0.9, 0.3], [0.9, -0.3]]) is None
+    assert slow_mode_distance(drift, [[1.01, 0.0]]) is None
+    assert slow_mode_distance(None, mults) is None

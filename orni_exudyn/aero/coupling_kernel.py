@@ -169,9 +169,14 @@ def prepare_memory(mem: KernelMemory, th: np.ndarray, rates: np.ndarray, frequen
         mem.hist_i = 0
         mem.prev = rates.copy()
     if mem.restart_diffs is not None:
+        # the stored differences are those of the last step before the stored state,
+        # d1 = r_n-1 - r_n-2 and d2 = r_n-2 - r_n-3; the state's own r_n - r_n-1 is their
+        # linear extrapolation 2 d1 - d2 (error O(dt^3) in the rates, O(dt^2) in the BDF2
+        # acceleration; d1 alone, O(dt) -- a kick of ~1e-4 m/s per restart at 12 Hz)
         d1, d2 = mem.restart_diffs
-        mem.prev = rates - d1
-        mem.prev2 = None if d2 is None else mem.prev - d2
+        d0 = d1 if d2 is None else 2.0 * d1 - d2
+        mem.prev = rates - d0
+        mem.prev2 = None if d2 is None else mem.prev - d1
         mem.restart_diffs = None
     return n_hist
 
