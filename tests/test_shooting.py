@@ -294,17 +294,3 @@ def test_a_gap_is_classified_by_its_neighbours_multipliers(below, above, kind):
     assert c["kind"] == kind and c["neighbours"] == [13.5, 14.5] and len(c["evidence"]) == 2
     assert classify_gap(14.0, None, None)["kind"] == "not classified"
 
-
-def test_slow_mode_distance_is_the_drift_over_one_minus_the_slow_multiplier():
-    """A mean that approaches its limit by mu per period changes by (1 - mu) d per period at
-    a distance d: the estimate inverts that with the largest real multiplier in (0, 1);
-    complex or unstable multipliers are not used, and without a drift there is no estimate."""
-    from orni_exudyn.trimming.shooting import slow_mode_distance
-
-    mu, d = 0.9975, -0.05                               # the 12 Hz orbit's slow mode
-    drift = {"speed_mps": -d * (1 - mu) * 9, "cycles": 10}
-    mults = [[mu, 0.0], [0.74, 0.0], [-0.22, 0.02], [-0.22, -0.02]]
-    assert slow_mode_distance(drift, mults) == pytest.approx(-d, rel=1e-12)
-    assert slow_mode_distance(drift, [[0.9, 0.3], [0.9, -0.3]]) is None
-    assert slow_mode_distance(drift, [[1.01, 0.0]]) is None
-    assert slow_mode_distance(None, mults) is None

@@ -283,25 +283,6 @@ def _labeler(theta0: float, U0: float, T: float):
 
 
 # ---------------------------------------------------------------------------- the trim
-def slow_mode_distance(orbit_drift: dict | None, multipliers: list) -> float | None:
-    """How far the located orbit lies from the continuous flight's own, along the slowest real
-    mode, in forward speed (m/s; signed: where the flight goes): the per-period change of the
-    cycle-mean speed over the orbit flight (flown without restarts) divided by 1 - mu, mu the
-    largest real multiplier in (0, 1). None without a drift or such a multiplier. The Newton
-    distance (the step -J^-1 R) judges the same distance with the one-period Jacobian, whose
-    slow eigenvalue is off where the elastic and memory states are not slaved within a period
-    (measured at 12 Hz, 2026-12-22: Newton 0.003 m/s, this +0.051 m/s; flown on without
-    restarts for 240 periods the flight speeds up by 1.7e-4 m/s per period and starts to climb)."""
-    if not orbit_drift or orbit_drift.get("cycles", 0) < 2:
-        return None
-    real = [complex(*m).real for m in multipliers
-            if abs(complex(*m).imag) < 1e-9 and 0.0 < complex(*m).real < 1.0]
-    if not real:
-        return None
-    mu = max(real)
-    per_period = orbit_drift["speed_mps"] / (orbit_drift["cycles"] - 1)
-    return float(per_period / (1.0 - mu))
-
 
 def shooting_trim(frequency_hz: float, launch: dict | None = None, vehicle: dict | None = None,
                   options: dict | None = None, initial_tail_deg: float | None = None,
@@ -732,8 +713,6 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
                                     "first_period_multipliers", "one_sided_largest_moduli")
                if k in floq}}
         out["decay_time_5pct_s"] = time_to_decay(modes, 0.05)
-        out["slow_mode_distance_mps"] = slow_mode_distance(out.get("orbit_drift"),
-                                                           out["floquet_multipliers"])
     else:
         out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
     out["cycles_simulated"] = int(sol["evaluations"]

@@ -50,7 +50,7 @@ TRIM_SETTINGS = {
     "speed_tol_mps": S(0.005, "m/s", "Eq. 15: change of mean speed between consecutive "
                        "windows and the drift still to come (the 12 Hz orbit's slow real mode, "
                        "|mu| 0.997 per period, relaxes in 28 s: on the change alone the search "
-                       "stopped 0.09 m/s off the orbit)", lo=0, lo_open=True),
+                       "stopped 0.04 m/s short of where it settles)", lo=0, lo_open=True),
     "pitch_tol_deg": S(0.2, "deg", "Eq. 15: change of mean pitch between consecutive windows "
                        "and the drift still to come",
                        lo=0, lo_open=True),
