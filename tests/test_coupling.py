@@ -66,6 +66,18 @@ def test_rigid_wings_have_no_elastic_motion():
     assert np.abs(r["tip_P1_left_dz_m"]).max() < 1e-10
 
 
+@pytest.mark.parametrize("which", ["main", "tail"])
+def test_rigid_wings_freezes_one_part_and_leaves_the_other_elastic(which):
+    """rigid_wings switches one flexibility off: the frozen part's modes stay at zero, the
+    other's tip moves (flexible: 0.1-1 mm within 0.05 s of flapping)."""
+    _, r = tethered(rigid=True, rigid_wings=which, frequency_hz=12.0, duration=0.05)
+    tips = {"main": ("q_left_1", "tip_P1_left_dz_m"), "tail": ("q_tail_1", "tail_tip_dz_m")}
+    other = "tail" if which == "main" else "main"
+    assert np.abs(r[tips[which][0]]).max() < 1e-10
+    assert np.abs(r[tips[which][1]]).max() < 1e-10
+    assert np.abs(r[tips[other][1]]).max() > 1e-5
+
+
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
 def test_aero_nan_stops_with_cause(monkeypatch, kernel):
     """A NaN reaching the strip loads (here: in the modal rates from step 21 on) stops the run

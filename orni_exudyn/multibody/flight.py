@@ -387,10 +387,14 @@ def _air_loads(model):
 
 
 def _freeze_modes(model, mbs) -> None:
-    """Rigid wings: every modal coordinate held at zero by a coordinate constraint."""
+    """Rigid wings (those of ``rigid_wings``): every modal coordinate held at zero by a
+    coordinate constraint."""
     nG = mbs.AddNode(eii.NodePointGround())
     mGc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-    for wb in model.wings.values():
+    which = model.cfg.rigid_wings
+    for key, wb in model.wings.items():
+        if which != "all" and (key == "tail") != (which == "tail"):
+            continue
         for j in range(wb.rw.n_modes):
             mq = mbs.AddMarker(eii.MarkerNodeCoordinate(
                 nodeNumber=wb.body["nGenericODE2"], coordinate=j))

@@ -83,7 +83,12 @@ class FlightConfig:
                                 choices=("fast", "nodal")))
     fsi: bool = declared(S(True, "-", "apply the air loads (false: computed and recorded, not "
                            "applied)"))
-    rigid: bool = declared(S(False, "-", "freeze the elastic modes of all wings"))
+    rigid: bool = declared(S(False, "-", "freeze the elastic modes of the wings named by "
+                             "rigid_wings"))
+    rigid_wings: str = declared(S("all", "-", "with rigid: the wings frozen: all, main (the "
+                                  "main wings alone, the tail flexible) or tail (the tail "
+                                  "alone): one flexibility switched off at a time",
+                                  choices=("all", "main", "tail")))
     record_nodal_forces: bool = declared(S(False, "-", "keep every step's nodal air forces "
                                            "(Fig. 5; memory)"))
     strip_couple: bool = declared(S(True, "-", "apply each strip's pitching moment about the "
