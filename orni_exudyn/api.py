@@ -126,7 +126,7 @@ def fly(frequency_hz: float, *, tail_angle_deg: float | None = None, duration: f
     FlightResult with ``record=True``). ``out``: a folder for the time series, the parameters and
     the figure (the data so far is written every 0.5 s: a killed run keeps it); ``animate``: an
     animation file (.gif/.mp4) of the last two cycles; ``solution_file``: Exudyn's solution
-    file. ``tail_angle_deg`` None: the vehicle's (``tail.tail_angle_deg``, 0 for the default
+    file. ``tail_angle_deg`` None: the vehicle's (``tail.tail_angle_deg``, 8.3 deg for the default
     vehicle); ``settings``: vehicle settings over the vehicle file's (:func:`load_vehicle`)."""
     from orni_exudyn.multibody.flight import DEFAULT_DT, FlightConfig, FlightModel
 

@@ -49,7 +49,7 @@ VEHICLE_SETTINGS = {
     "kappa_amplitude_deg": S(35.0, "deg", "flapping amplitude (Eq. 2)", lo=0, hi=80),
     "ramp_time": S(0.25, "s", "C2 ramp of flapping amplitude and frequency", lo=0),
     "tail_angle_deg": S(8.3, "deg", "tail mean deflection delta_e, trailing edge up positive "
-                        "(8.3: the default vehicle's 12 Hz orbit, so that a flight with every "
+                        "(8.3: near the default vehicle's 12 Hz orbit, so that a flight with every "
                         "default flies into its neighbourhood)", lo=-45, hi=45),
     "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
     "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
