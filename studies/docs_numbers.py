@@ -13,6 +13,10 @@ values, with the versions that made them) into ``--out``, and rewrites every mar
 any does. ``--from``: the values of an earlier numbers.json instead of running.
 ``--design-swap``: the design_swap.json of ``python studies/design_swap.py`` (3 min), for the
 USER_GUIDE's design-swap table (its numbers keep their text when not given).
+``--sweep``: the sweep.json of ``orni-exudyn sweep --frequencies 6.5:16:0.5 --workers 2 --out
+DIR`` (``python benchmarks/bench_sweep.py --out DIR`` writes the same, 2 min), for the table of
+every frequency between ``<!--table:sweep-->`` and ``<!--/table-->`` (kept when not given; its
+12 Hz row quotes the trim run's numbers, as every page does).
 
 tests/test_docs.py checks, without running, that every marker names a known number and that
 the 12 Hz orbit's markers print the pinned trim of tests/reference_values.py.
@@ -29,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the pages whose quoted numbers are generated
 PAGES = ("README.md", "docs/USER_GUIDE.md", "docs/PAPER_COMPARISON.md", "docs/MODEL.md")
 MARK = re.compile(r"<!--n:([\w.-]+)-->(.*?)<!--/n-->")
+TABLE = re.compile(r"(<!--table:sweep-->\n)(.*?)(<!--/table-->)", re.S)
 
 #: the runs, each one call of the public API: name -> (function, args, kwargs)
 RUNS = {
@@ -142,6 +147,49 @@ def rewrite(text: str, values: dict) -> tuple[str, list]:
     return MARK.sub(sub, text), changes
 
 
+def _sweep_row(p: dict) -> str:
+    f = f"{p['frequency_hz']:g}"
+    if not p.get("converged"):
+        kind = (p.get("classification") or {}).get("kind", "not classified")
+        return (f"| {f} | no ({kind}): {p.get('reason', '')} (last iterate "
+                f"{p.get('mean_speed_mps', float('nan')):.2f} m/s, "
+                f"{p.get('mean_pitch_deg', float('nan')):.2f}°) | | | | | | | | | |")
+    mods = [m["modulus"] for m in p.get("floquet_modes") or []]
+    mu = f"{max(mods):.3f}" if mods else ""
+    verdict = {True: "stable", False: "unstable"}.get(p.get("stable"), "")
+    if p.get("period_cycles", 1) == 2:
+        verdict += " (period 2)"
+    if abs(p["frequency_hz"] - 12.0) < 1e-9:   # the pages quote the trim run's 12 Hz orbit
+        cells = ["<!--n:trim12.delta_e-->{:.2f}<!--/n-->".format(p["tail_angle_deg"]),
+                 "<!--n:trim12.speed-->{:.2f}<!--/n-->".format(p["mean_speed_mps"]),
+                 "<!--n:trim12.pitch-->{:.2f}<!--/n-->".format(p["mean_pitch_deg"]),
+                 "<!--n:trim12.p2p_pitch-->{:.2f}<!--/n-->".format(p["p2p_pitch_deg"])]
+    else:
+        cells = [f"{p['tail_angle_deg']:.2f}", f"{p['mean_speed_mps']:.2f}",
+                 f"{p['mean_pitch_deg']:.2f}", f"{p['p2p_pitch_deg']:.2f}"]
+    return (f"| {f} | yes | " + " | ".join(cells) + f" | {1e3 * p['p2p_tail_tip_m']:.0f} | "
+            f"{p['p2p_tail_angle_deg']:.1f} | {p['mean_flapping_power_W']:.1f} | {mu} | "
+            f"{verdict} |")
+
+
+def sweep_table(points: list) -> str:
+    """The Markdown table of every frequency of a sweep.json (one row per point)."""
+    head = ("| f (Hz) | orbit | δe (°) | U (m/s) | θ mean (°) | θ p2p (°) | tail tip p2p (mm) "
+            "| tail angle p2p (°) | power (W) | largest \\|μ\\| | verdict |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    pts = sorted(points, key=lambda p: p["frequency_hz"])
+    return head + "".join(_sweep_row(p) + "\n" for p in pts)
+
+
+def rewrite_table(text: str, points: list) -> tuple[str, bool]:
+    """The page with its sweep table from ``points`` (and whether it changed)."""
+    m = TABLE.search(text)
+    if not m:
+        return text, False
+    new = sweep_table(points)
+    return text[:m.start(2)] + new + text[m.end(2):], new != m.group(2)
+
+
 def design_swap_rows(path: Path) -> dict:
     """variant -> row of a design_swap.json."""
     d = json.loads(Path(path).read_text())
@@ -155,6 +203,7 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true", help="rewrite nothing; exit 1 on a difference")
     ap.add_argument("--from", dest="source", help="numbers.json of an earlier run")
     ap.add_argument("--design-swap", help="design_swap.json of studies/design_swap.py")
+    ap.add_argument("--sweep", help="sweep.json of orni-exudyn sweep --out DIR")
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -175,8 +224,16 @@ def main(argv=None) -> int:
         print("docs_numbers: unknown marker keys: " + ", ".join(unknown), file=sys.stderr)
         return 2
     differ = 0
+    points = json.loads(Path(a.sweep).read_text()) if a.sweep else None
     for p in PAGES:
         text = (ROOT / p).read_text()
+        if points is not None:
+            text, changed = rewrite_table(text, points)
+            if changed:
+                print(f"{p}: the sweep table")
+                differ += 1
+                if not a.check:
+                    (ROOT / p).write_text(text)
         new, changes = rewrite(text, values)
         for k, old, v in changes:
             print(f"{p}: {k}: {old} -> {v}")

@@ -3,12 +3,13 @@ and its cause found by switching one flexibility (or the strip camber) off at a 
 
     python studies/level_flight_gap.py [--frequency 14] [--tail-angles 6,7,8,9]
         [--duration 30] [--scan 13.5,14,14.75] [--scan-tail-angle 7.6] [--scan-duration 12]
-        [--workers 2] [--out DIR]
+        [--launch-speed 13] [--workers 2] [--out DIR]
 
 Part 1 (the gap): free flights at ``--frequency`` with delta_e held at each of ``--tail-angles``,
-from 13 m/s, 3 deg pitch and no launch force, ``--duration`` s each (100 m up, so that no flight
+from ``--launch-speed`` (13 m/s), 3 deg pitch and no launch force, ``--duration`` s each (100 m up, so that no flight
 reaches the floor); the means of the last 5 s window and their change from the window before
-(the flights have settled when that change is small against the climb rate). Level flight
+(the flights have settled when that change is within ``SETTLED_MPS``; the verdict is given only
+then). Level flight
 exists at this frequency only if the largest mean climb rate over delta_e reaches zero: the
 shooting trim's Newton stalls where it does not (a fold of the level-flight branch in f).
 
@@ -36,6 +37,8 @@ CASES = {"default": {}, "main wings rigid": {"rigid": True, "rigid_wings": "main
 LAUNCH = {"launch_speed": 13.0, "launch_force": 0.0, "initial_pitch_deg": 3.0,
           "initial_altitude": 100.0}
 WINDOW_S = 5.0
+#: a flight has settled when its last window's climb rate is within this of the one before
+SETTLED_MPS = 0.005
 
 
 def _flight(job: dict) -> dict:
@@ -44,7 +47,8 @@ def _flight(job: dict) -> dict:
 
     f, de, dur = job["frequency_hz"], job["tail_angle_deg"], job["duration_s"]
     cfg = FlightConfig(frequency_hz=f, duration=dur, vehicle={"tail_angle_deg": de},
-                       launch=dict(LAUNCH), **CASES[job["case"]])
+                       launch=dict(LAUNCH, launch_speed=job["launch_speed_mps"]),
+                       **CASES[job["case"]])
     cfg.validated()
     r = FlightModel(cfg).run()
     c = cycle_table(r.t, r["x_m"], r["z_m"], r["pitch_deg"], r.cycle_starts)
@@ -72,6 +76,7 @@ def main(argv=None):
     ap.add_argument("--scan", default="13.5,14,14.75")
     ap.add_argument("--scan-tail-angle", type=float, default=7.6)
     ap.add_argument("--scan-duration", type=float, default=12.0)
+    ap.add_argument("--launch-speed", type=float, default=LAUNCH["launch_speed"])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/studies")
     a = ap.parse_args(argv)
@@ -80,13 +85,14 @@ def main(argv=None):
         scan = [float(x) for x in a.scan.split(",") if x.strip()]
     except ValueError as e:
         sys.exit(f"level_flight_gap: bad --tail-angles/--scan: {e}")
-    if a.duration < 2 * WINDOW_S or a.scan_duration < 2 * WINDOW_S:
-        sys.exit(f"level_flight_gap: --duration and --scan-duration must be >= {2 * WINDOW_S:g} s"
-                 " (two windows)")
+    if min(a.duration, a.scan_duration) < 2 * WINDOW_S + 1:
+        sys.exit(f"level_flight_gap: --duration and --scan-duration must be >= {2 * WINDOW_S + 1:g} s"
+                 " (two windows after the start)")
     jobs = [{"part": "gap", "case": "default", "frequency_hz": a.frequency, "tail_angle_deg": de,
-             "duration_s": a.duration} for de in angles]
+             "duration_s": a.duration, "launch_speed_mps": a.launch_speed} for de in angles]
     jobs += [{"part": "cause", "case": case, "frequency_hz": f,
-              "tail_angle_deg": a.scan_tail_angle, "duration_s": a.scan_duration}
+              "tail_angle_deg": a.scan_tail_angle, "duration_s": a.scan_duration,
+              "launch_speed_mps": a.launch_speed}
              for case in CASES for f in scan]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -106,9 +112,13 @@ def main(argv=None):
     gap = [r for r in rows if r["part"] == "gap" and r["ok"]]
     best = max(gap, key=lambda r: r["mean_climb_mps"]) if gap else None
     if best:
+        settled = all(abs(r["climb_change_mps"]) <= SETTLED_MPS for r in gap)
+        verdict = ("not settled (a window's climb rate moved more than "
+                   f"{SETTLED_MPS:g} m/s): no verdict" if not settled else
+                   "level flight reached" if best["mean_climb_mps"] >= 0 else
+                   "none of these delta_e reaches level flight")
         print(f"largest climb rate at {a.frequency:g} Hz over delta_e: "
-              f"{best['mean_climb_mps']:+.4f} m/s at {best['tail_angle_deg']:g} deg "
-              f"({'level flight exists' if best['mean_climb_mps'] >= 0 else 'no level flight'})")
+              f"{best['mean_climb_mps']:+.4f} m/s at {best['tail_angle_deg']:g} deg ({verdict})")
     from orni_exudyn.io.results import write_rows_csv
     from orni_exudyn.versions import versions
 

@@ -82,3 +82,28 @@ def test_the_generator_rewrites_only_what_changed():
     assert changes == [("trim12.speed", "12.29", "12.35")]
     # a number the runs do not give keeps its text
     assert dn.rewrite(text, {})[0] == text
+
+
+def test_the_sweep_table_is_generated_from_the_sweep_points():
+    """One row per frequency in order, a missing orbit with its classification and reason, the
+    12 Hz row as the trim run's markers (the pages quote one 12 Hz orbit); the page's table
+    sits between its markers and only it changes."""
+    dn = _docs_numbers()
+    pt = {"converged": True, "tail_angle_deg": 8.4394, "mean_speed_mps": 12.0975,
+          "mean_pitch_deg": 3.3345, "p2p_pitch_deg": 5.58, "p2p_tail_tip_m": 0.0318,
+          "p2p_tail_angle_deg": 15.3, "mean_flapping_power_W": 17.4, "stable": True,
+          "floquet_modes": [{"modulus": 0.9975}, {"modulus": 0.74}]}
+    gap = {"frequency_hz": 14.0, "converged": False, "reason": "stalled",
+           "mean_speed_mps": 13.4, "mean_pitch_deg": 2.7, "classification": {"kind": "fold"}}
+    pts = [dict(pt, frequency_hz=13.0, stable=False), gap, dict(pt, frequency_hz=12.0)]
+    rows = dn.sweep_table(pts).splitlines()[2:]
+    assert [r.split("|")[1].strip() for r in rows] == ["12", "13", "14"]
+    assert "<!--n:trim12.speed-->12.10<!--/n-->" in rows[0] and "| 0.998 | stable |" in rows[0]
+    assert rows[1].startswith("| 13 | yes | 8.44 | 12.10 | 3.33 | 5.58 | 32 | 15.3 | 17.4 |")
+    assert rows[1].endswith("| unstable |")
+    assert rows[2].startswith("| 14 | no (fold): stalled (last iterate 13.40 m/s, 2.70°)")
+    page = "text\n<!--table:sweep-->\n| old |\n<!--/table-->\nmore"
+    new, changed = dn.rewrite_table(page, pts)
+    assert changed and new.startswith("text\n<!--table:sweep-->\n| f (Hz) |")
+    assert new.endswith("\n<!--/table-->\nmore")
+    assert dn.rewrite_table(new, pts) == (new, False)
