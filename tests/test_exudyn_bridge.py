@@ -66,3 +66,29 @@ def test_weight_at_clamp_equals_rigid_body_with_fe_mass_and_com(wing, request):
     assert abs(F1[2]) == pytest.approx(W, rel=1e-9)
     assert np.allclose(F1, F2, atol=1e-9 * W)
     assert np.allclose(T1, T2, atol=1e-6 * W * 0.3)
+
+
+def test_skin_damping_adds_the_ratio_to_the_skin_modes_alone(main_wing):
+    """skin_damping_ratio zeta: the reduced damping matrix handed to Exudyn is diagonal, its
+    modal ratios D_ii / (2 omega_i) are beta omega_i / 2 plus zeta on the modes classified
+    "skin" and beta omega_i / 2 elsewhere (the reduced mass is the identity); zeta 0 leaves
+    Exudyn's own stiffness-proportional matrix."""
+    rw, beta, zeta = main_wing, 4e-4, 0.7
+    kinds = [d["kind"] for d in rw.classify_modes()]
+    assert "skin" in kinds and any(k != "skin" for k in kinds)
+
+    def damping(z, scale=1.0):
+        SC = exu.SystemContainer()
+        mbs = SC.AddSystem()
+        b = add_wing_body(mbs, rw, stiffness_damping=beta, skin_damping_ratio=z, scale=scale)
+        return np.asarray(mbs.GetObject(b["oFFRFreducedOrder"])["dampingMatrixReduced"]
+                          .Convert2DenseMatrix())
+
+    w = np.sqrt(np.asarray(rw.omega2, float))
+    D0, D = damping(0.0), damping(zeta)
+    assert np.allclose(np.diag(D0), beta * w ** 2, rtol=1e-12)
+    assert np.allclose(D - np.diag(np.diag(D)), 0.0)
+    ratio = np.diag(D) / (2 * w)
+    expect = beta * w / 2 + np.where(np.array(kinds) == "skin", zeta, 0.0)
+    assert np.allclose(ratio, expect, rtol=1e-12)
+    assert np.allclose(damping(zeta, scale=2.0), 2 * D, rtol=1e-12)

@@ -95,22 +95,41 @@ SCALED_TERMS = ("massMatrixReduced", "stiffnessMatrixReduced", "totalMass", "ine
 def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 0, 0),
                   angular_velocity=(0, 0, 0), gravity=(0, 0, 0),
                   stiffness_damping: float = 1e-4, name: str = "",
-                  rigid_nodes: str = "euler_parameters", scale: float = 1.0):
+                  rigid_nodes: str = "euler_parameters", scale: float = 1.0,
+                  skin_damping_ratio: float = 0.0):
     """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
     ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``). ``rigid_nodes``
     is the reference node's kind (``rotations.RIGID_NODE_TYPES``). ``scale`` multiplies every
     mass and stiffness term (and so the stiffness-proportional damping and the gravity load,
-    which follows the mass): 2 makes one body carry a mirror-symmetric pair."""
+    which follows the mass): 2 makes one body carry a mirror-symmetric pair.
+    ``skin_damping_ratio`` > 0 adds 2 zeta omega_i to the modal damping of every mode classified
+    "skin" (the reduced mass is the identity, so the damping matrix stays diagonal:
+    beta omega_i^2 + 2 zeta omega_i, times ``scale``)."""
     cms = ffrf_interface(rw)
     if scale != 1.0:
         for k in SCALED_TERMS:
             v = getattr(cms, k)
             setattr(cms, k, scale * (float(v) if k == "totalMass" else np.asarray(v, float)))
     cms.rigidBodyNodeType = getattr(exu.NodeType, RIGID_NODE_TYPES[rigid_nodes])
-    return cms.AddObjectFFRFreducedOrder(
+    body = cms.AddObjectFFRFreducedOrder(
         mbs, positionRef=list(position), initialVelocity=list(velocity),
         rotationMatrixRef=np.asarray(rotation, float), initialAngularVelocity=list(angular_velocity),
         gravity=list(gravity), stiffnessProportionalDamping=stiffness_damping, name=name)
+    if skin_damping_ratio > 0:
+        mbs.SetObjectParameter(body["oFFRFreducedOrder"], "dampingMatrixReduced",
+                               modal_damping_matrix(rw, stiffness_damping, skin_damping_ratio,
+                                                    scale))
+    return body
+
+
+def modal_damping_matrix(rw, beta: float, skin_zeta: float, scale: float = 1.0) -> np.ndarray:
+    """The reduced damping matrix: stiffness-proportional beta K plus 2 zeta omega_i on the
+    modes classified "skin" (``ReducedWing.classify_modes``), in the modal coordinates whose
+    mass matrix is the identity (times ``scale``, as the other mass and stiffness terms)."""
+    omega2 = np.asarray(rw.omega2, float)
+    skin = np.array([d["kind"] == "skin" for d in rw.classify_modes()], bool)
+    d = beta * omega2 + np.where(skin, 2.0 * skin_zeta * np.sqrt(np.maximum(omega2, 0.0)), 0.0)
+    return scale * np.diag(d)
 
 
 def clamped_exudyn_model(rw):

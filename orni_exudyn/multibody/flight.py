@@ -298,7 +298,9 @@ def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
         body = add_wing_body(mbs, rw, position=pos, rotation=A0 @ A_BW[key], velocity=vel0,
                              gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
                              name=key, rigid_nodes=cfg.rigid_nodes,
-                             scale=2.0 if model.half and key == "left" else 1.0)
+                             scale=2.0 if model.half and key == "left" else 1.0,
+                             skin_damping_ratio=(0.0 if key == "tail" else
+                                                 cfg.vehicle["skin_damping_ratio"]))
         wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
         mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=model.oFus,
                                                localPosition=list(r_BW[key])))

@@ -54,6 +54,11 @@ VEHICLE_SETTINGS = {
     "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
     "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
                             "(zeta_n = beta omega_n / 2)", lo=0),
+    "skin_damping_ratio": S(0.0, "-", "modal damping ratio added to the main wings' skin-panel "
+                            "modes (mode kind 'skin': the leading-edge spar hardly moves), for the "
+                            "air's resistance to the membrane's own motion, which the strip loads "
+                            "(applied at the EA and PAIR nodes) do not carry (0 = none, the default; "
+                            "docs/MODEL.md, the 14 Hz gap)", lo=0, hi=5),
     "gravity": S(9.81, "m/s^2", "gravitational acceleration (0 = no gravity)", lo=0),
 }
 

@@ -60,7 +60,8 @@ _VEHICLE_SECTIONS = {
     "flapping": {"kappa_mean_deg": "kappa_mean_deg",
                  "kappa_amplitude_deg": "kappa_amplitude_deg", "ramp_time": "ramp_time"},
     "tail": {"tail_angle_deg": "tail_angle_deg", "tail_ramp_time": "tail_ramp_time"},
-    "structure": {"structural_damping": "structural_damping"},
+    "structure": {"structural_damping": "structural_damping",
+                  "skin_damping_ratio": "skin_damping_ratio"},
     "environment": {"gravity": "gravity"},
 }
 
