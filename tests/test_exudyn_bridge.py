@@ -1,5 +1,7 @@
 """The Exudyn FFRF body built from the 6-DOF CB model: clamped eigenfrequencies, mass,
 centre of mass and inertia, and its weight carried at the clamp like an equivalent rigid body."""
+import math
+
 import numpy as np
 import pytest
 
@@ -68,27 +70,36 @@ def test_weight_at_clamp_equals_rigid_body_with_fe_mass_and_com(wing, request):
     assert np.allclose(T1, T2, atol=1e-6 * W * 0.3)
 
 
-def test_skin_damping_adds_the_ratio_to_the_skin_modes_alone(main_wing):
-    """skin_damping_ratio zeta: the reduced damping matrix handed to Exudyn is diagonal, its
-    modal ratios D_ii / (2 omega_i) are beta omega_i / 2 plus zeta on the modes classified
-    "skin" and beta omega_i / 2 elsewhere (the reduced mass is the identity); zeta 0 leaves
-    Exudyn's own stiffness-proportional matrix."""
-    rw, beta, zeta = main_wing, 4e-4, 0.7
-    kinds = [d["kind"] for d in rw.classify_modes()]
-    assert "skin" in kinds and any(k != "skin" for k in kinds)
+def test_skin_air_damping_is_the_plates_normal_pressure_on_the_skin_modes_alone(main_wing):
+    """skin_air_damping c (pi rho U_ref): the reduced damping matrix handed to Exudyn is diagonal,
+    beta omega_i^2 plus, on the modes classified "skin" only, c sum_n a_n (psi_n . n_n)^2; the
+    lumped areas sum to the skin's planform area, the normals of the flat wing are +-z; c = 0
+    leaves Exudyn's own stiffness-proportional matrix; ``scale`` scales it as the mass."""
+    from orni_exudyn.multibody.bridge import skin_normal_areas
 
-    def damping(z, scale=1.0):
+    rw, beta, c = main_wing, 4e-4, math.pi * 1.225 * 12.0
+    kinds = np.array([d["kind"] for d in rw.classify_modes()])
+    assert "skin" in kinds and (kinds != "skin").any()
+    a, nrm = skin_normal_areas(rw)
+    X, T = np.asarray(rw.mesh.nodes), np.asarray(rw.mesh.triangles)
+    area = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]),
+                                axis=1).sum()
+    assert a.sum() == pytest.approx(area, rel=1e-12)
+    used = a > 0
+    assert np.allclose(np.abs(nrm[used, 2]), 1.0)
+
+    def damping(cc, scale=1.0):
         SC = exu.SystemContainer()
         mbs = SC.AddSystem()
-        b = add_wing_body(mbs, rw, stiffness_damping=beta, skin_damping_ratio=z, scale=scale)
+        b = add_wing_body(mbs, rw, stiffness_damping=beta, skin_air_damping=cc, scale=scale)
         return np.asarray(mbs.GetObject(b["oFFRFreducedOrder"])["dampingMatrixReduced"]
                           .Convert2DenseMatrix())
 
-    w = np.sqrt(np.asarray(rw.omega2, float))
-    D0, D = damping(0.0), damping(zeta)
-    assert np.allclose(np.diag(D0), beta * w ** 2, rtol=1e-12)
+    om2 = np.asarray(rw.omega2, float)
+    D0, D = damping(0.0), damping(c)
+    assert np.allclose(np.diag(D0), beta * om2, rtol=1e-12)
     assert np.allclose(D - np.diag(np.diag(D)), 0.0)
-    ratio = np.diag(D) / (2 * w)
-    expect = beta * w / 2 + np.where(np.array(kinds) == "skin", zeta, 0.0)
-    assert np.allclose(ratio, expect, rtol=1e-12)
-    assert np.allclose(damping(zeta, scale=2.0), 2 * D, rtol=1e-12)
+    wz = np.asarray(rw.translational_modes())[2::3, :]          # flat wing: normal = z
+    expect = beta * om2 + np.where(kinds == "skin", c * (a[:, None] * wz ** 2).sum(0), 0.0)
+    assert np.allclose(np.diag(D), expect, rtol=1e-10)
+    assert np.allclose(damping(c, scale=2.0), 2 * D, rtol=1e-12)

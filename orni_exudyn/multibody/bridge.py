@@ -96,15 +96,14 @@ def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 
                   angular_velocity=(0, 0, 0), gravity=(0, 0, 0),
                   stiffness_damping: float = 1e-4, name: str = "",
                   rigid_nodes: str = "euler_parameters", scale: float = 1.0,
-                  skin_damping_ratio: float = 0.0):
+                  skin_air_damping: float = 0.0):
     """Add the wing as an ObjectFFRFreducedOrder body; returns Exudyn's dict with
     ``nRigidBody``, ``nGenericODE2``, ``oFFRFreducedOrder`` (+ ``loadGravity``). ``rigid_nodes``
     is the reference node's kind (``rotations.RIGID_NODE_TYPES``). ``scale`` multiplies every
     mass and stiffness term (and so the stiffness-proportional damping and the gravity load,
     which follows the mass): 2 makes one body carry a mirror-symmetric pair.
-    ``skin_damping_ratio`` > 0 adds 2 zeta omega_i to the modal damping of every mode classified
-    "skin" (the reduced mass is the identity, so the damping matrix stays diagonal:
-    beta omega_i^2 + 2 zeta omega_i, times ``scale``)."""
+    ``skin_air_damping`` c > 0 (N s/m^3, pi rho U_ref) adds the skin panels' quasi-steady air
+    damping to the modes classified "skin" (:func:`modal_damping_matrix`)."""
     cms = ffrf_interface(rw)
     if scale != 1.0:
         for k in SCALED_TERMS:
@@ -115,20 +114,44 @@ def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 
         mbs, positionRef=list(position), initialVelocity=list(velocity),
         rotationMatrixRef=np.asarray(rotation, float), initialAngularVelocity=list(angular_velocity),
         gravity=list(gravity), stiffnessProportionalDamping=stiffness_damping, name=name)
-    if skin_damping_ratio > 0:
+    if skin_air_damping > 0:
         mbs.SetObjectParameter(body["oFFRFreducedOrder"], "dampingMatrixReduced",
-                               modal_damping_matrix(rw, stiffness_damping, skin_damping_ratio,
+                               modal_damping_matrix(rw, stiffness_damping, skin_air_damping,
                                                     scale))
     return body
 
 
-def modal_damping_matrix(rw, beta: float, skin_zeta: float, scale: float = 1.0) -> np.ndarray:
-    """The reduced damping matrix: stiffness-proportional beta K plus 2 zeta omega_i on the
-    modes classified "skin" (``ReducedWing.classify_modes``), in the modal coordinates whose
-    mass matrix is the identity (times ``scale``, as the other mass and stiffness terms)."""
+def skin_normal_areas(rw) -> tuple[np.ndarray, np.ndarray]:
+    """Per FE node, the lumped skin area a_n (a third of each adjacent triangle) and the unit
+    normal n_n (the area-weighted triangle normals), wing frame."""
+    X = np.asarray(rw.mesh.nodes, float)
+    T = np.asarray(rw.mesh.triangles, int)
+    cr = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])   # 2 A n per triangle
+    a, nrm = np.zeros(len(X)), np.zeros((len(X), 3))
+    for k in range(3):
+        np.add.at(a, T[:, k], np.linalg.norm(cr, axis=1) / 6.0)
+        np.add.at(nrm, T[:, k], cr)
+    ln = np.linalg.norm(nrm, axis=1)
+    nrm[ln > 0] /= ln[ln > 0, None]
+    return a, nrm
+
+
+def modal_damping_matrix(rw, beta: float, skin_air_damping: float,
+                         scale: float = 1.0) -> np.ndarray:
+    """The reduced damping matrix: stiffness-proportional beta K plus, on the modes classified
+    "skin" (``ReducedWing.classify_modes``), the quasi-steady air damping of a plate moving
+    normal to the flow, pressure c w with c = pi rho U_ref: the modal term
+    c sum_n a_n (psi_n . n_n)^2, i.e. a ratio zeta_i = c sum_n a_n (psi_n . n_n)^2 / (2 omega_i)
+    (the reduced mass is the identity; diagonal: the cross terms between skin modes are left
+    out), times ``scale`` as the other mass and stiffness terms."""
     omega2 = np.asarray(rw.omega2, float)
-    skin = np.array([d["kind"] == "skin" for d in rw.classify_modes()], bool)
-    d = beta * omega2 + np.where(skin, 2.0 * skin_zeta * np.sqrt(np.maximum(omega2, 0.0)), 0.0)
+    d = beta * omega2
+    if skin_air_damping > 0:
+        a, nrm = skin_normal_areas(rw)
+        psi = np.asarray(rw.translational_modes(), float).reshape(len(a), 3, -1)
+        w_n = np.einsum("nkm,nk->nm", psi, nrm)            # normal displacement per mode
+        skin = np.array([q["kind"] == "skin" for q in rw.classify_modes()], bool)
+        d = d + np.where(skin, skin_air_damping * (a[:, None] * w_n ** 2).sum(0), 0.0)
     return scale * np.diag(d)
 
 

@@ -292,6 +292,10 @@ def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
     the left one carries the pair, with doubled mass and stiffness (bridge.add_wing_body)."""
     cfg = model.cfg
     model.wings = {}   # key -> WingBody: the bodies of the model
+    # the skin panels' quasi-steady air damping pi rho U_ref (none without air loads acting)
+    rho = cfg.aero_params.get("rho", MSTParams.__dataclass_fields__["rho"].default)
+    skin_c = (math.pi * rho * cfg.vehicle["skin_air_damping_speed"]
+              if cfg.aero and cfg.fsi else 0.0)
     for key in (("left", "tail") if model.half else ("left", "right", "tail")):
         rw = rws[key]
         pos = p0 + A0 @ r_BW[key]
@@ -299,8 +303,7 @@ def _add_wings(model, mbs, A0, p0, vel0, g, rws, A_BW, r_BW) -> None:
                              gravity=g, stiffness_damping=cfg.vehicle["structural_damping"],
                              name=key, rigid_nodes=cfg.rigid_nodes,
                              scale=2.0 if model.half and key == "left" else 1.0,
-                             skin_damping_ratio=(0.0 if key == "tail" else
-                                                 cfg.vehicle["skin_damping_ratio"]))
+                             skin_air_damping=(0.0 if key == "tail" else skin_c))
         wb = WingBody(key, rw, -1.0 if key == "right" else 1.0, body, position0=pos)
         mF = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=model.oFus,
                                                localPosition=list(r_BW[key])))

@@ -61,7 +61,7 @@ _VEHICLE_SECTIONS = {
                  "kappa_amplitude_deg": "kappa_amplitude_deg", "ramp_time": "ramp_time"},
     "tail": {"tail_angle_deg": "tail_angle_deg", "tail_ramp_time": "tail_ramp_time"},
     "structure": {"structural_damping": "structural_damping",
-                  "skin_damping_ratio": "skin_damping_ratio"},
+                  "skin_air_damping_speed": "skin_air_damping_speed"},
     "environment": {"gravity": "gravity"},
 }
 
