@@ -3,7 +3,7 @@ and its cause found by switching one flexibility (or the strip camber) off at a 
 
     python studies/level_flight_gap.py [--frequency 14] [--tail-angles 6,7,8,9]
         [--duration 30] [--scan 13.5,14,14.75] [--scan-tail-angle 7.6] [--scan-duration 12]
-        [--launch-speed 13] [--workers 2] [--out DIR]
+        [--launch-speed 13] [--skin-air-damping-speed U] [--workers 2] [--out DIR]
 
 Part 1 (the gap): free flights at ``--frequency`` with delta_e held at each of ``--tail-angles``,
 from ``--launch-speed`` (13 m/s), 3 deg pitch and no launch force, ``--duration`` s each (100 m up, so that no flight
@@ -18,6 +18,10 @@ the default model, the main wings frozen (``rigid_wings = main``), the tail froz
 (``rigid_wings = tail``) and the strip camber off (``strip_camber = false``): a dip of the climb
 rate at the middle frequency that stays with one case and goes with another names the part that
 makes it; the peak-to-peak of the main wing's first modal coordinate shows a resonance.
+
+``--skin-air-damping-speed`` (m/s): the vehicle's ``structure.skin_air_damping_speed`` for every
+flight (0: the skin panels without their air damping, as the 14 Hz gap was measured; default:
+the vehicle's).
 
 Writes level_flight_gap.csv and .json (rows, parameters, versions) to --out (default
 results/studies); rows come in as the flights end (level_flight_gap.partial.jsonl, removed when
@@ -46,7 +50,10 @@ def _flight(job: dict) -> dict:
     from orni_exudyn.trimming.time_marching import cycle_table
 
     f, de, dur = job["frequency_hz"], job["tail_angle_deg"], job["duration_s"]
-    cfg = FlightConfig(frequency_hz=f, duration=dur, vehicle={"tail_angle_deg": de},
+    veh = {"tail_angle_deg": de}
+    if job.get("skin_air_damping_speed") is not None:
+        veh["skin_air_damping_speed"] = job["skin_air_damping_speed"]
+    cfg = FlightConfig(frequency_hz=f, duration=dur, vehicle=veh,
                        launch=dict(LAUNCH, launch_speed=job["launch_speed_mps"]),
                        **CASES[job["case"]])
     cfg.validated()
@@ -77,6 +84,7 @@ def main(argv=None):
     ap.add_argument("--scan-tail-angle", type=float, default=7.6)
     ap.add_argument("--scan-duration", type=float, default=12.0)
     ap.add_argument("--launch-speed", type=float, default=LAUNCH["launch_speed"])
+    ap.add_argument("--skin-air-damping-speed", type=float, default=None)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/studies")
     a = ap.parse_args(argv)
@@ -89,10 +97,11 @@ def main(argv=None):
         sys.exit(f"level_flight_gap: --duration and --scan-duration must be >= {2 * WINDOW_S + 1:g} s"
                  " (two windows after the start)")
     jobs = [{"part": "gap", "case": "default", "frequency_hz": a.frequency, "tail_angle_deg": de,
-             "duration_s": a.duration, "launch_speed_mps": a.launch_speed} for de in angles]
+             "duration_s": a.duration, "launch_speed_mps": a.launch_speed,
+             "skin_air_damping_speed": a.skin_air_damping_speed} for de in angles]
     jobs += [{"part": "cause", "case": case, "frequency_hz": f,
               "tail_angle_deg": a.scan_tail_angle, "duration_s": a.scan_duration,
-              "launch_speed_mps": a.launch_speed}
+              "launch_speed_mps": a.launch_speed, "skin_air_damping_speed": a.skin_air_damping_speed}
              for case in CASES for f in scan]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
