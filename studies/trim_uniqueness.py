@@ -5,10 +5,10 @@
 Trims the same frequency from several hand-launch force vectors (magnitude, direction,
 duration, initial speed and pitch, first guess of delta_e) and tabulates the trims found
 (trim_uniqueness.csv). The first guesses lie about 2 deg either side of the 12 Hz orbit's
-8.5 deg: the in-flight search flies on from its guess, and each of its "settled" steps waits
-for the slow speed mode (|mu| 0.997 per period at 12 Hz, 28 s), so a search takes 330-350 s of
-flight from the default and a fast level launch (2026-12-22): up to 9 min per launch, with
-the search's declared limit of 400 s (``--max-time``).
+8.4 deg: the in-flight search flies on from its guess, and each of its steps waits 15 s and
+averages 11 s for the slow speed mode (|mu| 0.993 per period at 12 Hz, 5 % in 33 s), so a
+search takes 209-410 s of flight from a fast level launch and the default one (2026-12-22):
+up to 14 min per launch, with the search's declared limit of 600 s (``--max-time``).
 """
 import argparse
 from pathlib import Path

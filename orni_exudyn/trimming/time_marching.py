@@ -62,14 +62,16 @@ TRIM_SETTINGS = {
                          "(from the 4 m/s launch at the 12 Hz orbit's delta_e the cycle-mean "
                          "climb rate is -0.25 / -0.10 / -0.03 m/s over 10-15 / 15-20 / 20-30 s)",
                          lo=0),
-    "settle_time_s": S(5.0, "s", "wait after each delta_e change (about one phugoid period "
-                       "at the 12 Hz orbit's 11.7 m/s, sqrt(2) pi U/g = 5.3 s)", lo=0),
-    "eval_time_s": S(5.5, "s", "averaging time of the climb-rate residual (one phugoid "
-                     "period, so that the phugoid averages out)", lo=0, lo_open=True),
-    "max_time_s": S(400.0, "s", "simulated time limit of one trim search (at 12 Hz the "
-                    "search settles on the orbit after 330-350 s of flight from the default "
-                    "and a fast level launch: its slow mode relaxes in 28 s)", lo=0,
-                    lo_open=True),
+    "settle_time_s": S(15.0, "s", "wait after each delta_e change (about three phugoid "
+                       "periods at the 12 Hz orbit's 12.1 m/s, sqrt(2) pi U/g = 5.5 s: with "
+                       "one period, 5 s, and a 5.5 s average the 12 Hz search hunted between "
+                       "delta_e 8.30 and 8.48 deg for 800 s, each residual read before the "
+                       "slow mode had relaxed; docs/MODEL.md#trim-time-marching-search)", lo=0),
+    "eval_time_s": S(11.0, "s", "averaging time of the climb-rate residual (two phugoid "
+                     "periods, so that the phugoid averages out)", lo=0, lo_open=True),
+    "max_time_s": S(600.0, "s", "simulated time limit of one trim search (at 12 Hz the "
+                    "search settles after 209 s of flight from a 9 m/s level launch and "
+                    "410 s from the default hand launch)", lo=0, lo_open=True),
     "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
     "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
     "max_step_deg": S(2.0, "deg", "largest delta_e change per secant step (1 deg moves the "
