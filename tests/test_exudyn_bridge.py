@@ -70,16 +70,18 @@ def test_weight_at_clamp_equals_rigid_body_with_fe_mass_and_com(wing, request):
     assert np.allclose(T1, T2, atol=1e-6 * W * 0.3)
 
 
-def test_skin_air_damping_is_the_plates_normal_pressure_on_the_skin_modes_alone(main_wing):
-    """skin_air_damping c (pi rho U_ref): the reduced damping matrix handed to Exudyn is diagonal,
-    beta omega_i^2 plus, on the modes classified "skin" only, c sum_n a_n (psi_n . n_n)^2; the
-    lumped areas sum to the skin's planform area, the normals of the flat wing are +-z; c = 0
-    leaves Exudyn's own stiffness-proportional matrix; ``scale`` scales it as the mass."""
-    from orni_exudyn.multibody.bridge import skin_normal_areas
+def test_skin_air_damping_is_the_plates_normal_pressure_on_what_the_strips_do_not_see(main_wing):
+    """skin_air_damping c (pi rho U_ref): the reduced damping matrix handed to Exudyn is
+    beta omega_i^2 on the diagonal plus c R^T diag(a) R, R the skin's normal displacement
+    relative to each mesh row's P2-P3 chord line (recomputed here from u_z row by row: the flat
+    wing's normals are +-z); the lumped areas sum to the skin's planform area; a rigid motion of
+    the wing (every row a rigid chord line) is not damped; the matrix is symmetric positive
+    semi-definite and not diagonal (one nodal field projected, whatever the columns are called);
+    c = 0 leaves Exudyn's own stiffness-proportional matrix; ``scale`` scales it as the mass."""
+    from orni_exudyn.fem.model import rigid_body_modes
+    from orni_exudyn.multibody.bridge import skin_normal_areas, skin_residual_normal
 
     rw, beta, c = main_wing, 4e-4, math.pi * 1.225 * 12.0
-    kinds = np.array([d["kind"] for d in rw.classify_modes()])
-    assert "skin" in kinds and (kinds != "skin").any()
     a, nrm = skin_normal_areas(rw)
     X, T = np.asarray(rw.mesh.nodes), np.asarray(rw.mesh.triangles)
     area = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]),
@@ -97,9 +99,18 @@ def test_skin_air_damping_is_the_plates_normal_pressure_on_the_skin_modes_alone(
 
     om2 = np.asarray(rw.omega2, float)
     D0, D = damping(0.0), damping(c)
-    assert np.allclose(np.diag(D0), beta * om2, rtol=1e-12)
-    assert np.allclose(D - np.diag(np.diag(D)), 0.0)
-    wz = np.asarray(rw.translational_modes())[2::3, :]          # flat wing: normal = z
-    expect = beta * om2 + np.where(kinds == "skin", c * (a[:, None] * wz ** 2).sum(0), 0.0)
-    assert np.allclose(np.diag(D), expect, rtol=1e-10)
+    assert np.allclose(D0, np.diag(beta * om2), rtol=1e-12)
+    wz = np.asarray(rw.translational_modes())[2::3, :]
+    r = np.zeros_like(wz)
+    for row in rw.mesh.rows:
+        if len(row) >= 3:
+            x = X[row, 0]
+            p3 = row[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))]
+            s = (x - x[0]) / (X[p3, 0] - x[0])
+            r[row] = wz[row] - wz[row[0]] - s[:, None] * (wz[p3] - wz[row[0]])
+    assert np.allclose(D - D0, c * (r.T * a) @ r, rtol=1e-9, atol=1e-12 * np.abs(D).max())
+    assert np.allclose(D, D.T, rtol=1e-12) and np.linalg.eigvalsh(D - D0).min() > -1e-12 * D.max()
+    assert np.abs(D - np.diag(np.diag(D))).max() > 1e-3 * np.abs(np.diag(D - D0)).max()
+    rigid = rigid_body_modes(X).reshape(len(X), 6, 6)[:, :3, :].reshape(3 * len(X), 6)
+    assert np.abs(skin_residual_normal(rw, rigid)).max() < 1e-12
     assert np.allclose(damping(c, scale=2.0), 2 * D, rtol=1e-12)

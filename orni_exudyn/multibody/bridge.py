@@ -102,8 +102,8 @@ def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 
     is the reference node's kind (``rotations.RIGID_NODE_TYPES``). ``scale`` multiplies every
     mass and stiffness term (and so the stiffness-proportional damping and the gravity load,
     which follows the mass): 2 makes one body carry a mirror-symmetric pair.
-    ``skin_air_damping`` c > 0 (N s/m^3, pi rho U_ref) adds the skin panels' quasi-steady air
-    damping to the modes classified "skin" (:func:`modal_damping_matrix`)."""
+    ``skin_air_damping`` c > 0 (N s/m^3, pi rho U_ref) adds the skin's quasi-steady air
+    damping on the motion the strips do not see (:func:`modal_damping_matrix`)."""
     cms = ffrf_interface(rw)
     if scale != 1.0:
         for k in SCALED_TERMS:
@@ -136,23 +136,48 @@ def skin_normal_areas(rw) -> tuple[np.ndarray, np.ndarray]:
     return a, nrm
 
 
+def skin_residual_normal(rw, u: np.ndarray) -> np.ndarray:
+    """The skin's normal displacement the strips do not see, per node and column of ``u``
+    ((3N, m) translational fields, node-major xyz, wing frame): on every mesh row (LE -> TE)
+    the row's rigid section motion -- the line through its leading-edge node P2 and its
+    mid-chord node P3, whose heave and pitch the strip theory reads (Eqs. 5 and 7, strips.py)
+    and loads with its own air forces -- is subtracted, and the rest is taken along the skin
+    normal n_n (:func:`skin_normal_areas`). Returns (N, m). A field that moves every row as a
+    rigid chord line (a rigid flapping, bending or twist) has none; the camber and the panels'
+    bulging keep theirs."""
+    X = np.asarray(rw.mesh.nodes, float)
+    _, nrm = skin_normal_areas(rw)
+    u = np.asarray(u, float).reshape(len(X), 3, -1)
+    r = np.zeros((len(X), u.shape[2]))
+    for row in rw.mesh.rows:
+        row = np.asarray(row, int)
+        if len(row) < 3:        # a collapsed tip row has no chord: nothing the strips miss
+            continue
+        x = X[row, 0]
+        p2 = row[0]
+        p3 = row[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))]
+        s = (x - X[p2, 0]) / (X[p3, 0] - X[p2, 0])
+        line = u[p2][None] + s[:, None, None] * (u[p3] - u[p2])[None]
+        r[row] = np.einsum("nkm,nk->nm", u[row] - line, nrm[row])
+    return r
+
+
 def modal_damping_matrix(rw, beta: float, skin_air_damping: float,
                          scale: float = 1.0) -> np.ndarray:
-    """The reduced damping matrix: stiffness-proportional beta K plus, on the modes classified
-    "skin" (``ReducedWing.classify_modes``), the quasi-steady air damping of a plate moving
-    normal to the flow, pressure c w with c = pi rho U_ref: the modal term
-    c sum_n a_n (psi_n . n_n)^2, i.e. a ratio zeta_i = c sum_n a_n (psi_n . n_n)^2 / (2 omega_i)
-    (the reduced mass is the identity; diagonal: the cross terms between skin modes are left
-    out), times ``scale`` as the other mass and stiffness terms."""
-    omega2 = np.asarray(rw.omega2, float)
-    d = beta * omega2
+    """The reduced damping matrix: stiffness-proportional beta K plus the skin's quasi-steady
+    air damping, pressure c w with c = pi rho U_ref on the normal velocity w the strips do not
+    see (:func:`skin_residual_normal`: each row's motion relative to its P2-P3 chord line):
+    D_air = c R^T diag(a) R, R the residual normal displacement of the basis' columns and a the
+    nodes' skin areas -- the projection of one nodal damping field, so it converges with the
+    basis instead of depending on which columns are called skin modes (a full matrix; the
+    reduced mass is the identity, so D_ii / (2 omega_i) is the mode's damping ratio), times
+    ``scale`` as the other mass and stiffness terms."""
+    D = np.diag(beta * np.asarray(rw.omega2, float))
     if skin_air_damping > 0:
-        a, nrm = skin_normal_areas(rw)
-        psi = np.asarray(rw.translational_modes(), float).reshape(len(a), 3, -1)
-        w_n = np.einsum("nkm,nk->nm", psi, nrm)            # normal displacement per mode
-        skin = np.array([q["kind"] == "skin" for q in rw.classify_modes()], bool)
-        d = d + np.where(skin, skin_air_damping * (a[:, None] * w_n ** 2).sum(0), 0.0)
-    return scale * np.diag(d)
+        a, _ = skin_normal_areas(rw)
+        R = skin_residual_normal(rw, rw.translational_modes())
+        D = D + skin_air_damping * (R.T * a) @ R
+    return scale * D
 
 
 def clamped_exudyn_model(rw):

@@ -54,14 +54,14 @@ VEHICLE_SETTINGS = {
     "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
     "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
                             "(zeta_n = beta omega_n / 2)", lo=0),
-    "skin_air_damping_speed": S(12.0, "m/s", "reference speed U_ref of the skin panels' "
-                                "quasi-steady air damping: the main-wing modes classified 'skin' "
-                                "(the leading-edge spar hardly moves) get the damping "
-                                "pi rho U_ref sum_n a_n (psi_n . n_n)^2 of a plate moving normal "
-                                "to the flow, which the strip loads (applied at the EA and PAIR "
-                                "nodes) do not carry; off in vacuum and with fsi off; 0 = none "
-                                "(12: the orbits' speed; docs/MODEL.md, the skin panels' air "
-                                "damping)", lo=0, hi=30),
+    "skin_air_damping_speed": S(12.0, "m/s", "reference speed U_ref of the skin's "
+                                "quasi-steady air damping on the main wings: the pressure "
+                                "pi rho U_ref w of a plate moving normal to the flow, on the skin's "
+                                "normal velocity w relative to each chordwise row's P2-P3 chord "
+                                "line (the section heave and pitch the strip loads carry), "
+                                "projected on the whole basis; off in vacuum and with fsi off; "
+                                "0 = none (12: the orbits' speed; docs/MODEL.md, the skin "
+                                "panels' air damping)", lo=0, hi=30),
     "gravity": S(9.81, "m/s^2", "gravitational acceleration (0 = no gravity)", lo=0),
 }
 
