@@ -15,7 +15,12 @@ trim again by -0.007 deg, +0.006 m/s, -0.006 deg when a restart's strip-rate his
 the extrapolation of the stored differences (coupling_kernel.prepare_memory); and when the
 main wings' skin modes got their quasi-steady air damping (structure.skin_air_damping_speed 12
 m/s, docs/MODEL.md): the trim by -0.100 deg of delta_e, -0.018 m/s, -0.018 deg, the tethered lift
-by -0.62 %, its tip amplitude by +0.88 %, the vacuum pitch not at all (no air, no damping). Before
+by -0.62 %, its tip amplitude by +0.88 %, the vacuum pitch not at all (no air, no damping); and
+when that damping became one nodal field projected on the whole basis (the skin's motion
+relative to each row's P2-P3 chord line, basis-independent; was the modes classified skin):
+the trim by +0.250 deg of delta_e, -0.168 m/s, +0.112 deg (the 142-coordinate reference moved
+alike: 8.59 deg, 11.93 m/s, 3.42 deg), the tethered lift by +0.39 %, its tip amplitude by
+-1.33 %, the vacuum pitch not at all. Before
 that (re-made for the main wing's basis with
 static-correction shapes: only the tip amplitude moved beyond its tolerance; the trim for the
 distance criterion and the subspace multipliers, within its tolerances), before that 2026-12-19 (all
@@ -34,37 +39,37 @@ from pathlib import Path
 #: name -> {"value", "unit", "rtol" or "atol", "why", "date"}
 VALUES = {
     "tethered_0p1s_mean_lift_N": {
-        "value": 0.109315832657, "unit": "N", "rtol": 1e-4, "date": "2026-12-22",
+        "value": 0.109745085692, "unit": "N", "rtol": 1e-4, "date": "2026-12-22",
         "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s, the vehicle's delta_e (8.3 deg since "
                "2026-12-22): Newton stops at a relative 1e-8, so a platform's round-off moves "
                "the mean by well under 1e-4 of it"},
     "tethered_0p1s_tip_P1_p2p_m": {
-        "value": 0.000923355107, "unit": "m", "rtol": 1e-4, "date": "2026-12-22",
+        "value": 0.000911050031, "unit": "m", "rtol": 1e-4, "date": "2026-12-22",
         "why": "the same run's tip P1 elastic deflection, peak to peak. Re-pinned 2026-12-22 for "
                "the main wing's basis of 12 modes + 12 strip shapes (was 25 modes: "
                "0.00090642 m; the static-correction shapes add 0.6 % of quasi-static tip "
                "response; docs/PERFORMANCE.md#reduction-basis)"},
     "vacuum_0p4s_final_pitch_deg": {
-        "value": 0.751015809352, "unit": "deg", "atol": 1e-3, "date": "2026-12-22",
+        "value": 0.751015810839, "unit": "deg", "atol": 1e-3, "date": "2026-12-22",
         "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
                "end; 1e-3 deg is 1e-4 of its few-degree swing. Re-pinned when Newton's "
                "tolerance became 1e-8: at 1e-5 the step was not converged (-0.6829 deg with two "
                "wings, -0.6136 with the half vehicle; -0.71874 at 1e-8 and 1e-10 alike); "
                "+0.7511 with J1 x 0.015 m (the wings' inertia acts 2 cm nearer the CG)"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 8.339527621872, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
+        "value": 8.589073888967, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
                "depends on the start; 0.15 deg is carried over from the previous default's "
                "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
                "this stable one (|mu| 0.996)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 12.079401942639, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
+        "value": 11.91082907249, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.016 m/s). Re-pinned for the blended "
                "regime switch, Broyden's Newton and the one-mode tail (each within the pins: "
                "-0.015 m/s, +0.037 deg of delta_e, +0.041 deg of pitch together)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 3.316188120949, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
+        "value": 3.428165252439, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
                "calibration target of J1 x, so this pin also guards the calibration"},
 }
