@@ -71,7 +71,7 @@ def test_points_of_other_parameters_are_not_reused(tmp_path, monkeypatch):
              method="time")
     assert len(calls) == 3
     # the default tolerance is the same key as no option
-    assert sw.sweep_key({}, {}, {}, "time") == sw.sweep_key({}, {}, {"climb_tol_mps": 0.01}, "time")
+    assert sw.sweep_key({}, {}, {}, "time") == sw.sweep_key({}, {}, {"climb_tol_mps": 0.003}, "time")
 
 
 def test_any_executor_runs_the_chains(tmp_path, monkeypatch):

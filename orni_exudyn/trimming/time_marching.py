@@ -45,8 +45,11 @@ from orni_exudyn.versions import versions
 #: name: Setting (settings.py) -- declared once (SHARPy style)
 TRIM_SETTINGS = {
     "window_cycles": S(10, "cycles", "cycles per window for the means (paper: 10)", lo=2),
-    "climb_tol_mps": S(0.01, "m/s", "level-flight tolerance on |mean climb rate| and on its "
-                       "window change", lo=0, lo_open=True),
+    "climb_tol_mps": S(0.003, "m/s", "level-flight tolerance on |mean climb rate| and on its "
+                       "window change (the slow branch carries the speed with it: at 12 Hz "
+                       "two launches stopping at climb +-0.009 m/s ended 0.081 m/s apart, "
+                       "about 4.5 m/s of speed per m/s of climb; 0.003 keeps that below 0.03 "
+                       "m/s)", lo=0, lo_open=True),
     "speed_tol_mps": S(0.005, "m/s", "Eq. 15: change of mean speed between consecutive "
                        "windows and the drift still to come (the 12 Hz orbit's slow real mode, "
                        "|mu| 0.997 per period, relaxes in 28 s: on the change alone the search "
