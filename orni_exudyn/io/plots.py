@@ -430,7 +430,8 @@ def plot_fig7(res, trim_summary: dict, path, zoom_cycles: int = 2) -> str:
                               frameon=False)
     left = ("the flight on the orbit (periodic-orbit trim)" if method == "shooting" else
             "from the hand launch (δe moved by the trim search)")
-    axes[0, 0].set_title(left, fontsize=9, loc="right")
+    # above the legend row of the search's markers (drawn at the axes' top edge)
+    axes[0, 0].set_title(left, fontsize=9, loc="right", pad=16 if method != "shooting" else 6)
     axes[0, 1].set_title(f"last {zoom_cycles} cycles", fontsize=9)
     if s.get("converged"):
         title = (f"Fig. 7: trimmed flight at {s['frequency_hz']:g} Hz ({method}): δe = "

@@ -73,8 +73,8 @@ TRIM_SETTINGS = {
     "eval_time_s": S(11.0, "s", "averaging time of the climb-rate residual (two phugoid "
                      "periods, so that the phugoid averages out)", lo=0, lo_open=True),
     "max_time_s": S(600.0, "s", "simulated time limit of one trim search (at 12 Hz the "
-                    "search settles after 209 s of flight from a 9 m/s level launch and "
-                    "410 s from the default hand launch)", lo=0, lo_open=True),
+                    "search settles after 311 s of flight from a 9 m/s level launch and "
+                    "163 s from the default hand launch)", lo=0, lo_open=True),
     "tail_min_deg": S(-45.0, "deg", "lowest delta_e tried", lo=-45, hi=45),
     "tail_max_deg": S(45.0, "deg", "highest delta_e tried", lo=-45, hi=45),
     "max_step_deg": S(2.0, "deg", "largest delta_e change per secant step (1 deg moves the "
