@@ -129,14 +129,16 @@ def test_tethered_steady_json(capsys):
 
 
 def test_diverging_coupled_solution_is_reported():
-    """With a light structural damping (beta = 1e-4 s, a quarter of the default) the loosely
-    coupled steady wing diverges at 30 m/s (measured: at t = 0.037 s; README, point of
-    application): the run must stop with that cause instead of returning garbage."""
+    """With a light structural damping (beta = 1e-4 s, a quarter of the default) and no skin
+    air damping the loosely coupled steady wing diverges at 30 m/s (measured 2026-12-22: at
+    t = 0.020 s; with the skin's air damping it stays bounded over the 0.3 s; docs/MODEL.md,
+    coupling stability): the run must stop with that cause instead of returning garbage."""
     from orni_exudyn.multibody.flight import FlightConfig, FlightModel
 
     r = FlightModel(FlightConfig(frequency_hz=0.0, duration=0.3, dof="tethered",
                                  tether_speed=30.0, tether_pitch_deg=3.0,
-                                 vehicle={"gravity": 0.0, "structural_damping": 1e-4})).run()
+                                 vehicle={"gravity": 0.0, "structural_damping": 1e-4,
+                                          "skin_air_damping_speed": 0.0})).run()
     assert not r.status["ok"]
     assert "diverged" in r.status["reason"] or "NaN" in r.status["reason"]
     assert r.t[-1] < 0.3
