@@ -297,8 +297,8 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     its Floquet multipliers, the Jacobian flights on ``workers`` processes; ``'time'``: the
     in-flight secant search waiting for the cycle means to settle (``max_time_s`` its
     simulated-time limit). ``floquet``: how the shooting trim's Floquet multipliers are
-    computed, 'subspace' (the declared default: 5 flights of 6 periods, the largest |mu|
-    within 0.01 of the fit at 8-16 Hz), 'fit' (8 flights of 16 periods) or 'monodromy'
+    computed, 'subspace' (the declared default: 8 central-difference flights of 6 periods,
+    the largest |mu| within 0.006 of the fit at 8, 12 and 16 Hz), 'fit' (8 flights of 16 periods) or 'monodromy'
     (one-period monodromy at the orbit, |mu| up to 0.04 low; docs/MODEL.md). ``out``:
     trim.json, the time series and Fig. 7."""
     req = _trim_request(method, launch, max_time_s, floquet, vehicle, main_wing, tail_wing,

@@ -171,8 +171,9 @@ def add_launch_options(sp) -> None:
 FLOQUET_METHODS = ("subspace", "fit", "monodromy")
 
 
-FLOQUET_HELP = ("Floquet multipliers of the shooting trim: subspace (5 flights of 6 periods, "
-                "the declared default; the largest |mu| within 0.01 of the fit at 8-16 Hz), "
+FLOQUET_HELP = ("Floquet multipliers of the shooting trim: subspace (8 central-difference "
+                "flights of 6 periods, the declared default; the largest |mu| within 0.006 of "
+                "the fit at 8, 12 and 16 Hz), "
                 "fit (8 flights of 16 periods) or monodromy (one-period monodromy: the largest "
                 "|mu| up to 0.04 low)")
 

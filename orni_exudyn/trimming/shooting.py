@@ -35,18 +35,17 @@ differ by 0.06-0.6, but the fit does not resolve those either (its estimates fro
 half of its window differ by up to 0.16). With the strips' regime switch blended (the map's
 noise floor ~1e-9; the fit's resolution 0.0002-0.004) the same holds: 12 Hz +0.002, 16 Hz
 -0.011, 8 Hz -0.037 (largest |mu|, monodromy - fit): the bias is the slaving, not the noise.
-'subspace' (the default): five flights of ``floquet_subspace_periods`` (6) periods restarted
-each period like the fit's, one from the orbit and one per slow state perturbed by +h (h =
-``floquet_subspace_scale`` (0.2) x the finite-difference steps); the fit of
-:func:`shooting.reduced_monodromy` to their deviations from the unperturbed one, periods 2-6:
-the slow subspace once the elastic directions have decayed (by ~0.5 per period), 30 periods
-against the fit's 128. Against the fit on the same orbits (2026-12-22): largest |mu| 0.944 /
-0.9840 / 0.9517 against 0.9462 / 0.9836 / 0.9598 at 8 / 12 / 16 Hz (-0.002, +0.0004, -0.008);
-against the recorded orbit flight (flown without restarts, ~1e-4 m/s from a restarted one) as
-the reference instead, the one-sided differences were off by up to 0.02. A free flight from
-the 12 Hz orbit perturbed by +-0.1 m/s decays by 0.9961 per period over periods 30-60 (fit
-0.9969, monodromy 0.9910; studies/floquet_multipliers.py monodromy; measured on the 25-mode
-basis).
+'subspace' (the default): the fit's 8 central-difference flights (each slow state perturbed by
++-h, h = ``floquet_subspace_scale`` (2) x the finite-difference steps), restarted each period,
+but only ``floquet_subspace_periods`` (6) periods long; :func:`shooting.reduced_monodromy` fits
+periods 2-6, the slow subspace once the elastic directions have decayed (by ~0.5 per period):
+48 periods against the fit's 128. Against the fit on the same orbits (2026-12-22, the default):
+largest |mu| 0.8973 / 0.9889 / 0.9938 against 0.9034 / 0.9903 / 0.9943 at 8 / 12 / 16 Hz
+(-0.006, -0.0014, -0.0005); a free flight from the 12 Hz orbit perturbed by +-0.1 m/s decays by
+0.9903 per period over periods 30-60 (the fit 0.9903). Its first form, five one-sided flights
+(+h = 0.2 x the step, against an unperturbed one flown the same way: 30 periods), was
+-0.013 / -0.0066 / -0.0025 off the fit and insensitive to the window (6, 10 and 16 periods gave
+0.889 / 0.889 / 0.888 at 8 Hz): the one-sided difference, not the window, was its error.
 Newton's own forward-difference Jacobian is not used: it is taken at an earlier ride-along
 state, one-sided, at half the perturbation, and (with ``jacobian_update`` 'broyden') updated
 by secants; measured at 12 Hz its largest |mu| is 0.011 off the fit, its second 0.36.
@@ -141,16 +140,17 @@ SHOOTING_SETTINGS = {
                         "over 8 flights of floquet_periods periods) or 'monodromy' (the "
                         "one-period slow-state monodromy at the orbit by central differences,"
                         " 8 one-period flights: 16x fewer periods, largest |mu| 0.066 below "
-                        "to 0.002 above the fit, measured at 8-16 Hz) or 'subspace' (5 "
-                        "flights of floquet_subspace_periods periods, each slow state "
-                        "perturbed once and one unperturbed: the slow subspace once the "
-                        "elastic directions have decayed)",
+                        "to 0.002 above the fit, measured at 8-16 Hz) or 'subspace' (the "
+                        "fit's 8 central-difference flights, floquet_subspace_periods long: "
+                        "the slow subspace once the elastic directions have decayed; largest "
+                        "|mu| within 0.006 of the 16-period fit at 8, 12, 16 Hz)",
                         choices=("fit", "monodromy", "subspace")),
-    "floquet_subspace_periods": S(6, "periods", "length of the 5 flights of floquet_method "
-                                  "'subspace'", lo=3, hi=60),
-    "floquet_subspace_scale": S(0.2, "1", "perturbations of the 'subspace' flights in units "
-                                "of the finite-difference steps (one-sided: small, above the "
-                                "flights' noise floor ~1e-9)", **_POS),
+    "floquet_subspace_periods": S(6, "periods", "length of the 8 flights of floquet_method "
+                                  "'subspace' (48 periods against the fit's 128)", lo=3, hi=60),
+    "floquet_subspace_scale": S(2.0, "1", "perturbations +-h of the 'subspace' flights in "
+                                "units of the finite-difference steps (central differences, as "
+                                "the fit's; one-sided ones at 0.2 were 0.003-0.013 below the fit "
+                                "at 8-16 Hz)", **_POS),
     "floquet_periods": S(16, "periods", "length of the perturbed flights for the monodromy "
                          "fit (floquet_method 'fit')", lo=2, hi=60),
     "floquet_skip_periods": S(2, "periods", "periods skipped before the monodromy fit "
@@ -534,21 +534,16 @@ def _floquet_periods(o) -> int:
 
 
 def _floquet_flights(o) -> int:
-    return 5 if o["floquet_method"] == "subspace" else 8
+    return 8   # every method: each slow state perturbed by +-h
 
 
 def floquet_jobs(orbit, u, fd, o) -> list:
-    """The 8 flights of one period ('monodromy') or ``floquet_periods`` periods ('fit') with
-    each slow state perturbed by +-h (h = floquet_scale x the finite-difference step), or
-    ('subspace') 5 flights of ``floquet_subspace_periods``: one from the orbit and one per slow
-    state perturbed by +h (h = floquet_subspace_scale x the step)."""
+    """The 8 flights, each slow state perturbed by +-h, of one period ('monodromy'),
+    ``floquet_periods`` periods ('fit', h = floquet_scale x the finite-difference step) or
+    ``floquet_subspace_periods`` periods ('subspace', h = floquet_subspace_scale x the step)."""
     K = _floquet_periods(o)
-    if o["floquet_method"] == "subspace":
-        # one-sided, against an unperturbed flight flown the same way (restarted each period:
-        # the recorded orbit flight, flown without restarts, differs from it by ~1e-4 m/s)
-        h = o["floquet_subspace_scale"] * fd
-        return [(orbit, u, K)] + [(orbit, u + h[i] * np.eye(5)[i], K) for i in range(4)]
-    h = o["floquet_scale"] * fd
+    scale = o["floquet_subspace_scale"] if o["floquet_method"] == "subspace" else o["floquet_scale"]
+    h = scale * fd
     return [(orbit, u + sg * h[i] * np.eye(5)[i], K) for i in range(4) for sg in (1.0, -1.0)]
 
 
@@ -561,13 +556,9 @@ def floquet_from_flights(outs, u, o, T, base=None) -> dict:
     if o["floquet_method"] == "monodromy":
         return _floquet_monodromy(outs, u, o, T, base)
     K = _floquet_periods(o)
-    if o["floquet_method"] == "subspace":
-        Yb = np.asarray(outs[0]["y_periods"], float)
-        Yp = np.stack([np.asarray(x["y_periods"], float) for x in outs[1:]])
-    else:
-        Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
-                       for i in range(4)])
-        Yb = np.zeros_like(Yp[0])
+    Yp = np.stack([0.5 * (outs[2 * i]["y_periods"] - outs[2 * i + 1]["y_periods"])
+                   for i in range(4)])
+    Yb = np.zeros_like(Yp[0])
     k0 = o["floquet_skip_periods"]
     red = reduced_monodromy(Yb, Yp, first_period=k0)
     # resolution: the same fit on the first half of the window only
