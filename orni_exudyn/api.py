@@ -297,7 +297,7 @@ def trim(frequency_hz: float, *, method: str = DEFAULT_METHOD, launch: dict | No
     its Floquet multipliers, the Jacobian flights on ``workers`` processes; ``'time'``: the
     in-flight secant search waiting for the cycle means to settle (``max_time_s`` its
     simulated-time limit). ``floquet``: how the shooting trim's Floquet multipliers are
-    computed, 'subspace' (the declared default: 8 central-difference flights of 6 periods,
+    computed, 'subspace' (the declared default: 8 central-difference flights of 5 periods,
     the largest |mu| within 0.006 of the fit at 8, 12 and 16 Hz), 'fit' (8 flights of 16 periods) or 'monodromy'
     (one-period monodromy at the orbit, |mu| up to 0.04 low; docs/MODEL.md). ``out``:
     trim.json, the time series and Fig. 7."""

@@ -72,9 +72,9 @@ def test_cli_shooting_trim_finds_a_level_periodic_orbit_with_floquet_multipliers
 
 @pytest.mark.slow
 def test_subspace_multipliers_match_the_fit_and_a_second_trim_finds_the_same_orbit():
-    """The default Floquet method ('subspace': 8 central-difference flights of 6 periods)
+    """The default Floquet method ('subspace': 8 central-difference flights of 5 periods)
     against the 16-period fit on the same 12 Hz orbit: the largest |mu| within 0.01 (measured
-    2026-12-22: 0.0014; 8 and 16 Hz: 0.006 and 0.0005, docs/MODEL.md); the second trim in the same process (its period map
+    2026-12-22: 0.0018; 8 and 16 Hz: 0.006 and 0.0006, docs/MODEL.md); the second trim in the same process (its period map
     rebuilt for the cold start) finds the same orbit to the distance tolerances (5e-3)."""
     import orni_exudyn as o
 
@@ -87,6 +87,6 @@ def test_subspace_multipliers_match_the_fit_and_a_second_trim_finds_the_same_orb
     assert abs(a["mean_speed_mps"] - b["mean_speed_mps"]) < 5e-3
     assert abs(a["mean_pitch_deg"] - b["mean_pitch_deg"]) < 5e-3
     # the Floquet flights' periods (all simulated periods less Newton's and the orbit flight's):
-    # at most half of the fit's (48 against 128)
+    # at most half of the fit's (40 against 128)
     floq = lambda s: s["cycles_simulated"] - s["flights"] - s["window_cycles"]  # noqa: E731
     assert floq(a) <= 0.5 * floq(b)

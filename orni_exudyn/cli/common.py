@@ -172,7 +172,7 @@ FLOQUET_METHODS = ("subspace", "fit", "monodromy")
 
 
 FLOQUET_HELP = ("Floquet multipliers of the shooting trim: subspace (8 central-difference "
-                "flights of 6 periods, the declared default; the largest |mu| within 0.006 of "
+                "flights of 5 periods, the declared default; the largest |mu| within 0.006 of "
                 "the fit at 8, 12 and 16 Hz), "
                 "fit (8 flights of 16 periods) or monodromy (one-period monodromy: the largest "
                 "|mu| up to 0.04 low)")

@@ -37,11 +37,12 @@ noise floor ~1e-9; the fit's resolution 0.0002-0.004) the same holds: 12 Hz +0.0
 -0.011, 8 Hz -0.037 (largest |mu|, monodromy - fit): the bias is the slaving, not the noise.
 'subspace' (the default): the fit's 8 central-difference flights (each slow state perturbed by
 +-h, h = ``floquet_subspace_scale`` (2) x the finite-difference steps), restarted each period,
-but only ``floquet_subspace_periods`` (6) periods long; :func:`shooting.reduced_monodromy` fits
-periods 2-6, the slow subspace once the elastic directions have decayed (by ~0.5 per period):
-48 periods against the fit's 128. Against the fit on the same orbits (2026-12-22, the default):
-largest |mu| 0.8973 / 0.9889 / 0.9938 against 0.9034 / 0.9903 / 0.9943 at 8 / 12 / 16 Hz
-(-0.006, -0.0014, -0.0005); a free flight from the 12 Hz orbit perturbed by +-0.1 m/s decays by
+but only ``floquet_subspace_periods`` (5) periods long; :func:`shooting.reduced_monodromy` fits
+periods 2-5, the slow subspace once the elastic directions have decayed (by ~0.5 per period):
+40 periods against the fit's 128. Against the fit on the same orbits (2026-12-22, the default):
+largest |mu| 0.8979 / 0.9885 / 0.9937 against 0.9034 / 0.9903 / 0.9943 at 8 / 12 / 16 Hz
+(-0.006, -0.0018, -0.0006; with 6 periods 0.8973 / 0.9889 / 0.9938, with 4 0.8992 / 0.9882 /
+0.9936); a free flight from the 12 Hz orbit perturbed by +-0.1 m/s decays by
 0.9903 per period over periods 30-60 (the fit 0.9903). Its first form, five one-sided flights
 (+h = 0.2 x the step, against an unperturbed one flown the same way: 30 periods), was
 -0.013 / -0.0066 / -0.0025 off the fit and insensitive to the window (6, 10 and 16 periods gave
@@ -145,8 +146,10 @@ SHOOTING_SETTINGS = {
                         "the slow subspace once the elastic directions have decayed; largest "
                         "|mu| within 0.006 of the 16-period fit at 8, 12, 16 Hz)",
                         choices=("fit", "monodromy", "subspace")),
-    "floquet_subspace_periods": S(6, "periods", "length of the 8 flights of floquet_method "
-                                  "'subspace' (48 periods against the fit's 128)", lo=3, hi=60),
+    "floquet_subspace_periods": S(5, "periods", "length of the 8 flights of floquet_method "
+                                  "'subspace' (40 periods against the fit's 128; 4, 5 and 6 "
+                                  "periods agree to 0.002 at 8-16 Hz, and 5 is the shortest that "
+                                  "leaves a half window for its resolution)", lo=3, hi=60),
     "floquet_subspace_scale": S(2.0, "1", "perturbations +-h of the 'subspace' flights in "
                                 "units of the finite-difference steps (central differences, as "
                                 "the fit's; one-sided ones at 0.2 were 0.003-0.013 below the fit "
