@@ -175,6 +175,28 @@ def test_error_in_per_step_hook_stops_cleanly():
     assert 0.04 < r.t[-1] < 0.06
 
 
+def test_non_finite_fuselage_state_stops_the_run():
+    """The per-step check of the fuselage state: a NaN or an infinity in its position or
+    rotation stops the run with that cause (the check is a scalar test on Python floats)."""
+    for bad in (float("nan"), float("inf")):
+        m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, aero=False))
+        real = m.mbs.GetNodeOutput
+
+        class Spoilt:
+            def __getattr__(self, k):
+                return getattr(m.mbs, k)
+
+            def GetNodeOutput(self, n, kind):
+                v = np.array(real(n, kind), float)
+                v.flat[-1] = bad
+                return v
+
+        assert m._pre_step(Spoilt(), 0.0005) is False
+        assert "NaN or infinity in the fuselage state" in m.stop_reason
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.01, aero=False))
+    assert m._pre_step(m.mbs, 0.0005) is True
+
+
 @pytest.mark.parametrize("kw,field", [
     ({"frequency_hz": -1.0}, "frequency_hz"), ({"frequency_hz": 1e3}, "frequency_hz"),
     ({"dt": 0.0}, "dt"), ({"duration": -1.0}, "duration"), ({"dof": "3dof"}, "dof"),

@@ -174,8 +174,11 @@ class FlightModel:
             A_GB = np.asarray(mbs.GetNodeOutput(self.nFus, OVT.RotationMatrix)).reshape(3, 3)
             self.fus_pose = (r_B__G, A_GB)  # the start-of-step state, for the load hooks
             t_state = t - self.cfg.dt
-            if not (np.all(np.isfinite(r_B__G)) and np.all(np.isfinite(A_GB))):
-                return self._stop(f"NaN in the fuselage state at t = {t_state:.4f} s", t_state)
+            # on Python floats: two np.all(np.isfinite(...)) reductions of these 3 and 9
+            # numbers cost ~14 us per step, more than the test
+            if not all(map(math.isfinite, r_B__G.tolist() + A_GB.ravel().tolist())):
+                return self._stop(f"NaN or infinity in the fuselage state at t = {t_state:.4f} s",
+                                  t_state)
             pitch = math.degrees(pitch_from_rotation(A_GB))
             if abs(pitch) > 90.0:
                 return self._stop(f"pitch {pitch:.1f} deg beyond +-90 deg at t = {t_state:.4f} s",
