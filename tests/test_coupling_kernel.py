@@ -256,3 +256,44 @@ def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
         assert np.abs(mem_a.theta_hist - mem_b.theta_hist).max() < 1e-12
         assert regimes == {True, False}  # separated strips in some states, none in others
         assert (in_band > 0) == (blend + ratio_blend > 0)   # the blends are exercised
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba (extra [fast]) not installed")
+def test_compiled_kernel_mirrors_the_left_wing_of_a_half_vehicle():
+    """A half vehicle's geometry is marked ``mirrored`` (its right wing is read as the left's
+    mirror image), and the compiled kernel then evaluates the left wing only and mirrors it:
+    every output equal, to rounding, to the numpy kernel's evaluation of both wings on the
+    same states, and to the compiled two-wing evaluation (``mirrored`` off)."""
+    import copy
+    import dataclasses
+
+    from orni_exudyn.aero.coupling_kernel import KernelMemory, coupling_step
+    from orni_exudyn.aero.coupling_kernel_numba import coupling_step_numba
+
+    m = FlightModel(FlightConfig(frequency_hz=12.0, duration=0.06, dt=5e-4,
+                                 coupling_kernel="numba"))
+    assert m.half and m.aero.geom.mirrored
+    assert m.run().status["ok"]
+    a = m.aero
+    st = a.kernel_state(m, float(m.cfg.duration))
+    both = dataclasses.replace(a.geom, mirrored=False)
+    mems = [KernelMemory(), KernelMemory(), KernelMemory()]
+    rng = np.random.default_rng(2)
+    for i in range(12):   # the same state varied, mirror symmetry kept (q_right = q_left)
+        s = copy.deepcopy(st)
+        f = 1 + 0.3 * rng.standard_normal(s.q_W.shape[1])
+        s.q_W = s.q_W * f[None, :]
+        s.qd_W = s.qd_W * (1 + 0.3 * rng.standard_normal(s.q_W.shape[1]))[None, :]
+        s.v_B__G = s.v_B__G * (0.5 + 0.2 * i)
+        outs = [coupling_step(a.geom, s, mems[0], 5e-4, 12.0, a.mst, a.tail_p, 2,
+                              strip_forces=True),
+                coupling_step_numba(a.geom, s, mems[1], 5e-4, 12.0, a.mst, a.tail_p, 2,
+                                    strip_forces=True),
+                coupling_step_numba(both, s, mems[2], 5e-4, 12.0, a.mst, a.tail_p, 2,
+                                    strip_forces=True)]
+        for k, va in outs[0].items():
+            va = np.asarray(va, float)
+            for ob in outs[1:]:
+                vb = np.asarray(ob[k], float)
+                assert np.abs(va - vb).max() <= 1e-10 * max(np.abs(va).max(), 1.0), (i, k)
+    assert np.abs(mems[0].theta_hist - mems[1].theta_hist).max() < 1e-12

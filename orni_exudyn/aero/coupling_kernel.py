@@ -91,6 +91,9 @@ class KernelGeometry:
     fuselage_drag_area: float  # m^2
     max_elastic: float       # elastic displacement beyond which the solution diverged (m)
     layout: LoadLayout
+    #: the right wing's state is the left's mirror image (a half vehicle): the compiled kernel
+    #: evaluates the left wing only and mirrors it (the numpy reference evaluates both)
+    mirrored: bool = False
 
 
 def build_geometry(strips: tuple[StripSet, StripSet], x_nodes: tuple, psi_nodes: tuple,

@@ -70,9 +70,11 @@ def _node(x_W, u, w, r, k, n):
 
 
 @njit(cache=True, error_model="numpy")
-def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, q_W, qd_W):
+def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, q_W, qd_W, nw):
     """Per strip: theta, theta_dot, alpha0 / CAMBER_FACTOR (camber), hdot, rigid rates (4n),
-    global offsets of p2, ea, pair (2n, 3, 3) and the largest elastic displacement."""
+    global offsets of p2, ea, pair (2n, 3, 3) and the largest elastic displacement. ``nw`` 1:
+    the right wing is the left's mirror image about the x-z plane (a half vehicle,
+    ``KernelGeometry.mirrored``): its angles and rates are the left's, its offsets y -> -y."""
     n = x_W.shape[2]
     n2 = 2 * n
     th = np.empty(n2)
@@ -83,7 +85,7 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, 
     xa = np.empty((n2, 3, 3))
     el = 0.0
     omB = (om_B__G[0], om_B__G[1], om_B__G[2])
-    for w in range(2):
+    for w in range(nw):
         A = A_GW[w]
         u = np.dot(psi[w], np.ascontiguousarray(q_W[w]))          # Psi q, all roles (BLAS)
         ud = np.dot(psi_rate[w], np.ascontiguousarray(qd_W[w]))   # Psi_p2 q_dot, Psi_d q_dot
@@ -118,6 +120,19 @@ def _kinematics(x_W, psi, psi_rate, d0_W, A_GB, om_B__G, A_GW, v_W__G, om_W__G, 
             x0 = _mv(A, (x_W[w, P2, k, 0], x_W[w, P2, k, 1], x_W[w, P2, k, 2]))
             rates[i] = -(v_W__G[w, 2] + (o0 * x0[1] - o1 * x0[0]))
             rates[n2 + i] = (e0[0] * ed0[2] - e0[2] * ed0[0]) / (e0[0] * e0[0] + e0[2] * e0[2])
+    if nw == 1:
+        for k in range(n):
+            j = n + k
+            th[j] = th[k]
+            thd[j] = thd[k]
+            a0[j] = a0[k]
+            hdot[j] = hdot[k]
+            rates[j] = rates[k]
+            rates[n2 + j] = rates[n2 + k]
+            for r in range(3):
+                xa[j, r, 0] = xa[k, r, 0]
+                xa[j, r, 1] = -xa[k, r, 1]
+                xa[j, r, 2] = xa[k, r, 2]
     return th, thd, a0, hdot, rates, xa, el
 
 
@@ -298,8 +313,10 @@ def _tail(U, w_down__G, q, theta, delta_e, delta_e_dot, l_x, rho, area, ar, c, o
 def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_B__G, om_B__G, r_W__G,
            A_GW, r_T__G, A_GT, q_T, U, theta_b, hdot, acc, th, thd, a0, theta_bar, xa, omega,
            mst_f, mst_b, use_camber, use_moment, tail_f, tail_angle, tail_angle_rate,
-           fus_drag_area, out_L, F, fp):
-    """Strip loads, body loads (written to out_L: the LoadLayout), records."""
+           fus_drag_area, out_L, F, fp, nw):
+    """Strip loads, body loads (written to out_L: the LoadLayout), records. ``nw`` 1: the right
+    wing's are the left's mirror image (forces y -> -y, torques x, z -> -x, -z, the same modal
+    loads: ``_kinematics``)."""
     n2 = chord.shape[0]
     n = n2 // 2
     m = psi.shape[2]
@@ -311,7 +328,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
     n_sep = 0
     finite = True
     mom = np.zeros(3)
-    for w in range(2):
+    for w in range(nw):
         A = A_GW[w]
         Fw = np.zeros(3)
         Tw = np.zeros(3)
@@ -363,6 +380,27 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
                 (Fw[0], Fw[1], Fw[2]))
         for c in range(3):
             mom[c] += Tw[c] + t[c]
+        if nw == 1:   # the mirrored right wing
+            o = 6 + m
+            out_L[o] = Fw[0]
+            out_L[o + 1] = -Fw[1]
+            out_L[o + 2] = Fw[2]
+            out_L[o + 3] = -Tw[0]
+            out_L[o + 4] = Tw[1]
+            out_L[o + 5] = -Tw[2]
+            out_L[o + 6:o + 6 + m] = Q
+            mom[0] -= Tw[0] + t[0]
+            mom[1] += Tw[1] + t[1]
+            mom[2] -= Tw[2] + t[2]
+            P_sum *= 2.0
+            n_sep *= 2
+            for k in range(n):
+                F[n + k, 0] = F[k, 0]
+                F[n + k, 1] = -F[k, 1]
+                F[n + k, 2] = F[k, 2]
+                fp[n + k, 0] = fp[k, 0]
+                fp[n + k, 1] = -fp[k, 1]
+                fp[n + k, 2] = fp[k, 2]
     # tail
     Rb = _mtv(A_GB, om_B__G)
     tL, tD, ftx, ftz = _tail(U, -v_B__G[2], -Rb[1], theta_b, tail_angle, tail_angle_rate,
@@ -449,9 +487,10 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
         raise KernelDivergence(f"forward speed {U:.3f} m/s is too low for the strip theory "
                                f"(U must stay > 0.05 m/s)")
     theta_b = math.atan2(A_GB[2, 0], A_GB[0, 0])
+    nw = 1 if g.mirrored else 2
     th, thd, a0, hdot, rates, xa, el = _kinematics(
         g.x__W, g.psi, g.psi_rate, g.d0__W, A_GB, s.om_B__G, s.A_GW,
-        s.v_W__G, s.om_W__G, s.q_W, s.qd_W)
+        s.v_W__G, s.om_W__G, s.q_W, s.qd_W, nw)
     if el > g.max_elastic:
         raise KernelDivergence(
             f"elastic displacement {el:.3g} m of a main wing exceeds half its span: "
@@ -482,7 +521,7 @@ def coupling_step_numba(g: KernelGeometry, s: KernelState, mem: KernelMemory, dt
         np.ascontiguousarray(s.A_GT, float), np.asarray(s.q_T, float), U, theta_b, hdot, acc,
         th, thd, a0, theta_bar, xa, 2.0 * math.pi * frequency_hz, mst_f, mst_b,
         bool(use_camber), bool(use_moment), tail_f, float(s.tail_angle), float(s.tail_angle_rate),
-        g.fuselage_drag_area, L, F, fp)
+        g.fuselage_drag_area, L, F, fp, nw)
     if not finite:
         raise KernelDivergence("the strip aerodynamics produced NaN")
     res = {"loads": L, "lift_N": lift, "thrust_N": thrust, "moment_cg_Nm": moment,

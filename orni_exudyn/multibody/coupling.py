@@ -186,6 +186,8 @@ def coupling_geometry(model):
         tail_psi_cp=np.einsum("k,kim->im", tail_w, psi_t), tail_lx=tail_lx,
         fuselage_drag_area=float(model.cfg.vehicle["fuselage_drag_area_m2"]),
         max_elastic=0.5 * float(np.abs(model.main.mesh.nodes[:, 1]).max()))
+    # a half vehicle (flight.py) reads its right wing as the left's mirror image (StateReader)
+    geom.mirrored = "right" not in model.wings
     return wings, geom, tail_w, tail_lx
 
 
