@@ -85,6 +85,12 @@ ARRAY_KEYS = ("x_over_c", "chord_line_x_over_c", "tip_torque_x_over_c",
               "chord", "row_chord", "y_center")
 
 
+def mid_chord_node(row, X) -> int:
+    """P3 of a mesh row (node indices LE -> TE, nodes X): the node nearest the mid-chord."""
+    x = np.asarray(X, float)[np.asarray(row, int), 0]
+    return int(row[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))])
+
+
 def strip_rows(mesh, design, n_strips: int | None = None) -> dict:
     """Per strip: the mesh row used by ``build_strips`` and its P2 / P3 / P4 nodes.
 
@@ -112,7 +118,7 @@ def strip_rows(mesh, design, n_strips: int | None = None) -> dict:
         rows.append(row)
         p2.append(row[0])
         p4.append(row[-1])
-        p3.append(row[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))])
+        p3.append(mid_chord_node(row, X))
     p2, p3, p4 = np.asarray(p2), np.asarray(p3), np.asarray(p4)
     return {"row_index": np.asarray(ks), "rows": rows,
             "y_station": np.asarray(mesh.stations, float)[ks], "y_center": sign * yc,

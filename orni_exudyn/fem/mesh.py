@@ -50,6 +50,23 @@ class Mesh:
         return len(self.triangles) + len(self.beams)
 
 
+def nodal_areas_normals(X, T) -> tuple[np.ndarray, np.ndarray]:
+    """Per node of the triangles T (k, 3) on the nodes X (N, 3): the lumped area a_n (a third of
+    each adjacent triangle) and the unit normal n_n (the area-weighted triangle normals; zero
+    for a node on no triangle)."""
+    X = np.asarray(X, float)
+    T = np.asarray(T, int)
+    cr = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])   # 2 A n per triangle
+    a3 = np.linalg.norm(cr, axis=1) / 6.0
+    a, nrm = np.zeros(len(X)), np.zeros((len(X), 3))
+    for k in range(3):
+        np.add.at(a, T[:, k], a3)
+        np.add.at(nrm, T[:, k], cr)
+    ln = np.linalg.norm(nrm, axis=1)
+    nrm[ln > 0] /= ln[ln > 0, None]
+    return a, nrm
+
+
 def _segments(stiffeners):
     segs = []  # (stiffener index, p0, p1)
     for si, s in enumerate(stiffeners):

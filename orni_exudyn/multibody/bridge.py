@@ -32,6 +32,8 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
+from orni_exudyn.fem.elastic_axis import mid_chord_node
+from orni_exudyn.fem.mesh import nodal_areas_normals
 from orni_exudyn.fem.reduction import skew
 from orni_exudyn.dynamics.rotations import RIGID_NODE_TYPES
 
@@ -124,29 +126,20 @@ def add_wing_body(mbs, rw, position=(0, 0, 0), rotation=np.eye(3), velocity=(0, 
 def skin_normal_areas(rw) -> tuple[np.ndarray, np.ndarray]:
     """Per FE node, the lumped skin area a_n (a third of each adjacent triangle) and the unit
     normal n_n (the area-weighted triangle normals), wing frame."""
-    X = np.asarray(rw.mesh.nodes, float)
-    T = np.asarray(rw.mesh.triangles, int)
-    cr = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])   # 2 A n per triangle
-    a, nrm = np.zeros(len(X)), np.zeros((len(X), 3))
-    for k in range(3):
-        np.add.at(a, T[:, k], np.linalg.norm(cr, axis=1) / 6.0)
-        np.add.at(nrm, T[:, k], cr)
-    ln = np.linalg.norm(nrm, axis=1)
-    nrm[ln > 0] /= ln[ln > 0, None]
-    return a, nrm
+    return nodal_areas_normals(rw.mesh.nodes, rw.mesh.triangles)
 
 
-def skin_residual_normal(rw, u: np.ndarray) -> np.ndarray:
+def skin_residual_normal(rw, u: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
     """The skin's normal displacement the strips do not see, per node and column of ``u``
     ((3N, m) translational fields, node-major xyz, wing frame): on every mesh row (LE -> TE)
     the row's rigid section motion -- the line through its leading-edge node P2 and its
     mid-chord node P3, whose heave and pitch the strip theory reads (Eqs. 5 and 7, strips.py)
     and loads with its own air forces -- is subtracted, and the rest is taken along the skin
-    normal n_n (:func:`skin_normal_areas`). Returns (N, m). A field that moves every row as a
+    normal n_n (``normals``, default :func:`skin_normal_areas`). Returns (N, m). A field that moves every row as a
     rigid chord line (a rigid flapping, bending or twist) has none; the camber and the panels'
     bulging keep theirs."""
     X = np.asarray(rw.mesh.nodes, float)
-    _, nrm = skin_normal_areas(rw)
+    nrm = skin_normal_areas(rw)[1] if normals is None else normals
     u = np.asarray(u, float).reshape(len(X), 3, -1)
     r = np.zeros((len(X), u.shape[2]))
     for row in rw.mesh.rows:
@@ -154,8 +147,7 @@ def skin_residual_normal(rw, u: np.ndarray) -> np.ndarray:
         if len(row) < 3:        # a collapsed tip row has no chord: nothing the strips miss
             continue
         x = X[row, 0]
-        p2 = row[0]
-        p3 = row[int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))]
+        p2, p3 = row[0], mid_chord_node(row, X)
         s = (x - X[p2, 0]) / (X[p3, 0] - X[p2, 0])
         line = u[p2][None] + s[:, None, None] * (u[p3] - u[p2])[None]
         r[row] = np.einsum("nkm,nk->nm", u[row] - line, nrm[row])
@@ -174,8 +166,8 @@ def modal_damping_matrix(rw, beta: float, skin_air_damping: float,
     ``scale`` as the other mass and stiffness terms."""
     D = np.diag(beta * np.asarray(rw.omega2, float))
     if skin_air_damping > 0:
-        a, _ = skin_normal_areas(rw)
-        R = skin_residual_normal(rw, rw.translational_modes())
+        a, nrm = skin_normal_areas(rw)
+        R = skin_residual_normal(rw, rw.translational_modes(), nrm)
         D = D + skin_air_damping * (R.T * a) @ R
     return scale * D
 

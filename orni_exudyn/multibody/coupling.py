@@ -38,11 +38,12 @@ import exudyn.itemInterface as eii
 from orni_exudyn.aero.coupling_kernel import (KernelDivergence, KernelMemory, KernelState,  # noqa: F401
                                    backward_acceleration, build_geometry)
 from orni_exudyn.aero.mst import MSTParams
-from orni_exudyn.aero.strips import build_strips, cross_rows
+from orni_exudyn.aero.strips import build_strips
 from orni_exudyn.aero.tail import TailParams, tail_elastic_angle
 from orni_exudyn.errors import OrniError
 from orni_exudyn.dynamics.rotations import ep_angular_velocities, ep_rotation_matrices, rotvec_rotation_matrices
 from orni_exudyn.aero import coupling_kernel_function
+from orni_exudyn.fem.mesh import nodal_areas_normals
 from orni_exudyn.fem.planform import Planform
 
 OVT = exu.OutputVariableType
@@ -51,8 +52,6 @@ OVT = exu.OutputVariableType
 class AeroDivergence(OrniError):
     pass
 
-
-_cross = cross_rows   # row-wise cross product (aero/strips.py)
 
 #: loose-coupling schemes (FlightConfig.coupling_order)
 COUPLING_ORDERS = {
@@ -170,7 +169,7 @@ def coupling_geometry(model):
         psis.append(rw.phi.reshape(rw.n_nodes, 6, -1)[:, :3, :])
     rt = model.wing_models["tail"]
     Xt = rt.mesh.nodes
-    w = _nodal_areas(Xt, rt.mesh.triangles)
+    w = nodal_areas_normals(Xt, rt.mesh.triangles)[0]
     c0 = float(rt.design.planform["root_chord"])
     x_cp = -0.5 * c0 if rt.design.planform["family"] == "triangle" else -0.25 * c0
     xm = (w * Xt[:, 0]).sum() / w.sum()
@@ -426,9 +425,3 @@ def resample_memory(mem: dict, n_new: int) -> dict:
     return {**mem, "theta_hist": new, "hist_i": 0}
 
 
-def _nodal_areas(X: np.ndarray, T: np.ndarray) -> np.ndarray:
-    a = 0.5 * np.linalg.norm(_cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]), axis=1)
-    w = np.zeros(len(X))
-    for j in range(3):
-        np.add.at(w, T[:, j], a / 3.0)
-    return w

@@ -530,14 +530,14 @@ def tethered_counterpart(budget: dict, held: dict) -> dict:
             "body_motion_share": {c: orbit[c] - teth[c] for c in orbit}}
 
 
+#: Floquet flights of every method: each of the 4 slow states perturbed by +-h
+FLOQUET_FLIGHTS = 8
+
+
 def _floquet_periods(o) -> int:
     if o["floquet_method"] == "subspace":
         return o["floquet_subspace_periods"]
     return 1 if o["floquet_method"] == "monodromy" else o["floquet_periods"]
-
-
-def _floquet_flights(o) -> int:
-    return 8   # every method: each slow state perturbed by +-h
 
 
 def floquet_jobs(orbit, u, fd, o) -> list:
@@ -710,7 +710,7 @@ def _summary(f, sol, floq, fl, o, launch, orbit, u, T, warm, log, wall0) -> dict
     else:
         out["floquet_multipliers"], out["floquet_modes"], out["stable"] = [], [], None
     out["cycles_simulated"] = int(sol["evaluations"]
-                                  + (_floquet_flights(o) * _floquet_periods(o) if floq else 0)
+                                  + (FLOQUET_FLIGHTS * _floquet_periods(o) if floq else 0)
                                   + n)
     out["simulated_time_s"] = out["cycles_simulated"] * T
     out["wall_time_s"] = time.perf_counter() - wall0
