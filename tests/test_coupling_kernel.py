@@ -220,13 +220,16 @@ def test_compiled_kernel_equals_numpy_kernel_on_the_same_states(recorded):
     m = recorded[0]
     a = m.aero
     st = a.kernel_state(m, float(m.cfg.duration))
-    for ds_limit, blend, ratio_blend, fade in (
-            ("separate", 0.0, 0.0, 0.0), ("clip", 0.0, 0.0, 0.0), ("separate", 0.05, 0.5, 0.0),
-            ("clip", 0.05, 0.5, 0.0), ("clip", 0.0, 0.5, 0.0), ("clip", 0.05, 0.0, 0.0),
-            ("clip", 0.0, 0.0, 0.2356), ("clip", 0.05, 0.5, 0.2356)):   # + the suction's fade
+    for ds_limit, blend, ratio_blend, fade, friction in (
+            ("separate", 0.0, 0.0, 0.0, "turbulent"), ("clip", 0.0, 0.0, 0.0, "turbulent"),
+            ("separate", 0.05, 0.5, 0.0, "turbulent"), ("clip", 0.05, 0.5, 0.0, "turbulent"),
+            ("clip", 0.0, 0.5, 0.0, "turbulent"), ("clip", 0.05, 0.0, 0.0, "turbulent"),
+            ("clip", 0.0, 0.0, 0.2356, "turbulent"),   # + the suction's fade
+            ("clip", 0.05, 0.5, 0.2356, "turbulent"), ("clip", 0.05, 0.5, 0.2356, "laminar"),
+            ("clip", 0.05, 0.5, 0.2356, "none")):      # + each friction law
         mst = dataclasses.replace(a.mst, ds_limit=ds_limit, regime_blend=blend,
                                   ds_ratio_blend=ratio_blend, suction_fade=fade,
-                                  eta_s=0.98 if fade else a.mst.eta_s)
+                                  eta_s=0.98 if fade else a.mst.eta_s, friction=friction)
         mem_a, mem_b = KernelMemory(), KernelMemory()
         rng = np.random.default_rng(1)
         regimes = set()

@@ -190,6 +190,20 @@ def test_t2_friction():
     assert float(r0["N"]) == float(r1["N"])
 
 
+def test_t2_laminar_friction_is_blasius_on_both_sides():
+    """friction="laminar": the drag of Blasius' flat plate, 1.328/sqrt(Re) per side, on the
+    chordwise flow; below the turbulent formula at the wing's Re (8e4: 0.0094 against 0.0147)."""
+    U, c, dy, th = 12.0, 0.1, 0.05, math.radians(3.0)
+    r0 = call(MSTParams(friction="none"), theta=th, theta_bar=th, U=U, c=c, dy=dy)
+    rl = call(MSTParams(friction="laminar"), theta=th, theta_bar=th, U=U, c=c, dy=dy)
+    rt = call(MSTParams(), theta=th, theta_bar=th, U=U, c=c, dy=dy)
+    Re = U * c / 1.5e-5
+    Df = 2.0 * 1.328 / math.sqrt(Re) * 0.5 * 1.225 * (U * math.cos(th)) ** 2 * c * dy
+    assert float(r0["Fx"] - rl["Fx"]) == pytest.approx(Df, rel=1e-12)
+    assert 0.6 < float(r0["Fx"] - rl["Fx"]) / float(r0["Fx"] - rt["Fx"]) < 0.7
+    assert float(rl["N"]) == float(r0["N"])
+
+
 # ------------------------------------------------------------------------------------------
 # T3 Garrick pure plunge, AR -> inf
 # ------------------------------------------------------------------------------------------
@@ -514,7 +528,7 @@ def test_alpha0_override_and_errors():
 
 @pytest.mark.parametrize("bad", [dict(rho=0.0), dict(nu=-1.0), dict(aspect_ratio=0.0),
                                  dict(aspect_ratio=math.nan), dict(alpha_stall=0.0),
-                                 dict(friction="laminar"), dict(ds_factor=0.5),
+                                 dict(friction="transitional"), dict(ds_factor=0.5),
                                  dict(eta_s=-0.1), dict(alpha0=math.inf), dict(ds_ratio=0.0)])
 def test_params_validation(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):

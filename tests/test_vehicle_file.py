@@ -132,7 +132,7 @@ BAD = [  # (file text edit, field named, words)
     ({"geometry__J1": [0.05, 0.0]}, "geometry.J1", "expected 3 finite numbers"),
     ({"flapping__kappa_amplitude_deg": "35"}, "flapping.kappa_amplitude_deg", "expected a number"),
     ({"mst__eta_s": -0.5}, "mst.eta_s", ">= 0"),
-    ({"mst__friction": "laminar"}, "mst.friction", "turbulent"),
+    ({"mst__friction": "transitional"}, "mst.friction", "laminar"),
     ({"environment__air_density": 0.0}, "environment.air_density", "> 0"),
     ({"tail_aero__oswald": 1.5}, "tail_aero.oswald", "allowed: 0 < value <= 1"),
     ({"vehicle__main_wing": "no_such_wing.toml"}, "vehicle.main_wing", "not found"),

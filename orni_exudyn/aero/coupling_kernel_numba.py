@@ -18,7 +18,7 @@ from numba import njit
 
 from orni_exudyn.aero.coupling_kernel import (EA, P2, P3, P4, PAIR, KernelDivergence, KernelGeometry,
                               KernelMemory, KernelState, prepare_memory)
-from orni_exudyn.aero.mst import MSTParams, jones_coefficients
+from orni_exudyn.aero.mst import FRICTION_CODES, LAMINAR_CDF, MSTParams, jones_coefficients
 from orni_exudyn.aero.mst import attached_flow as mst_attached_flow, suction_inv2
 from orni_exudyn.aero.strips import CAMBER_FACTOR
 from orni_exudyn.aero.tail import TailParams
@@ -161,13 +161,16 @@ def _blend_ramp(x, b):
 
 
 @njit(cache=True, error_model="numpy")
-def _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac, turbulent, sphi, hn,
+def _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac, friction, sphi, hn,
                ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts):
     """mst._attached_loads for one strip: (Fx, N, M_le, P)."""
     Fx = Ts + (_TWO_PI * a0) * a_qc * qUV
-    if turbulent:
+    if friction != 0:
         Re = max(U * c / nu, 10.0)
-        Cdf = 0.89 / math.log10(Re) ** 2.58
+        if friction == 1:
+            Cdf = 0.89 / math.log10(Re) ** 2.58
+        else:
+            Cdf = LAMINAR_CDF / math.sqrt(Re)
         Fx = Fx - Cdf * qcd * (Vx * Vx)
     N = Nc + Na
     Ma = -(math.pi * rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
@@ -181,7 +184,7 @@ def _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac, turbule
 @njit(cache=True, error_model="numpy")
 def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a,
                    omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf,
-                   turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction, ds_clip, blend,
+                   friction, dynamic_stall, ds_ratio, ds_factor, ds_suction, ds_clip, blend,
                    ratio_blend):
     """One strip of mst._blended_loads: (N, Fx, M_le, P, regime)."""
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
@@ -194,7 +197,7 @@ def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_ba
     ale = abs(alpha_le)
     s1 = _blend_step(ale - alpha_stall, blend)
     Fx0, N0, M0, P0 = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac,
-                                 turbulent, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
+                                 friction, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
     Ns = cd_cf * qcd * V_res * Vn + 0.5 * Na
     Ms = -0.5 * c * Ns
     Ps = Ns * (hn + 0.5 * ctd)
@@ -215,7 +218,7 @@ def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_ba
                                                  theta_ddot, theta_bar, theta_a, omega, a0, C1,
                                                  C2, arf, w0f, rho, eta_s, eta_inv2, d_alpha)
                 Fxa, Nd, Md, Pd = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu,
-                                             cmac, turbulent, sphi, hn, ctd, a_qcd, Vx, qcd,
+                                             cmac, friction, sphi, hn, ctd, a_qcd, Vx, qcd,
                                              qUVd, Ncd, Nad, Tsd)
             ws = (1.0 - wd) * s1
             wa = wd if d_alpha != 0.0 else 0.0
@@ -240,14 +243,14 @@ def _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_ba
 
 @njit(cache=True, error_model="numpy")
 def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, theta_a, omega,
-               a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf, turbulent,
+               a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf, friction,
                dynamic_stall, ds_ratio, ds_factor, ds_suction, separation, ds_clip, blend,
                ratio_blend):
     """One strip of mst._loads: (N, Fx, M_le, P, regime)."""
     if separation and (blend > 0.0 or ratio_blend > 0.0):
         return _strip_blended(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar,
                               theta_a, omega, a0, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac,
-                              alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor,
+                              alpha_stall, cd_cf, friction, dynamic_stall, ds_ratio, ds_factor,
                               ds_suction, ds_clip, blend, ratio_blend)
     (inv_U, sphi, hn, ctd, alpha, alpha_dot, k, sb, alpha_eff, a_qc, cth, sth, Vx, V, qcd,
      qUV, Nc, Na, Ts) = _attached_flow(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot,
@@ -273,7 +276,7 @@ def _strip_mst(c, dy, U, hdot, hddot, theta, theta_dot, theta_ddot, theta_bar, t
         else:
             regime = 2 if ale > alpha_stall else 0
     Fx, N, M_le, P = _att_loads(c, dy, U, hdot, theta_dot, theta_ddot, a0, rho, nu, cmac,
-                                turbulent, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
+                                friction, sphi, hn, ctd, a_qc, Vx, qcd, qUV, Nc, Na, Ts)
     if separation:
         if regime == 1 and not ds_suction:
             Fx = Fx - Ts
@@ -323,7 +326,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
     mt = tail_psi_cp.shape[1]
     (C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac, alpha_stall, cd_cf, ds_ratio, ds_factor,
      p_alpha0, blend, ratio_blend) = mst_f
-    turbulent, dynamic_stall, ds_suction, separation, ds_clip = mst_b
+    friction, dynamic_stall, ds_suction, separation, ds_clip = mst_b
     P_sum = 0.0
     n_sep = 0
     finite = True
@@ -339,7 +342,7 @@ def _loads(psi, chord, width, has_pair, tail_x_cp, tail_psi_cp, r_B__G, A_GB, v_
             N, Fx, M_le, P, regime = _strip_mst(
                 chord[i], width[i], U, hdot[i], acc[i], th[i], thd[i], acc[n2 + i],
                 theta_bar[i], theta_b, omega, a0i, C1, C2, arf, w0f, rho, nu, eta_s, eta_inv2, cmac,
-                alpha_stall, cd_cf, turbulent, dynamic_stall, ds_ratio, ds_factor, ds_suction,
+                alpha_stall, cd_cf, friction, dynamic_stall, ds_ratio, ds_factor, ds_suction,
                 separation, ds_clip, blend, ratio_blend)
             if not (math.isfinite(N) and math.isfinite(Fx)):
                 finite = False
@@ -444,7 +447,7 @@ def _params(g, mst, tail):
                                      suction_inv2(mst), mst.cmac,
                                      mst.alpha_stall, mst.cd_cf, mst.ds_ratio, mst.ds_factor,
                                      mst.alpha0, mst.regime_blend, mst.ds_ratio_blend))
-    mst_b = (mst.friction == "turbulent", bool(mst.dynamic_stall), bool(mst.ds_suction),
+    mst_b = (FRICTION_CODES[mst.friction], bool(mst.dynamic_stall), bool(mst.ds_suction),
              bool(mst.separation), mst.ds_limit == "clip")
     tail_f = np.array([g.tail_lx, tail.rho, tail.area, tail.aspect_ratio, tail.chord,
                        tail.oswald, tail.cd0], float)

@@ -33,7 +33,7 @@ Equations (docs/notes/mst.md §1.1-1.7; the § below refer to it)
     N_a = rho pi c^2/4 (U alpha_d - c theta_ddot/4) dy                         (at c/2)
     T_s = eta_s 2 pi (alpha' + theta_bar - c theta_dot/(4U))^2 rho U V/2 c dy
     D_cam = -2 pi alpha0 (alpha' + theta_bar) rho U V/2 c dy
-    D_f = Cdf rho V_x^2/2 c dy,   Cdf = 0.89/(log10 Re)^2.58,  Re = U c/nu
+    D_f = Cdf rho V_x^2/2 c dy,   Cdf = 0.89/(log10 Re)^2.58 (or 2.656/sqrt Re),  Re = U c/nu
     Fx = T_s - D_cam - D_f,   N = N_c + N_a
     M_le = -N_c c/4 - N_a c/2 + M_ac + M_a,   M_ac = cmac rho U V/2 c^2 dy
     P = Fx hdot sin phi + N (hdot cos phi + c theta_dot/4) + N_a c theta_dot/4
@@ -129,6 +129,11 @@ _TWO_PI = 2.0 * math.pi
 #: 0.98 exp(-(a/13.5 deg)^2) is its least-squares fit (0.57 / 0.28 / 0.11)
 SUCTION_FADE_FLAT_PLATE = math.radians(13.5)
 
+#: the skin-friction laws (``MSTParams.friction``) and their codes in the compiled kernel
+FRICTION_CODES = {"none": 0, "turbulent": 1, "laminar": 2}
+#: Blasius' laminar flat plate, both sides: Cdf = 2 x 1.328 / sqrt(Re)
+LAMINAR_CDF = 2.0 * 1.328
+
 
 @dataclass(frozen=True)
 class MSTParams:
@@ -170,9 +175,12 @@ class MSTParams:
     cd_cf: float = declared(S(1.98, "-", "post-stall cross-flow drag coefficient (Hoerner flat "
                               "plate 1.98)", lo=0))
     """Post-stall cross-flow drag coefficient: Hoerner's high-AR flat plate, as DeLaurier."""
-    friction: str = declared(S("turbulent", "-", "skin friction: turbulent Cdf = 0.89/(log10 "
-                               "Re)^2.58 on both sides, or none", choices=("turbulent", "none")))
-    """"turbulent": Cdf = 0.89/(log10 Re)^2.58 (both sides, DeLaurier); "none": no friction."""
+    friction: str = declared(S("turbulent", "-", "skin friction on both sides: turbulent Cdf = "
+                               "0.89/(log10 Re)^2.58 (DeLaurier), laminar Cdf = 2 x 1.328/sqrt(Re) "
+                               "(Blasius), or none", choices=tuple(FRICTION_CODES)))
+    """"turbulent": Cdf = 0.89/(log10 Re)^2.58 (both sides, DeLaurier's, for Re ~ 10^6);
+    "laminar": Blasius' flat plate, Cdf = 2 x 1.328/sqrt(Re) on both sides (an attached laminar
+    boundary layer, the regime of a smooth plate at Re ~ 10^5); "none": no friction."""
     dynamic_stall: bool = declared(S(True, "-", "MST-improved three-regime classification "
                                      "(paper: on)"))
     """MST-improved three-regime classification on (the seed paper uses MST improved)."""
@@ -449,9 +457,10 @@ def _attached_loads(fl, c, dy, U, hdot, theta_dot, theta_ddot, p, a0):
     Fx = Ts
     if (a0 != 0.0) if type(a0) is float else np.any(a0 != 0.0):
         Fx = Fx + (_TWO_PI * a0) * a_qc * qUV           # -D_cam
-    if p.friction == "turbulent":
+    if p.friction != "none":
         Re = np.maximum(U * c / p.nu, 10.0)              # floor keeps log10(Re) >= 1
-        Cdf = 0.89 / np.log10(Re) ** 2.58
+        Cdf = (0.89 / np.log10(Re) ** 2.58 if p.friction == "turbulent"
+               else LAMINAR_CDF / np.sqrt(Re))
         Fx = Fx - Cdf * qcd * (Vx * Vx)
     N = Nc + Na
     Ma = -(math.pi * p.rho / 16.0) * dy * (c * c * c) * (theta_dot * U + c * theta_ddot / 8.0)
