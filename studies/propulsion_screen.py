@@ -59,6 +59,12 @@ LEVERS = {
     "skin45_suction": ({"skin.nonstructural_mass": 0.025}, SUCTION),
     "skin45_suction_every_regime": ({"skin.nonstructural_mass": 0.025}, {"mst.eta_s": 0.98}),
     "fuselage_drag_3e-4": ({}, {"fuselage.drag_area": 3e-4}),
+    # the levers not yet screened on the current default (2026-12-22, last session)
+    "friction_laminar": ({}, {"mst.friction": "laminar"}),
+    "fuselage_Iyy_x0.5": ({}, {"fuselage.length": 0.155}),   # box pitch inertia x0.51
+    "fuselage_Iyy_x2": ({}, {"fuselage.length": 0.311}),     # x1.97
+    "ds_factor1.5": ({}, {"mst.ds_factor": 1.5}),
+    "ds_ratio3": ({}, {"mst.ds_ratio": 3.0}),
 }
 #: levers whose EA1-2 (and the J2 interface at its root) move forward to 0.7 of their x
 FORWARD_EA = {"skin45_ea_forward": {"skin.nonstructural_mass": 0.025}}

@@ -27,7 +27,11 @@ distance criterion and the subspace multipliers, within its tolerances), before 
 regenerated for the recalibrated default vehicle: dynamic-stall range bounded, no leading-edge
 suction, J1 x 0.035 m; docs/MODEL.md); all re-pinned 2026-12-22 again for the default that
 propels (DeLaurier's suction 0.98 fading with the leading-edge angle, the tail seeing its elastic
-incidence, J1 x 0.015 m), orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
+incidence, J1 x 0.015 m), and once more when the body's pitch inertia became a calibration
+(fuselage box 0.155 m instead of 0.22 m: 1.53e-4 kg m^2) and the vehicle's delta_e 9.5 deg (its
+new 12 Hz orbit's; was 8.3): the trim to 9.52 deg, 10.86 m/s, 4.00 deg, the tethered lift by
+-6.3 % (the tail's larger download at 9.5 deg), the vacuum pitch to +1.30 deg, the tip amplitude
+not at all; orni-exudyn 0.1.0, Exudyn 1.13.6, numpy kernel
 and numba kernel agree to 1e-10 (tests/test_coupling_kernel.py), so either may run them.
 """
 from __future__ import annotations
@@ -39,8 +43,8 @@ from pathlib import Path
 #: name -> {"value", "unit", "rtol" or "atol", "why", "date"}
 VALUES = {
     "tethered_0p1s_mean_lift_N": {
-        "value": 0.109745085692, "unit": "N", "rtol": 1e-4, "date": "2026-12-22",
-        "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s, the vehicle's delta_e (8.3 deg since "
+        "value": 0.102884868237, "unit": "N", "rtol": 1e-4, "date": "2026-12-22",
+        "why": "12 Hz, 5.4 m/s, 3.21 deg, FSI on, 0.1 s, the vehicle's delta_e (9.5 deg since "
                "2026-12-22): Newton stops at a relative 1e-8, so a platform's round-off moves "
                "the mean by well under 1e-4 of it"},
     "tethered_0p1s_tip_P1_p2p_m": {
@@ -50,28 +54,31 @@ VALUES = {
                "0.00090642 m; the static-correction shapes add 0.6 % of quasi-static tip "
                "response; docs/PERFORMANCE.md#reduction-basis)"},
     "vacuum_0p4s_final_pitch_deg": {
-        "value": 0.751015810839, "unit": "deg", "atol": 1e-3, "date": "2026-12-22",
+        "value": 1.295856271414, "unit": "deg", "atol": 1e-3, "date": "2026-12-22",
         "why": "12 Hz free flight in vacuum from the default hand launch, 0.4 s: pitch at the "
                "end; 1e-3 deg is 1e-4 of its few-degree swing. Re-pinned when Newton's "
                "tolerance became 1e-8: at 1e-5 the step was not converged (-0.6829 deg with two "
                "wings, -0.6136 with the half vehicle; -0.71874 at 1e-8 and 1e-10 alike); "
-               "+0.7511 with J1 x 0.015 m (the wings' inertia acts 2 cm nearer the CG)"},
+               "+0.7511 with J1 x 0.015 m (the wings' inertia acts 2 cm nearer the CG); +1.2959 "
+               "with the body's pitch inertia halved (fuselage box 0.155 m)"},
     "trim_12Hz_tail_angle_deg": {
-        "value": 8.589073888967, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
+        "value": 9.516874272651, "unit": "deg", "atol": 0.15, "date": "2026-12-22",
         "why": "shooting trim, cold start (first guess trim.default_initial_tail): the orbit "
                "is found to the shooting tolerances, and where Newton stops inside them "
                "depends on the start; 0.15 deg is carried over from the previous default's "
                "three-start spread (0.09 deg on a near-neutral orbit), not re-measured for "
-               "this stable one (|mu| 0.996)"},
+               "this stable one (|mu| 0.996); at 1/5 of the shooting tolerances two starts of one orbit "
+               "agree to 0.002 deg (docs/MODEL.md#time-step)"},
     "trim_12Hz_mean_speed_mps": {
-        "value": 11.91082907249, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
+        "value": 10.858123588009, "unit": "m/s", "atol": 0.03, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.016 m/s). Re-pinned for the blended "
                "regime switch, Broyden's Newton and the one-mode tail (each within the pins: "
                "-0.015 m/s, +0.037 deg of delta_e, +0.041 deg of pitch together)"},
     "trim_12Hz_mean_pitch_deg": {
-        "value": 3.428165252439, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
+        "value": 4.000483082591, "unit": "deg", "atol": 0.25, "date": "2026-12-22",
         "why": "as above (previous three-start spread 0.15 deg): the paper's 3.21 deg is the "
-               "calibration target of J1 x, so this pin also guards the calibration"},
+               "calibration target of J1 x, so this pin also guards the calibration (4.00 deg "
+               "since the body's pitch inertia was calibrated to the Fig. 12 trends)"},
 }
 
 

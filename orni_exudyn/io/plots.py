@@ -533,6 +533,8 @@ def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 
         q = np.column_stack([result[f"q_{key}_{j + 1}"] for j in range(rw.n_modes)])
         bodies.append((key, color, rw.mesh.nodes, psi, q, rw.mesh.triangles))
     L = float(result.config["vehicle"]["fuselage_length"])
+    # the body drawn from its nose to the tail joint (the boom), or its box's end if further aft
+    x_aft = min(-0.5 * L, float(result.config["vehicle"]["J3"][0]))
     cg, A_f = fr["fuselage"]["pos"], fr["fuselage"]["A"]
     fig = plt.figure(figsize=(6.4, 5.6))
     ax = fig.add_subplot(projection="3d")
@@ -546,7 +548,7 @@ def animate_flight(result, wings: dict, path, frames: int = 40, cycles: float = 
             Xg = pw + (X + psi @ q[i]) @ A.T - cg[i]
             ax.plot_trisurf(Xg[:, 0], Xg[:, 1], Xg[:, 2], triangles=tri, color=color,
                             alpha=0.75, linewidth=0)
-        nose, tail_ = A_f[i] @ [0.5 * L, 0, 0], A_f[i] @ [-0.5 * L, 0, 0]
+        nose, tail_ = A_f[i] @ [0.5 * L, 0, 0], A_f[i] @ [x_aft, 0, 0]
         ax.plot([tail_[0], nose[0]], [tail_[1], nose[1]], [tail_[2], nose[2]], "k-", lw=4)
         ax.set_xlim(-span, span)
         ax.set_ylim(-span, span)

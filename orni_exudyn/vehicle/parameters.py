@@ -17,9 +17,16 @@ initial delta_e), x_B forward, z_B up. The joints are placed relative to it:
 - J2 follows from the wing design (0.025 m behind J1 on the same axis);
 - J3 (tail joint, apex of the delta tail) at (-0.160, 0, 0) m.
 
-The fuselage (71.82 g) is a uniform box of length 0.22 m, width 0.03 m and height 0.04 m
+The fuselage (71.82 g) is a uniform box of length 0.155 m, width 0.03 m and height 0.04 m
 (motor, gearbox, battery and boom lumped); its own centre of mass is placed so that the vehicle
-CG is the origin of B. Total mass 71.82 + 2 x 3.84 + 0.42 = 79.92 g (Table 2).
+CG is the origin of B. Total mass 71.82 + 2 x 3.84 + 0.42 = 79.92 g (Table 2). **Calibration**
+(docs/MODEL.md#calibrations): the box's length sets the body's pitch inertia, 1.53e-4 kg m^2
+(radius of gyration 46 mm), chosen for the paper's Fig. 12 trend signs over 8-16 Hz (mean speed
+up, mean pitch and delta_e down): the body's rocking costs the wings' thrust and shrinks with f,
+and with the 0.22 m box (2.99e-4 kg m^2) the trends flattened above 12 Hz; any length of
+0.155-0.18 m gives the five signs, 0.155 m with the widest margins. An ornithopter's body mass
+sits in its motor, gearbox and battery near the wing root with a light boom to the tail; Fig. 3b
+gives no dimensions.
 """
 from __future__ import annotations
 
@@ -34,8 +41,10 @@ from orni_exudyn.settings import S, check_table
 VEHICLE_SETTINGS = {
     "fuselage_mass": S(0.07182, "kg", "rigid fuselage mass (Table 2 body mass)", lo=0,
                        lo_open=True),
-    "fuselage_length": S(0.22, "m", "length of the uniform box used for the inertia", lo=0,
-                         lo_open=True),
+    "fuselage_length": S(0.155, "m", "length of the uniform box used for the inertia; 0.155 "
+                         "calibrated: the body's pitch inertia (1.53e-4 kg m^2, radius of gyration "
+                         "46 mm) to the paper's Fig. 12 trend signs over 8-16 Hz (docs/MODEL.md, "
+                         "Calibrations)", lo=0, lo_open=True),
     "fuselage_width": S(0.03, "m", "width of the box", lo=0, lo_open=True),
     "fuselage_height": S(0.04, "m", "height of the box", lo=0, lo_open=True),
     "J1": S((0.015, 0.0, 0.015), "m", "left-wing driving point relative to the vehicle "
@@ -48,8 +57,8 @@ VEHICLE_SETTINGS = {
     "kappa_mean_deg": S(10.0, "deg", "mean flapping angle (Eq. 2)", lo=-60, hi=60),
     "kappa_amplitude_deg": S(35.0, "deg", "flapping amplitude (Eq. 2)", lo=0, hi=80),
     "ramp_time": S(0.25, "s", "C2 ramp of flapping amplitude and frequency", lo=0),
-    "tail_angle_deg": S(8.3, "deg", "tail mean deflection delta_e, trailing edge up positive "
-                        "(8.3: near the default vehicle's 12 Hz orbit, so that a flight with every "
+    "tail_angle_deg": S(9.5, "deg", "tail mean deflection delta_e, trailing edge up positive "
+                        "(9.5: near the default vehicle's 12 Hz orbit, so that a flight with every "
                         "default flies into its neighbourhood)", lo=-45, hi=45),
     "tail_ramp_time": S(0.05, "s", "C2 ramp when delta_e is changed during a run", lo=0),
     "structural_damping": S(4e-4, "s", "stiffness-proportional modal damping beta "
