@@ -157,6 +157,10 @@ def _sweep_row(p: dict) -> str:
     mods = [m["modulus"] for m in p.get("floquet_modes") or []]
     mu = f"{max(mods):.3f}" if mods else ""
     verdict = {True: "stable", False: "unstable"}.get(p.get("stable"), "")
+    said = str(p.get("stability_verdict") or "")
+    if said.startswith("neutral"):   # |mu| - 1 within the estimate's resolution: not a verdict
+        res = re.search(r"\+-\s*([0-9.]+)", said)
+        verdict = f"neutral (± {float(res.group(1)):.2f})" if res else "neutral"
     if p.get("period_cycles", 1) == 2:
         verdict += " (period 2)"
     if abs(p["frequency_hz"] - 12.0) < 1e-9:   # the pages quote the trim run's 12 Hz orbit

@@ -158,7 +158,10 @@ def test_pitch_beyond_90_stops_run():
     m.mbs.Assemble()
     r = m.run()
     assert not r.status["ok"] and "pitch" in r.status["reason"]
-    assert abs(r["pitch_deg"][-1]) <= 95
+    # the check reads the state at each step's start (the preStep), so the run stops in the
+    # step after the one that crossed 90 deg: at most two steps' rotation beyond it
+    step_deg = abs(r["pitch_rate_deg_s"][-1]) * cfg.dt
+    assert 90.0 < abs(r["pitch_deg"][-1]) <= 90.0 + 2.0 * step_deg
 
 
 def test_error_in_per_step_hook_stops_cleanly():
