@@ -190,3 +190,27 @@ def test_budget_of_one_period_of_a_free_flight_closes(period_map):
     # the closure is the integrator's boundary term (see the docstring) to 10 %
     assert abs(tot["x_N"] - bt["x_N"]) < 0.1 * abs(bt["x_N"]) + 5e-5
     assert abs(tot["z_N"] - bt["z_N"]) < 0.1 * abs(bt["z_N"]) + 5e-5
+
+
+def test_the_batched_split_equals_the_step_by_step_one():
+    """fly_budget splits all steps at once (step_sources_batch): the strip terms on (steps,
+    strips) arrays and the vectorised resultants equal the per-step functions to rounding."""
+    steps = [_strip_args(n=54, seed=s) for s in (4, 5, 6)]
+    params = MSTParams(aspect_ratio=5.58, ds_limit="clip")
+    stacked = {k: B._stack_steps([a[k] for a in steps]) for k in steps[0]}
+    terms_b, _ = B.strip_terms(stacked, params)
+    rng = np.random.default_rng(7)
+    r2, rea, rpr = (rng.normal(0, 0.1, (3, 54, 3)) for _ in range(3))
+    has_pair = rng.random(54) > 0.3
+    for name in B.WING_TERMS:
+        N, Fx, M = (np.broadcast_to(np.asarray(x), (3, 54)) for x in terms_b[name])
+        Fb, Tb = B.strip_resultants_batch(N, Fx, M, stacked["theta"], r2, rea, rpr, has_pair)
+        for k, a in enumerate(steps):
+            t1, _ = B.strip_terms(a, params)
+            for x_b, x_1 in zip(terms_b[name], t1[name]):
+                assert np.allclose(np.broadcast_to(x_b, (3, 54))[k], x_1, rtol=1e-13,
+                                   atol=1e-15), name
+            F1, T1 = B.strip_resultants(*t1[name], a["theta"], r2[k], rea[k], rpr[k],
+                                        has_pair)
+            assert np.allclose(Fb[k], F1, rtol=1e-12, atol=1e-15)
+            assert np.allclose(Tb[k], T1, rtol=1e-12, atol=1e-15)

@@ -192,6 +192,69 @@ def step_sources(res: dict, geom, params: MSTParams, delta_e: float,
     return src, load_vector_error(src, L, lay)
 
 
+def strip_resultants_batch(N, Fx, M, theta, r2, rea, rpr, has_pair, use_moment: bool = True):
+    """:func:`strip_resultants` of many steps at once: N, Fx, M, theta (steps, n); r2, rea, rpr
+    (steps, n, 3); has_pair (n,). Returns F__G and T__G, each (steps, 3)."""
+    ct, st = np.cos(theta), np.sin(theta)
+    F = np.zeros(np.shape(theta) + (3,))
+    F[..., 0] = Fx * ct - N * st
+    F[..., 2] = Fx * st + N * ct
+    if use_moment:
+        C = cross_rows(r2 - rea, F)
+        C[..., 1] -= M
+        d = np.where(has_pair[None, :, None], rpr - rea, 1.0)
+        fp = cross_rows(C, d) / (d * d).sum(-1)[..., None]
+        fp[:, ~has_pair] = 0.0
+    else:
+        fp = np.zeros_like(F)
+    T = (cross_rows(rea, F - fp) + cross_rows(rpr, fp)).sum(1)
+    return F.sum(1), T
+
+
+def _stack_steps(values, as_float: bool = True) -> np.ndarray:
+    """Per-step values (scalars or (n,) arrays) -> (steps, n) or (steps, 1)."""
+    a = [np.asarray(v, float) if as_float else np.asarray(v) for v in values]
+    return np.array(a)[:, None] if a[0].ndim == 0 else np.stack(a)
+
+
+def step_sources_batch(results: list, geom, params: MSTParams, delta_es,
+                       use_moment: bool = True) -> list:
+    """:func:`step_sources` of many kernel calls at once (the strip terms evaluated on
+    (steps, strips) arrays, the resultants vectorised over the steps): a list of (sources,
+    largest difference from the kernel's load vector), equal to the step-by-step calls."""
+    dets = [r["details"] for r in results]
+    args = {k: _stack_steps([d["strip_args"][k] for d in dets]) for k in dets[0]["strip_args"]}
+    full = {k: _stack_steps([d["strip_out"][k] for d in dets], k != "regime")
+            for k in dets[0]["strip_out"]}
+    a0 = (None if dets[0]["alpha0"] is None
+          else _stack_steps([d["alpha0"] for d in dets]))
+    terms, _ = strip_terms(args, params, a0, full)
+    th = args["theta"]
+    r2, rea, rpr = (np.stack([d[k] for d in dets]) for k in ("r2", "rea", "rpr"))
+    n = geom.n
+    wing = {}
+    for w, side in enumerate(("left", "right")):
+        sl = slice(w * n, (w + 1) * n)
+        for name in WING_TERMS:
+            if name == "camber_drag" and a0 is None:
+                continue
+            N, Fx, M = (np.broadcast_to(np.asarray(x), th.shape)[:, sl] for x in terms[name])
+            wing[f"{side}_wing.{name}"] = (side, *strip_resultants_batch(
+                N, Fx, M, th[:, sl], r2[:, sl], rea[:, sl], rpr[:, sl], geom.has_pair[sl],
+                use_moment))
+    lay = geom.layout
+    out = []
+    for k, (res, det) in enumerate(zip(results, dets)):
+        src = {key: (side, F[k], T[k]) for key, (side, F, T) in wing.items()}
+        de = det.get("delta_e", delta_es[k])
+        for name, (F, T) in tail_terms(det["tail"], det["theta_b"], de, det["x_cp"]).items():
+            src[f"tail.{name}"] = ("tail", F, T)
+        L = res["loads"]
+        src["fuselage_drag"] = ("fuselage", np.asarray(L[lay.drag], float).copy(), np.zeros(3))
+        out.append((src, load_vector_error(src, L, lay)))
+    return out
+
+
 def load_vector_error(src: dict, L, lay) -> float:
     """Largest difference of the sources' sums per body from the flat load vector L."""
     err = 0.0
@@ -403,6 +466,7 @@ class BudgetRecorder:
         self._prev = None
         self._res = None
         self._saved = None
+        self._steps: list[tuple] = []   # per step: kernel output, delta_e, external F, T, L
 
     def kernel(self, *args, **kw):
         kw["details"] = True
@@ -430,29 +494,41 @@ class BudgetRecorder:
         return F, T
 
     def hook(self, model, t):
+        """Per step: the state sample and what the step's loads are made of (their split by
+        source is computed for all steps at once by :meth:`finish`)."""
         a = self.aero
         self.samples.append(self.sampler.sample())
-        raw, err = step_sources(self._res, a.geom, a.mst, model.tail_angle(t - model.cfg.dt),
-                                a.use_moment)
-        self.split_error = max(self.split_error, err)
-        if not a.apply_loads:
-            raw = {k: (b, 0.0 * F, 0.0 * T) for k, (b, F, T) in raw.items()}
-        app = None if self._prev is None else extrapolate_sources(raw, self._prev, a.order)
-        if app is not None and a.apply_loads and a.load_path == "fast":
-            self.applied_error = max(self.applied_error,
-                                     load_vector_error(app, a._last, a.geom.layout))
         F, T = self._external()
-        if app is not None and (np.any(F) or np.any(T)):
-            app["external"] = ("fuselage", F, T)
-        self.applied.append(app)
-        # the whole applied load of the step (also of the first): the closure's boundary term
+        L = None if a._last is None or not a.apply_loads else np.asarray(a._last, float).copy()
+        self._steps.append((self._res, model.tail_angle(t - model.cfg.dt), F, T, L))
+
+    def finish(self):
+        """The recorded steps' loads by source (:func:`step_sources_batch`), the applied
+        (extrapolated) loads and the whole applied load per step, with their checks."""
+        a = self.aero
         lay = a.geom.layout
-        L = (np.zeros(lay.size) if a._last is None or not a.apply_loads
-             else np.asarray(a._last, float))
-        self.totals.append({b: (L[lay.slices(b)[0]], L[lay.slices(b)[1]])
-                            for b in ("left", "right", "tail")}
-                           | {"fuselage": (L[lay.drag] + F, T)})
-        self._prev = raw
+        if not self._steps:
+            return
+        raws = step_sources_batch([st[0] for st in self._steps], a.geom, a.mst,
+                                  [st[1] for st in self._steps], a.use_moment)
+        for (res, _de, F, T, L), (raw, err) in zip(self._steps, raws):
+            self.split_error = max(self.split_error, err)
+            if not a.apply_loads:
+                raw = {k: (b, 0.0 * Fs, 0.0 * Ts) for k, (b, Fs, Ts) in raw.items()}
+            app = None if self._prev is None else extrapolate_sources(raw, self._prev, a.order)
+            if app is not None and L is not None and a.load_path == "fast":
+                self.applied_error = max(self.applied_error, load_vector_error(app, L, lay))
+            if app is not None and (np.any(F) or np.any(T)):
+                app["external"] = ("fuselage", F, T)
+            self.applied.append(app)
+            # the whole applied load of the step (also of the first): the closure's boundary
+            # term
+            Lt = np.zeros(lay.size) if L is None else L
+            self.totals.append({b: (Lt[lay.slices(b)[0]], Lt[lay.slices(b)[1]])
+                                for b in ("left", "right", "tail")}
+                               | {"fuselage": (Lt[lay.drag] + F, T)})
+            self._prev = raw
+        self._steps = []
 
 
 def fly_budget(pm, orbit, u=None, rule: str = "trapezoid", skip: int = 1) -> dict:
@@ -481,6 +557,7 @@ def fly_budget(pm, orbit, u=None, rule: str = "trapezoid", skip: int = 1) -> dic
         end = rec.sampler.sample()
     finally:
         rec.uninstall()
+    rec.finish()
     if m.stop_reason is not None:
         if m.stop_reason.startswith("interrupted by the user"):
             raise KeyboardInterrupt      # never a result (as the shooting flights)
