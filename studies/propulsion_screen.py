@@ -59,12 +59,14 @@ LEVERS = {
     "skin45_suction": ({"skin.nonstructural_mass": 0.025}, SUCTION),
     "skin45_suction_every_regime": ({"skin.nonstructural_mass": 0.025}, {"mst.eta_s": 0.98}),
     "fuselage_drag_3e-4": ({}, {"fuselage.drag_area": 3e-4}),
-    # the levers not yet screened on the current default (2026-12-22, last session)
-    "friction_laminar": ({}, {"mst.friction": "laminar"}),
-    "fuselage_Iyy_x0.5": ({}, {"fuselage.length": 0.155}),   # box pitch inertia x0.51
-    "fuselage_Iyy_x2": ({}, {"fuselage.length": 0.311}),     # x1.97
-    "ds_factor1.5": ({}, {"mst.ds_factor": 1.5}),
-    "ds_ratio3": ({}, {"mst.ds_ratio": 3.0}),
+    # the last screen (docs/MODEL.md, "The body's pitch inertia"): each lever from the
+    # previous default, whose fuselage box was 0.22 m (pitch inertia 2.99e-4 kg m^2; the
+    # default's 0.155 m box, 1.53e-4, is the calibration that screen chose)
+    "box_0.22": ({}, {"fuselage.length": 0.22}),
+    "box_0.311": ({}, {"fuselage.length": 0.311}),
+    "friction_laminar_box_0.22": ({}, {"mst.friction": "laminar", "fuselage.length": 0.22}),
+    "ds_factor1.5_box_0.22": ({}, {"mst.ds_factor": 1.5, "fuselage.length": 0.22}),
+    "ds_ratio3_box_0.22": ({}, {"mst.ds_ratio": 3.0, "fuselage.length": 0.22}),
 }
 #: levers whose EA1-2 (and the J2 interface at its root) move forward to 0.7 of their x
 FORWARD_EA = {"skin45_ea_forward": {"skin.nonstructural_mass": 0.025}}
