@@ -129,21 +129,12 @@ def strip_resultants(N, Fx, M, theta, r2, rea, rpr, has_pair, use_moment: bool =
     loads (N, F_x, M_le), as ``coupling_step`` applies them: F = F_x (cos th, 0, sin th)
     + N (-sin th, 0, cos th) at EA; the couple C = (r2 - rea) x F - M e_y as the pair
     fp = C x d / |d|^2, d = rpr - rea, +fp on PAIR, -fp on EA (fp = 0 without a PAIR node or
-    without the strip couple). r2, rea, rpr (n, 3): P2, EA, PAIR from the wing origin, in G."""
-    ct, st = np.cos(theta), np.sin(theta)
-    F = np.zeros((len(theta), 3))
-    F[:, 0] = Fx * ct - N * st
-    F[:, 2] = Fx * st + N * ct
-    if use_moment:
-        C = cross_rows(r2 - rea, F)
-        C[:, 1] -= M
-        d = np.where(has_pair[:, None], rpr - rea, 1.0)
-        fp = cross_rows(C, d) / (d * d).sum(1)[:, None]
-        fp[~has_pair] = 0.0
-    else:
-        fp = np.zeros_like(F)
-    T = (cross_rows(rea, F - fp) + cross_rows(rpr, fp)).sum(0)
-    return F.sum(0), T
+    without the strip couple). r2, rea, rpr (n, 3): P2, EA, PAIR from the wing origin, in G.
+    One step of :func:`strip_resultants_batch`."""
+    F, T = strip_resultants_batch(*(np.asarray(x, float)[None] for x in
+                                    (N, Fx, M, theta, r2, rea, rpr)),
+                                  np.asarray(has_pair, bool), use_moment)
+    return F[0], T[0]
 
 
 def tail_terms(tl: dict, theta_b: float, delta_e: float, x_cp) -> dict:
@@ -166,30 +157,10 @@ def step_sources(res: dict, geom, params: MSTParams, delta_e: float,
     """The loads of one kernel call (``coupling_step(..., details=True)`` output ``res``) by
     source: {name: (body, F__G (3,), T__G (3,) about the body's frame origin)}, and the
     largest difference (N, N m) of their sums from the kernel's load vector (forces and
-    torques of the three bodies, the drag)."""
-    det = res["details"]
-    n = geom.n
-    terms, _ = strip_terms(det["strip_args"], params, det["alpha0"], det["strip_out"])
-    th = det["strip_args"]["theta"]
-    src = {}
-    for w, side in enumerate(("left", "right")):
-        sl = slice(w * n, (w + 1) * n)
-        for name in WING_TERMS:
-            if name == "camber_drag" and det["alpha0"] is None:
-                continue
-            N, Fx, M = (np.asarray(x)[sl] for x in terms[name])
-            F, T = strip_resultants(N, Fx, M, th[sl], det["r2"][sl], det["rea"][sl],
-                                    det["rpr"][sl], geom.has_pair[sl], use_moment)
-            src[f"{side}_wing.{name}"] = (side, F, T)
-    # the tail's angle as the kernel saw it (delta_e, plus the elastic incidence with
-    # tail_aero.elastic_flow)
-    de = det.get("delta_e", delta_e)
-    for name, (F, T) in tail_terms(det["tail"], det["theta_b"], de, det["x_cp"]).items():
-        src[f"tail.{name}"] = ("tail", F, T)
-    L = res["loads"]
-    lay = geom.layout
-    src["fuselage_drag"] = ("fuselage", np.asarray(L[lay.drag], float).copy(), np.zeros(3))
-    return src, load_vector_error(src, L, lay)
+    torques of the three bodies, the drag). ``delta_e``: the tail's angle when the kernel's
+    details do not carry it (with ``tail_aero.elastic_flow`` they carry delta_e plus the
+    elastic incidence). One call of :func:`step_sources_batch`."""
+    return step_sources_batch([res], geom, params, [delta_e], use_moment)[0]
 
 
 def strip_resultants_batch(N, Fx, M, theta, r2, rea, rpr, has_pair, use_moment: bool = True):
@@ -221,7 +192,8 @@ def step_sources_batch(results: list, geom, params: MSTParams, delta_es,
                        use_moment: bool = True) -> list:
     """:func:`step_sources` of many kernel calls at once (the strip terms evaluated on
     (steps, strips) arrays, the resultants vectorised over the steps): a list of (sources,
-    largest difference from the kernel's load vector), equal to the step-by-step calls."""
+    largest difference from the kernel's load vector), one per call; ``delta_es`` the tail
+    angles of the calls."""
     dets = [r["details"] for r in results]
     args = {k: _stack_steps([d["strip_args"][k] for d in dets]) for k in dets[0]["strip_args"]}
     full = {k: _stack_steps([d["strip_out"][k] for d in dets], k != "regime")

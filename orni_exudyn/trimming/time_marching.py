@@ -488,8 +488,9 @@ def default_initial_tail(frequency_hz: float) -> float:
 def time_initial_tail(frequency_hz: float) -> float:
     """First guess of delta_e (deg) of the in-flight search: the default vehicle's shooting
     orbits, 9.52 deg at 12 Hz, 11.27 deg at 6.5 Hz, 8.64 deg at 16 Hz (the full sweep,
-    docs/MODEL.md, 2026-12-22, with the body's pitch inertia calibrated; -0.3 deg/Hz). Unlike the shooting's warm-up (``default_initial_tail``) the search flies on
-    from the hand launch at the guess, and a guess 6 deg off makes its first steps across a
+    docs/MODEL.md, 2026-12-22, with the body's pitch inertia calibrated; -0.3 deg/Hz). Unlike
+    the shooting's warm-up (``default_initial_tail``) the search flies on from the hand launch
+    at the guess, and a guess 6 deg off makes its first steps across a
     dive. A guess, not a calibration."""
     return float(np.clip(9.5 - 0.3 * (frequency_hz - 12.0), -40.0, 44.0))
 
